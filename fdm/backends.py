@@ -1,0 +1,214 @@
+"""Sparse direct solver backends for the symmetric saddle-point system (Eqs. 15-18).
+
+A backend is registered by name with `@register` and turns the UPPER triangle (CSR, with every
+diagonal entry stored, zeros included) of the symmetric matrix into a factor object with a
+``solve(b)`` method. Order of preference (measured, 208k unknowns on 2 cores: PARDISO
+symmetric-indefinite 2.5 s, MUMPS 14 s, UMFPACK 51 s, SuperLU 81 s):
+
+- ``pardiso``  MKL PARDISO via pypardiso, mtype -2 (real symmetric indefinite, Bunch-Kaufman
+  pivoting with weighted matching), a hard dependency;
+- ``mumps``    python-mumps (optional extra, builds against Debian's libmumps-dev);
+- ``umfpack``  scikit-umfpack (optional extra, builds against SuiteSparse);
+- ``superlu``  scipy's SuperLU, always available (slow).
+
+`solve` adds iterative refinement when the relative residual is above `refine_tol` and raises
+`SolveError` when it stays above `rtol`.
+"""
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+from .errors import SceneError, SolveError
+
+log = logging.getLogger(__name__)
+
+_REGISTRY = {}
+
+
+def register(name, priority):
+    """Class decorator: register a backend under `name` (lower priority = preferred)."""
+
+    def deco(cls):
+        cls.name = name
+        _REGISTRY[name] = (priority, cls)
+        return cls
+
+    return deco
+
+
+def full_from_upper(U):
+    """The full symmetric matrix U + U^T - diag(U)."""
+    return (U + U.T - sp.diags(U.diagonal())).tocsr()
+
+
+def sym_matvec(U, x):
+    """A x for the symmetric A stored as its upper triangle U."""
+    return U @ x + U.T @ x - U.diagonal() * x
+
+
+@register("pardiso", 0)
+class Pardiso:
+    """MKL PARDISO, real symmetric indefinite (mtype -2), upper triangle, 1-based CSR."""
+
+    @staticmethod
+    def available():
+        try:
+            import pypardiso  # noqa: F401
+
+            pypardiso.PyPardisoSolver(mtype=-2)
+            return True
+        except Exception:  # pragma: no cover - depends on the machine
+            return False
+
+    def __init__(self, U):
+        from pypardiso import PyPardisoSolver
+
+        s = PyPardisoSolver(mtype=-2)
+        for i, v in {1: 1, 2: 2, 8: 2, 10: 8, 11: 1, 13: 1, 21: 1, 35: 0}.items():
+            s.set_iparm(i, v)
+        self._s, self._U = s, U
+        s.set_iparm(12, 0)
+        s.set_phase(12)
+        s._call_pardiso(U, np.zeros((U.shape[0], 1)))
+        self.perturbed_pivots = int(s.get_iparm(14))
+
+    def solve(self, b):
+        self._s.set_phase(33)
+        return self._s._call_pardiso(self._U, np.asfortranarray(b.reshape(-1, 1))).ravel()
+
+    def free(self):
+        self._s.free_memory(everything=True)
+
+
+@register("mumps", 1)
+class Mumps:
+    """MUMPS (symmetric general mode) via python-mumps, if installed."""
+
+    @staticmethod
+    def available():
+        try:
+            import mumps  # noqa: F401
+
+            return True
+        except Exception:
+            return False
+
+    def __init__(self, U):
+        import mumps
+
+        self._ctx = mumps.Context()
+        self._ctx.factor(full_from_upper(U).tocoo())
+
+    def solve(self, b):
+        return self._ctx.solve(b)
+
+
+@register("umfpack", 2)
+class Umfpack:
+    """UMFPACK via scikit-umfpack, if installed (unsymmetric LU of the full matrix)."""
+
+    @staticmethod
+    def available():
+        try:
+            import scikits.umfpack  # noqa: F401
+
+            return True
+        except Exception:
+            return False
+
+    def __init__(self, U):
+        from scikits.umfpack import splu
+
+        self._lu = splu(full_from_upper(U).tocsc())
+
+    def solve(self, b):
+        return self._lu.solve(b)
+
+
+@register("superlu", 9)
+class SuperLU:
+    """scipy.sparse.linalg.splu on the full matrix (always available, slow)."""
+
+    @staticmethod
+    def available():
+        return True
+
+    def __init__(self, U):
+        from scipy.sparse.linalg import splu
+
+        self._lu = splu(full_from_upper(U).tocsc(), permc_spec="COLAMD")
+
+    def solve(self, b):
+        return self._lu.solve(b)
+
+
+def names():
+    """All registered backend names, preferred first."""
+    return [n for n, _ in sorted(_REGISTRY.items(), key=lambda kv: kv[1][0])]
+
+
+def available():
+    """Registered backends that can run on this machine, preferred first."""
+    return [n for n in names() if _REGISTRY[n][1].available()]
+
+
+def check_backend(name):
+    """Raise SceneError for unknown or unavailable backend names."""
+    if name not in _REGISTRY:
+        raise SceneError(f"unknown backend {name!r}; known: {names()}")
+    if not _REGISTRY[name][1].available():
+        raise SceneError(f"backend {name!r} is not installed here; available: {available()}")
+
+
+def choose(name=None):
+    """The backend class for `name` (None: the best available one)."""
+    if name is None:
+        return _REGISTRY[available()[0]][1]
+    check_backend(name)
+    return _REGISTRY[name][1]
+
+
+def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-12, max_refine=3):
+    """Factor and solve A x = b for A given by its upper triangle U.
+
+    Returns
+    -------
+    x : ndarray
+    info : dict with 'backend', 'residual', 'refinements', 'factor' and 'solve' seconds
+    """
+    cls = choose(backend)
+    t0 = time.perf_counter()
+    try:
+        fac = cls(U)
+    except Exception as exc:
+        raise SolveError(f"{cls.name} factorization failed: {exc}") from exc
+    t1 = time.perf_counter()
+    x = fac.solve(b)
+    bnorm = np.linalg.norm(b) or 1.0
+    r = b - sym_matvec(U, x)
+    res = np.linalg.norm(r) / bnorm
+    k = 0
+    while (not np.isfinite(res) or res > refine_tol) and k < max_refine and np.all(np.isfinite(x)):
+        x_new = x + fac.solve(r)
+        r_new = b - sym_matvec(U, x_new)
+        new = np.linalg.norm(r_new) / bnorm
+        k += 1
+        if not new < res:  # refinement stalled: keep the better iterate
+            break
+        improved = new < 0.5 * res
+        x, r, res = x_new, r_new, new
+        if not improved:
+            break
+    t2 = time.perf_counter()
+    if hasattr(fac, "free"):
+        fac.free()
+    if not np.isfinite(res) or res > rtol:
+        raise SolveError(f"{cls.name}: relative residual {res:.3e} above tolerance {rtol:.1e} "
+                         f"after {k} refinement step(s); the system is (nearly) singular")
+    log.debug("%s: residual %.2e, %d refinement(s)", cls.name, res, k)
+    return x, {"backend": cls.name, "residual": float(res), "refinements": k,
+               "factor": t1 - t0, "solve": t2 - t1}

@@ -1,0 +1,79 @@
+"""Rigid-ring collocation (Eq. 18): N_c equally spaced points per particle, the rows that
+evaluate the Q2 velocity at them, and the rigid-body map U + omega x (x_k - X).
+
+Point k of particle i sits at X_i + R_i (cos a_k, sin a_k), a_k = pi/2 + theta_i + 2 pi k / N_c
+(theta = 0: the first point at the top, Fig. 5). Everything is vectorised over all points of
+all particles; only these rows change when particles move.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Ring:
+    """All collocation points of a scene.
+
+    Attributes
+    ----------
+    points : (n_points, 2) positions x_k
+    owner : (n_points,) particle index of each point
+    offsets : (n_particles + 1,) start of each particle's points
+    """
+
+    points: np.ndarray
+    owner: np.ndarray
+    offsets: np.ndarray
+
+
+def ring(scene):
+    """Collocation points of every particle of `scene` (vectorised over points)."""
+    n = len(scene.particles)
+    ncs = np.array([scene.nc_of(i) for i in range(n)], dtype=np.int64)
+    offsets = np.concatenate([[0], np.cumsum(ncs)])
+    owner = np.repeat(np.arange(n), ncs)
+    k = np.arange(offsets[-1]) - offsets[owner]
+    theta = np.array([p.theta for p in scene.particles], dtype=float)
+    a = 0.5 * np.pi + theta[owner] + 2.0 * np.pi * k / ncs[owner]
+    c, r = scene.centres, scene.radii
+    pts = c[owner] + r[owner, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
+    return Ring(points=pts.reshape(-1, 2), owner=owner, offsets=offsets)
+
+
+def eval_rows(grid, basis, points):
+    """Values of the scalar basis functions of `basis` at `points` (n, 2).
+
+    Returns (dofs, phi), both (n_local, n): the global scalar dof and the basis value of each
+    local function at each point. Elements are found on the tensor grid by binary search;
+    the reference coordinates come from scikit-fem's inverse mapping.
+    """
+    x = np.ascontiguousarray(points.T)
+    cells = grid.locate(x[0], x[1])
+    loc = basis.mapping.invF(x[:, :, None], tind=cells)
+    phi = np.array([basis.elem.gbasis(basis.mapping, loc, k, tind=cells)[0].value[:, 0]
+                    for k in range(basis.Nbfun)])
+    return basis.element_dofs[:, cells], phi
+
+
+def rigid_map(scene, rg):
+    """Rigid-body velocity matrix G (2 n_points x 3 n_free) and the prescribed rigid velocity
+    of fixed particles at each point (2 n_points,): u(x_k) = U + omega x (x_k - X) (Eq. 4)."""
+    free = scene.free
+    rel = rg.points - scene.centres[rg.owner]
+    n_pts = rg.points.shape[0]
+    # column of (U, V, omega) of each point's owner, -1 for fixed particles
+    col0 = np.full(len(scene.particles), -1, dtype=np.int64)
+    col0[free] = 3 * np.arange(free.sum())
+    c = col0[rg.owner]
+    sel = c >= 0
+    pts = np.flatnonzero(sel)
+    rows = np.concatenate([2 * pts, 2 * pts, 2 * pts + 1, 2 * pts + 1])
+    cols = np.concatenate([c[sel], c[sel] + 2, c[sel] + 1, c[sel] + 2])
+    vals = np.concatenate([np.ones(pts.size), -rel[sel, 1], np.ones(pts.size), rel[sel, 0]])
+    U = np.array([p.velocity for p in scene.particles], dtype=float).reshape(-1, 2)[rg.owner]
+    om = np.array([p.omega for p in scene.particles], dtype=float)[rg.owner]
+    prescribed = np.stack([U[:, 0] - om * rel[:, 1], U[:, 1] + om * rel[:, 0]], axis=1)
+    prescribed[sel] = 0.0
+    return (rows, cols, vals), prescribed.ravel(), 3 * int(free.sum())

@@ -1,0 +1,352 @@
+"""The solver-neutral description of one configuration: domain, fluid, flow, particles and
+what to compute.
+
+A `Scene` is a frozen dataclass, validated when it is built; both `fdm.solve` and
+`bfm_reference.solve` take it. It holds geometry and physics only (plus the fdm grid
+resolution, which the boundary-fitted reference ignores): meshes are built by the solvers.
+
+Paper references: Eq. (5) imposed planar elongation, Eqs. (13)-(14) free particles,
+Eq. (18) rigid-ring collocation (N_c points, first point at angle pi/2 + theta), Table 1 the
+three-layer domain.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Callable, Optional, Tuple, Union
+
+import numpy as np
+
+from .errors import SceneError
+
+CORNERS = {"bottom-left": (-1, -1), "bottom-right": (1, -1), "top-left": (-1, 1), "top-right": (1, 1)}
+COMPUTE = {"bulk", "split"}
+
+
+def _finite(name, value):
+    arr = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise SceneError(f"{name} must be finite, got {value!r}")
+    return arr
+
+
+def _positive(name, value):
+    _finite(name, value)
+    if not value > 0:
+        raise SceneError(f"{name} must be positive, got {value!r}")
+
+
+def _positive_int(name, value):
+    if isinstance(value, bool) or int(value) != value or value < 1:
+        raise SceneError(f"{name} must be a positive integer, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Particle:
+    """A rigid disk.
+
+    Parameters
+    ----------
+    centre : (float, float)
+        Centre X_i.
+    radius : float
+        Radius R_i (> 0).
+    nc : int or None
+        Number of collocation points N_c (Eq. 18); None picks the default for the mesh
+        (`default_nc`).
+    theta : float
+        Angular offset (rad) of the first collocation point from the top of the disk
+        (the paper's Fig. 5: theta = 0 puts the first point at the highest point).
+    free : bool
+        True: force- and torque-free (U, V, omega are unknowns, Eqs. 13-14).
+        False: fixed, moving with the prescribed `velocity` and `omega` (no rigid unknowns).
+    velocity, omega
+        Prescribed rigid motion of a fixed particle.
+    """
+
+    centre: Tuple[float, float]
+    radius: float
+    nc: Optional[int] = None
+    theta: float = 0.0
+    free: bool = False
+    velocity: Tuple[float, float] = (0.0, 0.0)
+    omega: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "centre", tuple(float(c) for c in self.centre))
+        object.__setattr__(self, "velocity", tuple(float(c) for c in self.velocity))
+        if len(self.centre) != 2 or len(self.velocity) != 2:
+            raise SceneError(f"particle centre and velocity need 2 components, got {self.centre!r}, {self.velocity!r}")
+        _finite("particle centre", self.centre)
+        _finite("particle velocity", self.velocity)
+        _finite("particle omega", self.omega)
+        _finite("particle theta", self.theta)
+        _positive("particle radius", self.radius)
+        if self.nc is not None:
+            if isinstance(self.nc, bool) or int(self.nc) != self.nc:
+                raise SceneError(f"particle nc must be an integer, got {self.nc!r}")
+            object.__setattr__(self, "nc", int(self.nc))
+
+
+@dataclass(frozen=True)
+class Box:
+    """A single rectangle [-lx/2, lx/2] x [-ly/2, ly/2] with a uniform nx x ny fdm grid
+    (the paper's Section 5 test: lx = ly = 1, 50x50 or 100x100)."""
+
+    lx: float = 1.0
+    ly: float = 1.0
+    nx: int = 100
+    ny: int = 100
+
+    def __post_init__(self):
+        for name in ("lx", "ly"):
+            _positive(f"box {name}", getattr(self, name))
+        for name in ("nx", "ny"):
+            _positive_int(f"box {name}", getattr(self, name))
+
+    @property
+    def half(self):
+        """Half-widths of the outer boundary."""
+        return (0.5 * self.lx, 0.5 * self.ly)
+
+    @property
+    def particle_half(self):
+        """Half-widths of the rectangle particles may occupy (the whole box)."""
+        return self.half
+
+    def h_at(self, x, y):
+        """Element size (max of the two directions) at a point of the particle region."""
+        return max(self.lx / self.nx, self.ly / self.ny)
+
+    def region(self, x, y):
+        """Region tag of points: 'A' everywhere inside the box."""
+        return np.full(np.shape(x), "A", dtype="<U1")
+
+
+@dataclass(frozen=True)
+class ThreeLayer:
+    """The three-layer domain of Table 1 / Fig. 11: sample A (lxA x lyA, nxA x nyA elements),
+    relocation band B (width lxB, lyB; nxB, nyB elements) and particle-free band C (width lxC,
+    lyC; nC elements across, trapezoidal, conforming with the B grid; Fig. 14).
+
+    All lengths are centred at the origin: A = [-lxA/2, lxA/2] x [-lyA/2, lyA/2].
+    """
+
+    lxA: float = 1.0
+    lyA: float = 1.0
+    nxA: int = 100
+    nyA: int = 100
+    lxB: float = 0.25
+    lyB: float = 0.25
+    nxB: int = 25
+    nyB: int = 25
+    lxC: float = 0.25
+    lyC: float = 0.25
+    nxC: int = 7
+    nyC: int = 7
+
+    def __post_init__(self):
+        for name in ("lxA", "lyA", "lxB", "lyB", "lxC", "lyC"):
+            _positive(f"three_layer {name}", getattr(self, name))
+        for name in ("nxA", "nyA", "nxB", "nyB", "nxC", "nyC"):
+            _positive_int(f"three_layer {name}", getattr(self, name))
+        if self.nxC != self.nyC:
+            # The C band is built from concentric rings of trapezoids (Fig. 14), which needs the
+            # same number of layers on all four sides.
+            raise SceneError(f"three_layer needs nxC == nyC (rings of trapezoids), got nxC={self.nxC}, nyC={self.nyC}")
+
+    @property
+    def half_A(self):
+        return (0.5 * self.lxA, 0.5 * self.lyA)
+
+    @property
+    def particle_half(self):
+        """Half-widths of the A+B square that particles may occupy."""
+        return (0.5 * self.lxA + self.lxB, 0.5 * self.lyA + self.lyB)
+
+    @property
+    def half(self):
+        """Half-widths of the outer boundary (where Eq. 5 is imposed)."""
+        bx, by = self.particle_half
+        return (bx + self.lxC, by + self.lyC)
+
+    def h_at(self, x, y):
+        ax, ay = self.half_A
+        if abs(x) <= ax and abs(y) <= ay:
+            return max(self.lxA / self.nxA, self.lyA / self.nyA)
+        return max(self.lxB / self.nxB, self.lyB / self.nyB)
+
+    def region(self, x, y):
+        """Region tag ('A', 'B' or 'C') of points (x, y) (arrays)."""
+        x, y = np.abs(np.asarray(x, float)), np.abs(np.asarray(y, float))
+        ax, ay = self.half_A
+        bx, by = self.particle_half
+        out = np.full(x.shape, "C", dtype="<U1")
+        out[(x <= bx) & (y <= by)] = "B"
+        out[(x <= ax) & (y <= ay)] = "A"
+        return out
+
+
+Domain = Union[Box, ThreeLayer]
+
+
+def default_nc(radius, h):
+    """Default N_c: about one collocation point per element along the circumference,
+    round(2 pi R / h) (Section 5.2: N_c,opt ~ 15 on 50x50 and ~ 28 on 100x100 for R = 0.05)."""
+    return max(8, int(round(2.0 * math.pi * radius / h)))
+
+
+def max_nc(radius, h):
+    """Largest N_c accepted: collocation spacing no finer than h/4, i.e. half the Q2 velocity
+    node spacing; beyond it the rows are (nearly) linearly dependent and the multipliers
+    meaningless."""
+    return int(math.floor(4.0 * 2.0 * math.pi * radius / h))
+
+
+MIN_NC = 8
+
+
+@dataclass(frozen=True)
+class Scene:
+    """One configuration to solve.
+
+    Parameters
+    ----------
+    domain : Box or ThreeLayer
+        Geometry and fdm grid resolution.
+    particles : tuple of Particle
+    eta : float
+        Viscosity (Pa s, > 0).
+    eps : float
+        Elongation rate of the imposed flow u = eps x, v = -eps y on the outer boundary (Eq. 5).
+    boundary_velocity : callable or None
+        Arbitrary Dirichlet data g(x, y) -> (u, v) on the outer boundary (vectorised); None
+        means Eq. (5). Must be hashable (the fixed blocks are cached per boundary data).
+    pressure_corner : str
+        Outer corner where p = 0 ('bottom-left' as the paper, 'bottom-right', 'top-left',
+        'top-right').
+    compute : tuple of str
+        'bulk' (total bulk stress, Eq. 25) and optionally 'split' (fluid/particle parts,
+        Eqs. 23, 24, 26, which needs the interior integrals of p and D).
+    allow_overlap : bool
+        Accept overlapping particles (needed by dynamics; off by default).
+    backend : str or None
+        Linear solver backend name (see `fdm.backends.available`); None = best available.
+    """
+
+    domain: Domain = field(default_factory=Box)
+    particles: Tuple[Particle, ...] = ()
+    eta: float = 1.0
+    eps: float = 0.5
+    boundary_velocity: Optional[Callable] = None
+    pressure_corner: str = "bottom-left"
+    compute: Tuple[str, ...] = ("bulk",)
+    allow_overlap: bool = False
+    backend: Optional[str] = None
+
+    def __post_init__(self):
+        if not isinstance(self.domain, (Box, ThreeLayer)):
+            raise SceneError(f"domain must be a Box or ThreeLayer, got {type(self.domain).__name__}")
+        parts = tuple(self.particles)
+        for p in parts:
+            if not isinstance(p, Particle):
+                raise SceneError(f"particles must be Particle objects, got {type(p).__name__}")
+        object.__setattr__(self, "particles", parts)
+        object.__setattr__(self, "compute", tuple(self.compute))
+        _positive("viscosity eta", self.eta)
+        _finite("elongation rate eps", self.eps)
+        if self.pressure_corner not in CORNERS:
+            raise SceneError(f"pressure_corner must be one of {sorted(CORNERS)}, got {self.pressure_corner!r}")
+        bad = set(self.compute) - COMPUTE
+        if bad:
+            raise SceneError(f"unknown compute entries {sorted(bad)}; allowed: {sorted(COMPUTE)}")
+        if self.boundary_velocity is not None and not callable(self.boundary_velocity):
+            raise SceneError(f"boundary_velocity must be callable g(x, y) -> (u, v), got {self.boundary_velocity!r}")
+        if self.backend is not None:
+            from .backends import check_backend
+
+            check_backend(self.backend)
+        self._check_particles()
+
+    # ------------------------------------------------------------------ validation
+    def _check_particles(self):
+        if not self.particles:
+            return
+        c = self.centres
+        r = self.radii
+        hx, hy = self.domain.particle_half
+        where = "the box" if isinstance(self.domain, Box) else "the A+B region"
+        out = (np.abs(c[:, 0]) + r > hx) | (np.abs(c[:, 1]) + r > hy)
+        if out.any():
+            i = int(np.argmax(out))
+            raise SceneError(
+                f"particle {i} (centre {tuple(c[i])}, radius {r[i]}) is not inside {where} "
+                f"[-{hx}, {hx}] x [-{hy}, {hy}]" + (" (region C must stay particle-free)" if where != "the box" else "")
+            )
+        if not self.allow_overlap and len(r) > 1:
+            d = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
+            gap = d - (r[:, None] + r[None, :])
+            np.fill_diagonal(gap, np.inf)
+            if (gap < 0).any():
+                i, j = np.unravel_index(np.argmin(gap), gap.shape)
+                raise SceneError(
+                    f"particles {min(i, j)} and {max(i, j)} overlap (centres {tuple(c[i])}, {tuple(c[j])}, "
+                    f"gap {gap[i, j]:.3g}); pass allow_overlap=True to accept it"
+                )
+        for i, p in enumerate(self.particles):
+            h = self.domain.h_at(*p.centre)
+            lo, hi = MIN_NC, max_nc(p.radius, h)
+            if p.nc is not None and not lo <= p.nc <= hi:
+                raise SceneError(
+                    f"particle {i}: N_c = {p.nc} outside the allowed range [{lo}, {hi}] for radius {p.radius} "
+                    f"on elements of size {h:g} (at most 4 points per element along the circumference)"
+                )
+            if p.nc is None and default_nc(p.radius, h) > hi:
+                raise SceneError(f"particle {i}: radius {p.radius} is too small for elements of size {h:g}")
+
+    # ------------------------------------------------------------------ accessors
+    @property
+    def centres(self):
+        """(n, 2) array of particle centres."""
+        return np.array([p.centre for p in self.particles], dtype=float).reshape(-1, 2)
+
+    @property
+    def radii(self):
+        return np.array([p.radius for p in self.particles], dtype=float)
+
+    @property
+    def free(self):
+        """Boolean mask of free particles."""
+        return np.array([p.free for p in self.particles], dtype=bool)
+
+    def nc_of(self, i):
+        """N_c of particle i (its own or the default for the local element size)."""
+        p = self.particles[i]
+        return p.nc if p.nc is not None else default_nc(p.radius, self.domain.h_at(*p.centre))
+
+    def g(self, x, y):
+        """Outer-boundary Dirichlet data at points (x, y)."""
+        if self.boundary_velocity is None:
+            x = np.asarray(x, float)
+            return self.eps * x, -self.eps * np.asarray(y, float)
+        u, v = self.boundary_velocity(x, y)
+        return np.asarray(u, float), np.asarray(v, float)
+
+    @property
+    def pressure_point(self):
+        sx, sy = CORNERS[self.pressure_corner]
+        hx, hy = self.domain.half
+        return (sx * hx, sy * hy)
+
+    @property
+    def area(self):
+        """Area of the outer domain (fluid + particles)."""
+        hx, hy = self.domain.half
+        return 4.0 * hx * hy
+
+    def with_particles(self, particles):
+        """Copy of the scene with other particles (the time loop's only change)."""
+        return replace(self, particles=tuple(particles))
+
+    def replace(self, **kw):
+        return replace(self, **kw)

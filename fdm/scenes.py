@@ -1,0 +1,67 @@
+"""Ready-made scenes of the paper.
+
+- `paper_single`: Section 5 test, one fixed disk R = 0.05 at the centre of the unit box,
+  eps = 0.5, eta = 1, p = 0 at the bottom-left corner (Figs. 3-8).
+- `box`: the same box with given particles (fixed or free).
+- `three_layer`: the Table 1 domain with seeded random non-overlapping particles in A+B
+  (Fig. 15).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import SceneError
+from .scene import Box, Particle, Scene, ThreeLayer
+
+
+def paper_single(grid=100, nc=28, radius=0.05, theta=0.0, free=False, L=1.0, eps=0.5, eta=1.0,
+                 compute=("bulk", "split"), backend=None, boundary_velocity=None):
+    """The Section 5 validation test: one disk at the centre of an L x L box on a grid x grid mesh."""
+    return Scene(
+        domain=Box(lx=L, ly=L, nx=grid, ny=grid),
+        particles=(Particle(centre=(0.0, 0.0), radius=radius, nc=nc, theta=theta, free=free),),
+        eta=eta, eps=eps, compute=compute, backend=backend, boundary_velocity=boundary_velocity,
+    )
+
+
+def box(centres, radius=0.05, grid=100, free=True, nc=None, theta=0.0, L=1.0, eps=0.5, eta=1.0,
+        compute=("bulk", "split"), backend=None, allow_overlap=False, lubrication=False):
+    """The paper's box with particles at `centres` (all the same radius, all free or all fixed)."""
+    if lubrication:
+        raise SceneError("lubrication correction is not implemented yet (issue 7)")
+    radii = np.broadcast_to(np.asarray(radius, float), (len(centres),))
+    parts = tuple(Particle(centre=tuple(c), radius=float(r), nc=nc, theta=theta, free=free)
+                  for c, r in zip(centres, radii))
+    return Scene(domain=Box(lx=L, ly=L, nx=grid, ny=grid), particles=parts, eta=eta, eps=eps,
+                 compute=compute, backend=backend, allow_overlap=allow_overlap)
+
+
+def random_centres(n, radius, half, seed=0, min_gap=0.0, max_tries=200_000):
+    """`n` seeded random non-overlapping disk centres inside [-hx+R, hx-R] x [-hy+R, hy-R]
+    (random sequential addition). Raises SceneError if the packing cannot be reached."""
+    rng = np.random.default_rng(seed)
+    hx, hy = half[0] - radius, half[1] - radius
+    out = np.empty((n, 2))
+    k = tries = 0
+    while k < n:
+        tries += 1
+        if tries > max_tries:
+            raise SceneError(f"could not place {n} non-overlapping disks of radius {radius} "
+                             f"(placed {k} in {max_tries} draws)")
+        c = rng.uniform([-hx, -hy], [hx, hy])
+        if k and np.min(np.hypot(*(out[:k] - c).T)) < 2 * radius + min_gap:
+            continue
+        out[k] = c
+        k += 1
+    return out
+
+
+def three_layer(n_particles=150, radius=0.03, seed=0, nc=None, free=True, eps=0.5, eta=1.0,
+                compute=("bulk",), backend=None, **table1):
+    """The Table 1 three-layer domain with seeded random non-overlapping particles in A+B.
+
+    Keyword arguments in `table1` override the Table 1 mesh parameters (lxA, nxA, ...)."""
+    dom = ThreeLayer(**table1)
+    centres = random_centres(n_particles, radius, dom.particle_half, seed=seed)
+    parts = tuple(Particle(centre=tuple(c), radius=radius, nc=nc, free=free) for c in centres)
+    return Scene(domain=dom, particles=parts, eta=eta, eps=eps, compute=compute, backend=backend)

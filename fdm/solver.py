@@ -1,0 +1,105 @@
+"""`solve(scene)`: one configuration through the pipeline
+
+    Scene -> fixed_system (cached per mesh) -> ring -> build_system -> backends.solve
+          -> unpack -> bulk stress (Eq. 25) [-> split, Eqs. 23, 26]
+"""
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from . import backends
+from .assemble import build_system, fixed_system, unpack
+from .errors import SceneError
+from .result import Result
+from .rigid_ring import ring
+from .stress import domain_average, interior_integrals, multiplier_moment
+
+log = logging.getLogger(__name__)
+
+
+def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True):
+    """Solve the combined weak form (Eqs. 15-18) for one particle configuration.
+
+    Parameters
+    ----------
+    scene : fdm.Scene
+    backend : str or None
+        Overrides ``scene.backend``; None = best available (`fdm.backends.available`).
+    rtol : float
+        Largest accepted relative residual of the linear solve (else `SolveError`).
+    split : bool or None
+        Compute the fluid/particle split (interior integrals); None = ``'split' in scene.compute``.
+    keep_fields : bool
+        Keep u, p, lambda and the bases in ``result.fields``.
+
+    Returns
+    -------
+    fdm.result.Result
+    """
+    from .scene import Scene
+
+    if not isinstance(scene, Scene):
+        raise SceneError(f"solve() needs an fdm.Scene, got {type(scene).__name__}")
+    name = backend if backend is not None else scene.backend
+    if name is not None:
+        backends.check_backend(name)
+    split = ("split" in scene.compute) if split is None else bool(split)
+    t = {}
+    t0 = time.perf_counter()
+    fs = fixed_system(scene)
+    t["fixed_blocks"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    rg = ring(scene)
+    t["ring"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sysm = build_system(fs, scene, rg)
+    t["system"] = time.perf_counter() - t0
+
+    x, sinfo = backends.solve(sysm.U, sysm.b, backend=name, rtol=rtol)
+    t["factor"], t["solve"] = sinfo["factor"], sinfo["solve"]
+
+    t0 = time.perf_counter()
+    lam, rig, u, p = unpack(fs, sysm, x)
+    A = fs.area
+    mom = multiplier_moment(lam, rg.points)
+    bulk = domain_average(fs, u, p) + mom / A
+    rigid = np.zeros((len(scene.particles), 3))
+    free = scene.free
+    rigid[free] = rig
+    for i in np.flatnonzero(~free):
+        prt = scene.particles[i]
+        rigid[i] = (*prt.velocity, prt.omega)
+    t["bulk_stress"] = time.perf_counter() - t0
+
+    fluid = particle = None
+    info = {"n_unknowns": int(sysm.U.shape[0]), "nnz_upper": int(sysm.U.nnz), "n_lambda": sysm.n_lam,
+            "n_rigid": sysm.n_rigid, "n_velocity": int(fs.basis_u.N), "n_pressure": int(fs.basis_p.N),
+            "n_elements": int(fs.grid.mesh.t.shape[1]), "refinements": sinfo["refinements"],
+            "nc": [int(n) for n in np.diff(rg.offsets)]}
+    forces = np.stack([np.bincount(rg.owner, weights=lam[:, c], minlength=len(scene.particles))
+                       for c in range(2)], axis=1) if len(scene.particles) else np.zeros((0, 2))
+    if split and len(scene.particles):
+        t0 = time.perf_counter()
+        ip, iD = interior_integrals(fs, scene, u, p)
+        inside = -ip.sum() * np.eye(2) + 2.0 * fs.eta * iD.sum(axis=0)
+        particle = (mom + inside) / A
+        fluid = bulk - particle
+        info["interior_pressure"] = (ip.sum() / A)
+        info["interior_D"] = (iD.sum(axis=0) / A).tolist()
+        t["split"] = time.perf_counter() - t0
+    elif split:
+        particle = np.zeros((2, 2))
+        fluid = bulk.copy()
+    t["total"] = sum(t.values())
+    fields = {}
+    if keep_fields:
+        fields = {"u": u, "p": p, "lam": lam, "points": rg.points, "owner": rg.owner, "forces": forces,
+                  "fixed": fs}
+    log.info("solved %d unknowns with %s (residual %.1e) in %.2f s", info["n_unknowns"], sinfo["backend"],
+             sinfo["residual"], t["total"])
+    return Result(scene=scene, bulk_stress=bulk, fluid_stress=fluid, particle_stress=particle, rigid=rigid,
+                  backend=sinfo["backend"], residual=sinfo["residual"], timings=t, info=info, fields=fields)

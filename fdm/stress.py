@@ -1,0 +1,48 @@
+"""Bulk stress from the multipliers (Section 4).
+
+- Eq. (25): <sigma> = <sigma_hat> + (1/A) <lambda, x>, with <sigma_hat> the average over the
+  whole domain of -p I + 2 eta D (exact quadrature, precomputed functionals).
+- Eqs. (23)-(24), (26): particle part (1/A)[<lambda, x> + int_P sigma_hat] and fluid part
+  <sigma_hat> - (1/A) int_P sigma_hat, with the interior integrals of p and D by the
+  deterministic rule of `fdm.quadrature` (only when the scene asks for the split).
+
+The sign of lambda is the one of Eq. (15) (+<v, lambda> in the momentum equation); with it,
+Eq. (23) reads int t x ds = <lambda, x> + int_P sigma_hat dA (derived in the docs and checked by
+the exact-solution test). x is the absolute position.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .quadrature import disk_rule, evaluate
+
+
+def domain_average(fs, u, p):
+    """<sigma_hat> over the whole domain (2x2), Eq. (25) first term."""
+    P = fs.int_p @ p
+    G = fs.int_grad @ u                       # (2, 2): int du_i/dx_j
+    D = 0.5 * (G + G.T)
+    return (-P * np.eye(2) + 2.0 * fs.eta * D) / fs.area
+
+
+def multiplier_moment(lam, points):
+    """<lambda, x> = sum_k lambda_k x_k^T (2x2)."""
+    return np.einsum("ki,kj->ij", lam, points)
+
+
+def interior_integrals(fs, scene, u, p, n_outer=6):
+    """int_P p dA and int_P D dA of every particle, (n,) and (n, 2, 2), by `disk_rule`."""
+    n = len(scene.particles)
+    pts, wts, own = [], [], []
+    for i, part in enumerate(scene.particles):
+        P, W = disk_rule(fs.grid.xlines, fs.grid.ylines, part.centre, part.radius, n_outer=n_outer)
+        pts.append(P)
+        wts.append(W)
+        own.append(np.full(W.size, i))
+    P, W, own = np.concatenate(pts), np.concatenate(wts), np.concatenate(own)
+    pv, grad = evaluate(fs, u, p, P)
+    ip = np.bincount(own, weights=W * pv, minlength=n)
+    ig = np.stack([[np.bincount(own, weights=W * grad[i, j], minlength=n) for j in range(2)]
+                   for i in range(2)])            # (2, 2, n)
+    iD = 0.5 * (ig + ig.transpose(1, 0, 2))
+    return ip, np.moveaxis(iD, 2, 0)
