@@ -64,11 +64,19 @@ class Pardiso:
         except Exception:  # pragma: no cover - depends on the machine
             return False
 
-    def __init__(self, U):
+    # iparm variants (1-based numbers as in the MKL manual), tried in order until the residual
+    # is small: MKL's own defaults for mtype -2 (no scaling/matching, Bunch-Kaufman), then 1x1
+    # diagonal pivoting, then scaling + weighted matching. Measured: with matching on, a
+    # collocation point exactly on a grid vertex made the factorization useless (residual
+    # 1e10) while the first two variants gave 1e-14.
+    variants = ({11: 0, 13: 0, 21: 1}, {11: 0, 13: 0, 21: 0}, {11: 1, 13: 1, 21: 1})
+
+    def __init__(self, U, variant=0):
         from pypardiso import PyPardisoSolver
 
         s = PyPardisoSolver(mtype=-2)
-        for i, v in {1: 1, 2: 2, 8: 2, 10: 8, 11: 1, 13: 1, 21: 1, 35: 0}.items():
+        params = {1: 1, 2: 2, 8: 2, 10: 8, 35: 0, **self.variants[variant]}
+        for i, v in params.items():
             s.set_iparm(i, v)
         self._s, self._U = s, U
         s.set_iparm(12, 0)
@@ -172,7 +180,7 @@ def choose(name=None):
     return _REGISTRY[name][1]
 
 
-def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-12, max_refine=3):
+def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-14, max_refine=3):
     """Factor and solve A x = b for A given by its upper triangle U.
 
     Returns
@@ -181,9 +189,27 @@ def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-12, max_refine=3):
     info : dict with 'backend', 'residual', 'refinements', 'factor' and 'solve' seconds
     """
     cls = choose(backend)
+    n_var = len(getattr(cls, "variants", (None,)))
+    t_fac = t_sol = 0.0
+    for variant in range(n_var):
+        x, res, k, fac, t_f, t_s = _solve_once(cls, U, b, variant, refine_tol, max_refine)
+        t_fac, t_sol = t_fac + t_f, t_sol + t_s
+        if np.isfinite(res) and res <= rtol:
+            break
+        log.warning("%s variant %d: residual %.2e, trying the next one", cls.name, variant, res)
+    if not np.isfinite(res) or res > rtol:
+        raise SolveError(f"{cls.name}: relative residual {res:.3e} above tolerance {rtol:.1e} "
+                         f"after {k} refinement step(s) and {n_var} pivoting variant(s); "
+                         f"the system is (nearly) singular")
+    log.debug("%s: residual %.2e, %d refinement(s)", cls.name, res, k)
+    return x, {"backend": cls.name, "residual": float(res), "refinements": k, "variant": variant,
+               "factor": t_fac, "solve": t_sol}
+
+
+def _solve_once(cls, U, b, variant, refine_tol, max_refine):
     t0 = time.perf_counter()
     try:
-        fac = cls(U)
+        fac = cls(U, variant) if hasattr(cls, "variants") else cls(U)
     except Exception as exc:
         raise SolveError(f"{cls.name} factorization failed: {exc}") from exc
     t1 = time.perf_counter()
@@ -206,9 +232,4 @@ def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-12, max_refine=3):
     t2 = time.perf_counter()
     if hasattr(fac, "free"):
         fac.free()
-    if not np.isfinite(res) or res > rtol:
-        raise SolveError(f"{cls.name}: relative residual {res:.3e} above tolerance {rtol:.1e} "
-                         f"after {k} refinement step(s); the system is (nearly) singular")
-    log.debug("%s: residual %.2e, %d refinement(s)", cls.name, res, k)
-    return x, {"backend": cls.name, "residual": float(res), "refinements": k,
-               "factor": t1 - t0, "solve": t2 - t1}
+    return x, res, k, fac, t1 - t0, t2 - t1
