@@ -272,7 +272,8 @@ class Scene:
     def _check_particles(self):
         if not self.particles:
             return
-        c = self.centres
+        c = self.centres.tolist()
+        c = np.asarray(c)
         r = self.radii
         hx, hy = self.domain.particle_half
         where = "the box" if isinstance(self.domain, Box) else "the A+B region"
@@ -280,7 +281,7 @@ class Scene:
         if out.any():
             i = int(np.argmax(out))
             raise SceneError(
-                f"particle {i} (centre {tuple(c[i])}, radius {r[i]}) is not inside {where} "
+                f"particle {i} (centre {tuple(map(float, c[i]))}, radius {float(r[i])}) is not inside {where} "
                 f"[-{hx}, {hx}] x [-{hy}, {hy}]" + (" (region C must stay particle-free)" if where != "the box" else "")
             )
         if not self.allow_overlap and len(r) > 1:
@@ -290,7 +291,8 @@ class Scene:
             if (gap < 0).any():
                 i, j = np.unravel_index(np.argmin(gap), gap.shape)
                 raise SceneError(
-                    f"particles {min(i, j)} and {max(i, j)} overlap (centres {tuple(c[i])}, {tuple(c[j])}, "
+                    f"particles {min(i, j)} and {max(i, j)} overlap (centres {tuple(map(float, c[i]))}, "
+                    f"{tuple(map(float, c[j]))}, "
                     f"gap {gap[i, j]:.3g}); pass allow_overlap=True to accept it"
                 )
         for i, p in enumerate(self.particles):

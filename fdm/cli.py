@@ -1,0 +1,139 @@
+"""Command line: ``fdm solve SCENE.toml [--json]``, ``fdm demo``, ``fdm backends``.
+
+Bad input (SceneError) and failed solves (SolveError) print one line and exit with status 2
+and 3, without a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import sys
+
+import numpy as np
+
+from .errors import SceneError, SolveError
+
+
+def _table(result):
+    rows = [("bulk", result.bulk_stress), ("fluid", result.fluid_stress), ("particle", result.particle_stress)]
+    out = [f"{'stress':<10}{'xx':>14}{'yy':>14}{'xy':>14}"]
+    for name, s in rows:
+        if s is not None:
+            out.append(f"{name:<10}{s[0, 0]:>14.7f}{s[1, 1]:>14.7f}{s[0, 1]:>14.2e}")
+    out.append(f"backend {result.backend}, relative residual {result.residual:.2e}, "
+               f"{result.info.get('n_unknowns', '?')} unknowns")
+    out.append("timings [s]: " + ", ".join(f"{k} {v:.3f}" for k, v in result.timings.items()))
+    if len(result.rigid) and result.scene.free.any():
+        out.append("free particles U, V, omega:")
+        out += [f"  {i:4d} {u:+.6e} {v:+.6e} {w:+.6e}" for i, (u, v, w) in enumerate(result.rigid) if result.scene.free[i]]
+    return "\n".join(out)
+
+
+def cmd_solve(args):
+    from . import solve
+    from .io import read_scene, write_result
+
+    scene = read_scene(args.scene)
+    res = solve(scene, backend=args.backend)
+    if args.output:
+        write_result(res, args.output)
+    print(json.dumps(res.summary(), indent=2) if args.json else _table(res))
+
+
+def cmd_backends(args):
+    from . import backends
+
+    for n in backends.names():
+        print(f"{n:<10} {'available' if n in backends.available() else 'not installed'}")
+
+
+def demo_plot(res, path):
+    """Velocity magnitude and pressure along the positive x-axis (Fig. 3) and a pressure map."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .quadrature import evaluate
+
+    fs = res.fields["fixed"]
+    R = res.scene.particles[0].radius
+    x = np.linspace(0.0, 0.5, 400)[:-1]
+    pts = np.stack([x, np.zeros_like(x)], axis=1)
+    pv, _ = evaluate(fs, res.fields["u"], res.fields["p"], pts)
+    P = fs.basis_u.probes(pts.T) @ res.fields["u"]
+    speed = np.hypot(P[: len(x)], P[len(x):])
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+    ax[0].plot(x, speed, "o", ms=2)
+    ax[0].set(xlabel="x", ylabel="|u|", title="velocity magnitude on y = 0")
+    ax[1].plot(x, pv, "o", ms=2)
+    ax[1].set(xlabel="x", ylabel="p", title="pressure on y = 0")
+    for a in ax[:2]:
+        a.axvline(R, color="k", lw=0.8, ls="--")
+    g = np.linspace(-0.2, 0.2, 161)
+    X, Y = np.meshgrid(g, g)
+    pp, _ = evaluate(fs, res.fields["u"], res.fields["p"], np.stack([X.ravel(), Y.ravel()], axis=1))
+    cs = ax[2].contourf(X, Y, pp.reshape(X.shape), 30, cmap="RdBu_r")
+    ax[2].plot(*res.fields["points"].T, "k.", ms=3)
+    ax[2].set_aspect("equal")
+    ax[2].set_title("pressure (fictitious fluid inside), collocation points")
+    fig.colorbar(cs, ax=ax[2])
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def cmd_demo(args):
+    from . import scenes, solve
+
+    scene = scenes.paper_single(grid=args.grid, nc=args.nc, radius=0.05)
+    print(f"Section 5 test: fixed disk R = 0.05 at the centre of the unit box, eps = 0.5, eta = 1, "
+          f"{args.grid}x{args.grid} Q2-Q1, N_c = {args.nc}")
+    res = solve(scene, backend=args.backend)
+    print(_table(res))
+    os.makedirs(args.out, exist_ok=True)
+    path = os.path.join(args.out, "paper_single.png")
+    demo_plot(res, path)
+    from .io import write_result
+
+    write_result(res, os.path.join(args.out, "paper_single.json"))
+    print(f"particle contribution to the bulk stress: xx {res.particle_stress[0, 0]:.6f}, "
+          f"yy {res.particle_stress[1, 1]:.6f}")
+    print(f"wrote {path} and {os.path.join(args.out, 'paper_single.json')}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="fdm", description="Fictitious-domain Stokes solver for rigid disks")
+    ap.add_argument("-v", "--verbose", action="store_true")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("solve", help="solve one scene file")
+    p.add_argument("scene")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--backend", default=None)
+    p.add_argument("-o", "--output", default=None, help="also write the result as JSON to this file")
+    p.set_defaults(fn=cmd_solve)
+    p = sub.add_parser("demo", help="the paper's Section 5 test: print bulk stress, write a plot")
+    p.add_argument("--grid", type=int, default=100)
+    p.add_argument("--nc", type=int, default=28)
+    p.add_argument("--backend", default=None)
+    p.add_argument("--out", default="out")
+    p.set_defaults(fn=cmd_demo)
+    p = sub.add_parser("backends", help="list linear solver backends")
+    p.set_defaults(fn=cmd_backends)
+    args = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        args.fn(args)
+    except SceneError as exc:
+        print(f"fdm: invalid input: {exc}", file=sys.stderr)
+        return 2
+    except SolveError as exc:
+        print(f"fdm: solve failed: {exc}", file=sys.stderr)
+        return 3
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
