@@ -11,7 +11,8 @@ symmetric-indefinite 2.5 s, MUMPS 14 s, UMFPACK 51 s, SuperLU 81 s):
 - ``umfpack``  scikit-umfpack (optional extra, builds against SuiteSparse);
 - ``superlu``  scipy's SuperLU, always available (slow).
 
-`solve` adds iterative refinement when the relative residual is above `refine_tol` and raises
+`solve` adds iterative refinement when the relative residual is above `refine_tol` (1e-13:
+with PARDISO nearly every multiplier pivot is perturbed, see `perturbed_pivots`) and raises
 `SolveError` when it stays above `rtol`.
 """
 from __future__ import annotations
@@ -75,21 +76,42 @@ class Pardiso:
         from pypardiso import PyPardisoSolver
 
         s = PyPardisoSolver(mtype=-2)
-        params = {1: 1, 2: 2, 8: 2, 10: 8, 35: 0, **self.variants[variant]}
+        # internal refinement off (iparm 8 = 0): `solve` refines against the true residual
+        params = {1: 1, 2: 2, 8: 0, 10: 8, 12: 0, 35: 0, **self.variants[variant]}
         for i, v in params.items():
             s.set_iparm(i, v)
         self._s, self._U = s, U
-        s.set_iparm(12, 0)
-        s.set_phase(12)
-        s._call_pardiso(U, np.zeros((U.shape[0], 1)))
+        # 1-based int32 index arrays, converted once (pypardiso converts them on every call)
+        self._ia = (U.indptr.astype(np.int32) + 1)
+        self._ja = (U.indices.astype(np.int32) + 1)
+        self._call(12, np.zeros(U.shape[0]))
         self.perturbed_pivots = int(s.get_iparm(14))
 
+    def _call(self, phase, b):
+        import ctypes
+
+        s, U = self._s, self._U
+        b = np.asfortranarray(b, dtype=np.float64)
+        x = np.zeros_like(b)
+        err = ctypes.c_int32(0)
+        i32 = ctypes.POINTER(ctypes.c_int32)
+        f64 = ctypes.POINTER(ctypes.c_double)
+        s._mkl_pardiso(s.pt.ctypes.data_as(ctypes.POINTER(s._pt_type[0])), ctypes.byref(ctypes.c_int32(1)),
+                       ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(-2)),
+                       ctypes.byref(ctypes.c_int32(phase)), ctypes.byref(ctypes.c_int32(U.shape[0])),
+                       U.data.ctypes.data_as(f64), self._ia.ctypes.data_as(i32), self._ja.ctypes.data_as(i32),
+                       s.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(1)), s.iparm.ctypes.data_as(i32),
+                       ctypes.byref(ctypes.c_int32(0)), b.ctypes.data_as(f64), x.ctypes.data_as(f64),
+                       ctypes.byref(err))
+        if err.value != 0:
+            raise RuntimeError(f"PARDISO error {err.value} in phase {phase}")
+        return x
+
     def solve(self, b):
-        self._s.set_phase(33)
-        return self._s._call_pardiso(self._U, np.asfortranarray(b.reshape(-1, 1))).ravel()
+        return self._call(33, b)
 
     def free(self):
-        self._s.free_memory(everything=True)
+        self._call(-1, np.zeros(self._U.shape[0]))
 
 
 @register("mumps", 1)
@@ -180,7 +202,7 @@ def choose(name=None):
     return _REGISTRY[name][1]
 
 
-def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-14, max_refine=3):
+def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-13, max_refine=3):
     """Factor and solve A x = b for A given by its upper triangle U.
 
     Returns
