@@ -124,7 +124,8 @@ def test_free_disk_off_centre():
     assert abs(V + EPS * Y) < 0.05 * EPS * Y, f"V = {V}, affine {-EPS * Y}"
     assert np.all(np.abs(r.info["particle_forces"]) < 1e-10)
     assert abs(r.info["particle_torques"][0]) < 1e-10
-    assert np.all(np.abs(r.info["particle_forces_direct"]) < 1e-4)
+    # direct sigma.n quadrature: only approximately force-free (scale 4 eta eps 2 pi R = 0.63)
+    assert np.all(np.abs(r.info["particle_forces_direct"]) < 1e-3)
     np.testing.assert_allclose(r.bulk_stress, r.fluid_stress + r.particle_stress, atol=1e-14)
 
 

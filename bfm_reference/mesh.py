@@ -1,0 +1,348 @@
+"""Boundary-fitted meshes for the reference solver: the outer rectangle of the scene minus the
+particle disks (the fluid domain Omega \\ P of Eqs. 1-3), meshed with gmsh and handed to NGSolve.
+
+Pipeline
+--------
+1. gmsh (OCC kernel): rectangle ``[-hx, hx] x [-hy, hy]`` (``scene.domain.half``) cut by the
+   disks; a Distance/Threshold size field grades the element size from ``h_surface`` on every
+   particle surface to ``h_far`` at the distance 3 R from it (``Mesh.MeshSizeMax = h_far``), and
+   from ``0.1 h_far`` at the pressure-pin corner (the corner value p = 0 sets the level of every
+   isotropic stress part, and p is least accurate at a corner of the box).
+2. The straight-sided (first-order) triangles and boundary segments are copied into a netgen
+   mesh through ``AddPoints``/``AddElements`` (boundary names ``'outer'`` and ``'p0'``,
+   ``'p1'``, ...; material ``'fluid'``).
+3. High-order geometry: the circles are represented isoparametrically by an NGSolve
+   deformation field (``Mesh.SetDeformation``) of polynomial order ``geom_order`` whose trace
+   on particle ``i``'s boundary interpolates the exact projection onto the circle
+   ``X_i + R_i (x - X_i)/|x - X_i|`` and which vanishes on all other dofs.
+
+Why not ``netgen.read_gmsh.ReadGmsh`` + ``Mesh.Curve``: (i) ReadGmsh (netgen 6.2.2608) mangles
+physical groups (it reads the region names one line off; our test mesh came back with zero
+volume elements and the boundary called 'fluid'), and (ii) a mesh imported without a netgen
+geometry has nothing to project onto, so ``Mesh.Curve(k)`` is a silent no-op: measured, the
+area of the curved mesh still carries the polygon error 1.3e-5 for R = 0.05, h = R/10. The exact
+circle deformation gives an RMS radius deviation of 4e-8 (k = 2), 9e-9 (k = 3) and 3e-11 (k = 4)
+on that mesh, and the fluid area to 1e-8 (k = 2) / 1e-14 (k = 3).
+"""
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+
+from fdm.errors import SceneError
+
+log = logging.getLogger(__name__)
+
+#: default h_surface = R / SURFACE_DIVISOR (the paper's BFM mesh: 0.005 for R = 0.05)
+SURFACE_DIVISOR = 10.0
+#: default h_far = min(box side) / FAR_DIVISOR
+FAR_DIVISOR = 20.0
+#: the size grows linearly from h_surface at a particle surface to h_far at the distance
+#: GRADING_RADII * R (a fixed geometric distance, so that scaling h_surface and h_far together
+#: refines the whole mesh uniformly, as a convergence study needs) ...
+GRADING_RADII = 3.0
+#: ... unless that makes the size grow faster than MAX_SLOPE (dh / dd)
+MAX_SLOPE = 0.5
+#: element size at the pressure-pin corner relative to h_far (1 = no corner refinement)
+CORNER_RATIO = 0.1
+#: refuse meshes estimated to have more triangles than this (memory/time guard)
+MAX_ELEMENTS = 3_000_000
+
+
+def _dist_max(radius, h, h_far):
+    return max(GRADING_RADII * radius, (h_far - h) / MAX_SLOPE, 1e-12)
+
+
+def estimate_elements(scene, hs, h_far):
+    """Rough number of triangles of the graded mesh (area / (sqrt(3)/4 h^2), integrated over
+    the graded annuli plus the far field)."""
+    k = math.sqrt(3.0) / 4.0
+    far = scene.area / (k * h_far ** 2)
+    n = far
+    for p, h in zip(scene.particles, hs):
+        dmax = _dist_max(p.radius, h, h_far)
+        d = np.linspace(0.0, dmax, 401)
+        hd = h + (h_far - h) * d / dmax
+        ring = 2 * math.pi * (p.radius + d)
+        n += np.trapezoid(ring * (1.0 / (k * hd ** 2) - 1.0 / (k * h_far ** 2)), d)
+    return float(n)
+
+
+@dataclass
+class BfmMesh:
+    """A curved NGSolve mesh of the fluid domain and its bookkeeping.
+
+    Attributes
+    ----------
+    mesh : ngsolve.Mesh
+        With the isoparametric circle deformation already set.
+    deformation : ngsolve.GridFunction
+        The deformation field (kept alive here; NGSolve holds only a reference).
+    h_surface, h_far : list of float / float
+        Element size at each particle surface and far away.
+    geom_order : int
+    corner_vertex : int
+        Vertex number of the pressure-pin corner ``scene.pressure_point``.
+    n_vertices, n_elements : int
+    time : float
+        Wall seconds for gmsh + netgen import + curving.
+    """
+
+    mesh: object
+    deformation: object
+    h_surface: List[float]
+    h_far: float
+    geom_order: int
+    corner_vertex: int
+    n_vertices: int
+    n_elements: int
+    time: float
+    info: dict = field(default_factory=dict)
+
+
+def resolve_sizes(scene, h_surface=None, h_far=None):
+    """Mesh sizes per particle surface and far away, validated.
+
+    Parameters
+    ----------
+    scene : fdm.scene.Scene
+    h_surface : float, sequence of float or None
+        Element size on the particle surfaces; None gives ``R_i / 10`` for each particle.
+    h_far : float or None
+        Element size away from the particles; None gives ``min(Lx, Ly) / 20``.
+
+    Returns
+    -------
+    (list of float, float)
+
+    Raises
+    ------
+    SceneError
+        A size is not a finite positive number, or there are fewer sizes than particles.
+    """
+    hx, hy = scene.domain.half
+    if h_far is None:
+        h_far = 2.0 * min(hx, hy) / FAR_DIVISOR
+    if isinstance(h_far, bool) or not isinstance(h_far, (int, float, np.floating, np.integer)) \
+            or not math.isfinite(h_far) or h_far <= 0:
+        raise SceneError(f"h_far must be a finite positive number, got {h_far!r}")
+    radii = [p.radius for p in scene.particles]
+    if h_surface is None:
+        hs = [r / SURFACE_DIVISOR for r in radii]
+    elif np.ndim(h_surface) == 0:
+        hs = [h_surface] * len(radii)
+    else:
+        hs = list(h_surface)
+        if len(hs) != len(radii):
+            raise SceneError(f"h_surface has {len(hs)} entries for {len(radii)} particles")
+    for v in hs:
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
+                or not math.isfinite(v) or v <= 0:
+            raise SceneError(f"h_surface must be finite positive number(s), got {h_surface!r}")
+    hs = [float(min(v, h_far)) for v in hs]
+    n_est = estimate_elements(scene, hs, float(h_far))
+    if n_est > MAX_ELEMENTS:
+        raise SceneError(f"h_surface={h_surface!r}, h_far={h_far!r} would give about {n_est:.3g} triangles, "
+                         f"too many (limit {MAX_ELEMENTS})")
+    return hs, float(h_far)
+
+
+def _gmsh_mesh(scene, hs, h_far):
+    """Run gmsh; return node coordinates (n, 2), triangles (m, 3), and segments per boundary."""
+    import gmsh
+
+    hx, hy = scene.domain.half
+    own = not gmsh.isInitialized()
+    if own:
+        gmsh.initialize(readConfigFiles=False, interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("bfm_reference")
+        occ = gmsh.model.occ
+        rect = occ.addRectangle(-hx, -hy, 0.0, 2 * hx, 2 * hy)
+        disks = [occ.addDisk(p.centre[0], p.centre[1], 0.0, p.radius, p.radius) for p in scene.particles]
+        if disks:
+            out, _ = occ.cut([(2, rect)], [(2, d) for d in disks])
+        else:
+            out = [(2, rect)]
+        occ.synchronize()
+        if len(out) != 1:
+            raise SceneError(f"gmsh: the fluid domain is not one connected surface ({len(out)} pieces)")
+        curves = [c[1] for c in gmsh.model.getBoundary(out, oriented=False)]
+        # classify curves: a particle's circle has its centre of mass at X_i and length 2 pi R_i
+        owner = {}
+        for c in curves:
+            com = np.array(occ.getCenterOfMass(1, c)[:2])
+            length = occ.getMass(1, c)
+            for i, p in enumerate(scene.particles):
+                if abs(length - 2 * math.pi * p.radius) < 1e-7 * max(1.0, p.radius) and \
+                        np.hypot(*(com - p.centre)) < 1e-7 * max(1.0, p.radius):
+                    owner[c] = i
+                    break
+        outer = [c for c in curves if c not in owner]
+        if len(owner) != len(scene.particles):
+            raise SceneError(f"gmsh: found {len(owner)} particle circles for {len(scene.particles)} particles")
+
+        fm = gmsh.model.mesh.field
+        thresholds = []
+        for h in sorted(set(hs)):
+            cl = [c for c, i in owner.items() if hs[i] == h]
+            dist = fm.add("Distance")
+            fm.setNumbers(dist, "CurvesList", cl)
+            r_min = min(scene.particles[owner[c]].radius for c in cl)
+            fm.setNumber(dist, "Sampling", max(100, int(math.ceil(4 * 2 * math.pi * r_min / h))))
+            th = fm.add("Threshold")
+            fm.setNumber(th, "InField", dist)
+            fm.setNumber(th, "SizeMin", h)
+            fm.setNumber(th, "SizeMax", h_far)
+            fm.setNumber(th, "DistMin", 0.0)
+            fm.setNumber(th, "DistMax", _dist_max(r_min, h, h_far))
+            thresholds.append(th)
+        # refine towards the pressure-pin corner: p(corner) = 0 sets the level of every isotropic
+        # stress part, and the corner value of p is the least accurate one (Stokes corner flow)
+        corner_pts = [tag for dim, tag in gmsh.model.getEntities(0)
+                      if np.hypot(*(np.array(gmsh.model.getValue(0, tag, [])[:2]) - scene.pressure_point)) < 1e-9]
+        if corner_pts and CORNER_RATIO < 1.0:
+            hc = CORNER_RATIO * h_far
+            dist = fm.add("Distance")
+            fm.setNumbers(dist, "PointsList", corner_pts)
+            th = fm.add("Threshold")
+            fm.setNumber(th, "InField", dist)
+            fm.setNumber(th, "SizeMin", hc)
+            fm.setNumber(th, "SizeMax", h_far)
+            fm.setNumber(th, "DistMin", 0.0)
+            fm.setNumber(th, "DistMax", (h_far - hc) / MAX_SLOPE)
+            thresholds.append(th)
+        if thresholds:
+            mn = fm.add("Min")
+            fm.setNumbers(mn, "FieldsList", thresholds)
+            fm.setAsBackgroundMesh(mn)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", h_far)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", min(hs) if hs else h_far)
+        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0 if thresholds else 1)
+        gmsh.option.setNumber("Mesh.Algorithm", 6)
+        gmsh.model.mesh.generate(2)
+
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        coords = np.asarray(coords).reshape(-1, 3)[:, :2]
+        tags = np.asarray(tags, dtype=np.int64)
+        index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+        index[tags] = np.arange(len(tags))
+        etypes, _, enodes = gmsh.model.mesh.getElements(2, out[0][1])
+        tri = None
+        for et, en in zip(etypes, enodes):
+            if et == 2:
+                tri = index[np.asarray(en, dtype=np.int64)].reshape(-1, 3)
+            else:
+                raise SceneError(f"gmsh produced 2D elements of type {et}; expected 3-node triangles")
+        if tri is None or len(tri) == 0:
+            raise SceneError("gmsh produced no triangles")
+
+        def segments(curve_list):
+            s = []
+            for c in curve_list:
+                et, _, en = gmsh.model.mesh.getElements(1, c)
+                s.append(index[np.asarray(en[0], dtype=np.int64)].reshape(-1, 2))
+            return np.vstack(s)
+
+        segs = {"outer": segments(outer)}
+        for i in range(len(scene.particles)):
+            segs[f"p{i}"] = segments([c for c, j in owner.items() if j == i])
+        return coords, tri, segs
+    except SceneError:
+        raise
+    except Exception as exc:  # gmsh raises plain Exception with its log message
+        raise SceneError(f"gmsh failed to mesh the scene: {exc}") from exc
+    finally:
+        try:
+            gmsh.model.remove()
+        except Exception:
+            pass
+        if own:
+            gmsh.finalize()
+
+
+def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
+    """Mesh the fluid domain of `scene` and curve its circles to order `geom_order`.
+
+    Parameters
+    ----------
+    scene : fdm.scene.Scene
+    h_surface, h_far : see `resolve_sizes`
+    geom_order : int
+        Polynomial order of the isoparametric geometry (>= 2; the solver uses the velocity order).
+
+    Returns
+    -------
+    BfmMesh
+
+    Raises
+    ------
+    SceneError
+        Invalid sizes or a gmsh failure.
+    """
+    import netgen.meshing as nm
+    import ngsolve as ng
+
+    t0 = time.perf_counter()
+    hs, hf = resolve_sizes(scene, h_surface, h_far)
+    coords, tri, segs = _gmsh_mesh(scene, hs, hf)
+    t_gmsh = time.perf_counter() - t0
+
+    # counter-clockwise triangles for netgen
+    v = coords[tri]
+    det = (v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1]) - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0])
+    if np.any(det == 0):
+        raise SceneError("gmsh produced degenerate triangles")
+    tri = np.where((det < 0)[:, None], tri[:, [0, 2, 1]], tri)
+
+    ngm = nm.Mesh(dim=2)
+    pts = np.zeros((len(coords), 3))
+    pts[:, :2] = coords
+    ngm.AddPoints(pts)
+    ngm.Add(nm.FaceDescriptor(surfnr=1, domin=1, bc=1))
+    ngm.SetMaterial(1, "fluid")
+    ngm.AddElements(dim=2, index=1, data=np.ascontiguousarray(tri, dtype=np.int32), base=0)
+    for k, (name, s) in enumerate(segs.items(), start=1):
+        ngm.AddElements(dim=1, index=k, data=np.ascontiguousarray(s, dtype=np.int32), base=0)
+        ngm.SetBCName(k - 1, name)
+    mesh = ng.Mesh(ngm)
+
+    # isoparametric circles
+    Vd = ng.VectorH1(mesh, order=geom_order)
+    defo = ng.GridFunction(Vd)
+    if scene.particles:
+        X = ng.CF((ng.x, ng.y))
+        cfs = {}
+        for i, p in enumerate(scene.particles):
+            c = ng.CF(p.centre)
+            r = X - c
+            cfs[f"p{i}"] = c + p.radius / ng.Norm(r) * r - X
+        defo.Set(mesh.BoundaryCF(cfs, default=ng.CF((0.0, 0.0))),
+                 definedon=mesh.Boundaries("|".join(cfs)))
+        mask = np.zeros(Vd.ndof, dtype=bool)
+        for name in cfs:
+            mask |= np.array(Vd.GetDofs(mesh.Boundaries(name)), dtype=bool)
+        defo.vec.FV().NumPy()[~mask] = 0.0
+    mesh.SetDeformation(defo)
+
+    px, py = scene.pressure_point
+    corner = int(np.argmin(np.hypot(coords[:, 0] - px, coords[:, 1] - py)))
+    if np.hypot(coords[corner, 0] - px, coords[corner, 1] - py) > 1e-9 * max(scene.domain.half):
+        raise SceneError(f"no mesh vertex at the pressure point {scene.pressure_point}")
+
+    area_exact = scene.area - sum(math.pi * p.radius ** 2 for p in scene.particles)
+    area = ng.Integrate(ng.CF(1.0), mesh, order=2 * geom_order + 2)
+    elapsed = time.perf_counter() - t0
+    log.info("bfm mesh: %d vertices, %d triangles, gmsh %.3fs, total %.3fs, area error %.2e",
+             len(coords), len(tri), t_gmsh, elapsed, area - area_exact)
+    return BfmMesh(mesh=mesh, deformation=defo, h_surface=hs, h_far=hf, geom_order=geom_order,
+                   corner_vertex=corner, n_vertices=len(coords), n_elements=len(tri), time=elapsed,
+                   info={"gmsh_time": t_gmsh, "area_error": float(area - area_exact)})

@@ -1,0 +1,195 @@
+"""Mesh-convergence study of the boundary-fitted reference (`bfm_reference`) for the paper's
+Section 5 test: one fixed disk R = 0.05 at the centre of the unit box, eps = 0.5, eta = 1,
+Eq. (5) on the box, p = 0 at the bottom-left corner. Bulk stress per Eqs. (21)-(22).
+
+Writes ``reports/bfm_reference.md`` (tables; the producing command at the top) and
+``reports/bfm_convergence.png``.
+
+Usage::
+
+    .venv/bin/python reports/bfm_convergence.py [--quick]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+
+import bfm_reference  # noqa: E402
+import fdm.exact as exact  # noqa: E402
+from fdm.scene import Box, Particle, Scene  # noqa: E402
+from fdm.scenes import paper_single  # noqa: E402
+
+R = 0.05
+FAR_OVER_SURFACE = 10.0  # h_far = 10 h_surface (the default pair R/10, L/20 is level d = 10)
+STUDY = {2: (4, 8, 16, 32, 64), 3: (4, 8, 16, 32), 4: (4, 8, 16, 32)}
+QUICK = {2: (4, 8, 16, 32), 3: (4, 8, 16, 32), 4: (4, 8, 16)}
+EXACT = {2: (4, 8, 16), 3: (4, 8, 16)}
+COMPONENTS = (("bulk", "xx"), ("bulk", "yy"), ("bulk", "xy"), ("fluid", "xx"), ("fluid", "yy"),
+              ("particle", "xx"), ("particle", "yy"))
+IDX = {"xx": (0, 0), "yy": (1, 1), "xy": (0, 1)}
+
+
+def value(res, part, comp):
+    return float(getattr(res, f"{part}_stress")[IDX[comp]])
+
+
+def run_paper(levels):
+    scene = paper_single()
+    rows = []
+    for order, divs in levels.items():
+        for d in divs:
+            hs = R / d
+            res = bfm_reference.solve(scene, h_surface=hs, h_far=FAR_OVER_SURFACE * hs, order=order)
+            rows.append((order, d, hs, res))
+            print(f"P{order} R/{d}: ndof {res.info['ndof']}, particle_xx {res.particle_stress[0, 0]:.10f}, "
+                  f"total {res.timings['total']:.2f}s", flush=True)
+    return rows
+
+
+def run_exact(levels):
+    scene = Scene(domain=Box(), particles=(Particle(centre=(0.0, 0.0), radius=R),), eps=0.5,
+                  boundary_velocity=exact.ExactStrainBC(eps=0.5, a=R))
+    S = exact.stresslet(0.5, R, 1.0)
+    rows = []
+    for order, divs in levels.items():
+        for d in divs:
+            hs = R / d
+            sol = bfm_reference.solve_fields(scene, h_surface=hs, h_far=4 * hs, order=order)
+            err = bfm_reference.exact_errors(sol, 0.5, R, 1.0)
+            res = sol.result
+
+            def dev(s):
+                return s - 0.5 * np.trace(s) * np.eye(2)
+
+            ev = np.max(np.abs(dev(res.particle_stress) - S)) / np.max(np.abs(S))
+            ed = np.max(np.abs(dev(res.info["particle_stress_direct"]) - S)) / np.max(np.abs(S))
+            rows.append((order, d, hs, res.info["ndof"], err["u_l2"], err["p_l2"], ev, ed, res.timings["total"]))
+            print(f"exact P{order} a/{d}: u {err['u_l2']:.3e} p {err['p_l2']:.3e} S var {ev:.2e} dir {ed:.2e}", flush=True)
+    return rows
+
+
+def rates(h, e):
+    out = [""]
+    for i in range(1, len(h)):
+        out.append(f"{np.log(e[i - 1] / e[i]) / np.log(h[i - 1] / h[i]):.2f}")
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer/coarser levels")
+    args = ap.parse_args(argv)
+    cmd = ".venv/bin/python reports/bfm_convergence.py" + (" --quick" if args.quick else "")
+    t_start = time.perf_counter()
+    rows = run_paper(QUICK if args.quick else STUDY)
+    ex = run_exact(EXACT)
+
+    # reference: finest level of the highest order; error estimate from its two finest levels
+    # and from the finest level of the next lower order
+    top = max(r[0] for r in rows)
+    tops = [r for r in rows if r[0] == top]
+    fin, prev = tops[-1][3], tops[-2][3]
+    lower = [r for r in rows if r[0] == top - 1][-1][3]
+    ref = {pc: value(fin, *pc) for pc in COMPONENTS}
+    est = {pc: max(abs(value(fin, *pc) - value(prev, *pc)), abs(value(fin, *pc) - value(lower, *pc)))
+           for pc in COMPONENTS}
+
+    L = []
+    L.append("# Boundary-fitted reference for the paper's Section 5 test\n")
+    L.append(f"Produced by:\n\n```\n{cmd}\n```\n")
+    L.append("Test: one fixed disk R = 0.05 at the centre of the unit box, eps = 0.5, eta = 1, Eq. (5) "
+             "on the box, p = 0 at the bottom-left corner. gmsh mesh graded from h_surface on the circle to "
+             f"h_far = {FAR_OVER_SURFACE:g} h_surface (at 3R from the surface), isoparametric circle of the "
+             "velocity order, Taylor-Hood P_k-P_(k-1), NGSolve direct solver "
+             f"({fin.info['inverse']}). Particle stress from the variational (residual) traction "
+             "(1/A) sum int (sigma.n) x ds, n out of the particle; fluid stress (1/A) int_fluid sigma; "
+             "bulk = fluid + particle (Eqs. 21-22), A = 1.\n")
+    L.append("## Converged values\n")
+    L.append(f"Reference = P{top} at h_surface = R/{tops[-1][1]}; error estimate = max(|change from R/"
+             f"{tops[-2][1]}|, |difference to P{top - 1} R/{[r for r in rows if r[0] == top - 1][-1][1]}|).\n")
+    L.append("| quantity | value | error estimate |")
+    L.append("|---|---|---|")
+    for pc in COMPONENTS:
+        L.append(f"| {pc[0]} {pc[1]} | {ref[pc]:.10f} | {est[pc]:.1e} |")
+    L.append(f"| particle xx direct sigma.n (cross-check) | {fin.info['particle_stress_direct'][0, 0]:.10f} | |")
+    L.append(f"| 2 eta <D> - 2 eta E (max abs) | {fin.info['two_eta_D_minus_two_eta_E']:.1e} | |")
+    L.append(f"| Einstein 4 pi eta R^2 eps / A | {4 * np.pi * R ** 2 * 0.5:.10f} | |")
+    L.append("")
+    L.append("## Levels\n")
+    L.append("Errors are relative to the reference above (particle xx: |value - ref| / ref). "
+             "Times in seconds (mesh = gmsh + import + curving).\n")
+    L.append("| order | h_surface | ndof | bulk xx | bulk yy | bulk xy | fluid xx | particle xx | particle yy "
+             "| rel err particle xx | direct sigma.n rel err | mesh | assemble | solve | post | total |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    five_digit = None
+    for order, d, hs, res in rows:
+        e = abs(value(res, "particle", "xx") - ref[("particle", "xx")]) / abs(ref[("particle", "xx")])
+        ed = abs(res.info["particle_stress_direct"][0, 0] - ref[("particle", "xx")]) / abs(ref[("particle", "xx")])
+        t = res.timings
+        if e < 1e-5 and res is not fin and (five_digit is None or t["total"] < five_digit[2]):
+            five_digit = (order, d, t["total"], e)
+        L.append(f"| P{order} | R/{d} | {res.info['ndof']} | {res.bulk_stress[0, 0]:.8f} | {res.bulk_stress[1, 1]:.8f} "
+                 f"| {res.bulk_stress[0, 1]:.1e} | {res.fluid_stress[0, 0]:.8f} | {res.particle_stress[0, 0]:.8f} "
+                 f"| {res.particle_stress[1, 1]:.8f} | {e:.1e} | {ed:.1e} | {t['mesh']:.2f} | {t['assemble']:.2f} "
+                 f"| {t['solve']:.2f} | {t['post']:.2f} | {t['total']:.2f} |")
+    L.append("")
+    if five_digit:
+        L.append(f"Cheapest level with 5-digit particle contribution (rel. err < 1e-5): P{five_digit[0]} at "
+                 f"h_surface = R/{five_digit[1]}, {five_digit[2]:.2f} s total (error {five_digit[3]:.1e}).\n")
+    L.append("## Exact solution (cylinder in unbounded strain, `fdm.exact`)\n")
+    L.append("Fixed disk a = 0.05 at the origin of the unit box, Dirichlet data = exact velocity; h_far = 4 "
+             "h_surface. Pressure compared up to a constant (mean-free). S error: max |dev(particle stress) - "
+             "S/A| / max|S|, variational vs direct sigma.n quadrature.\n")
+    L.append("| order | h_surface | ndof | u L2 | rate | p L2 | rate | S err variational | S err direct | time |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|")
+    for order in EXACT:
+        sub = [r for r in ex if r[0] == order]
+        h = [r[2] for r in sub]
+        ru, rp = rates(h, [r[4] for r in sub]), rates(h, [r[5] for r in sub])
+        for r, a_, b_ in zip(sub, ru, rp):
+            L.append(f"| P{r[0]} | a/{r[1]} | {r[3]} | {r[4]:.3e} | {a_} | {r[5]:.3e} | {b_} | {r[6]:.1e} | {r[7]:.1e} | {r[8]:.2f} |")
+        fit_u = np.polyfit(np.log(h), np.log([r[4] for r in sub]), 1)[0]
+        fit_p = np.polyfit(np.log(h), np.log([r[5] for r in sub]), 1)[0]
+        L.append(f"| P{order} fitted order | | | | {fit_u:.2f} | | {fit_p:.2f} | | | |")
+    L.append("")
+    L.append(f"Total script time {time.perf_counter() - t_start:.1f} s (2-core machine).\n")
+    with open(os.path.join(HERE, "bfm_reference.md"), "w") as f:
+        f.write("\n".join(L))
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for order in sorted({r[0] for r in rows}):
+        sub = [r for r in rows if r[0] == order and r[3] is not fin]
+        nd = [r[3].info["ndof"] for r in sub]
+        e = [abs(value(r[3], "particle", "xx") - ref[("particle", "xx")]) / ref[("particle", "xx")] for r in sub]
+        ed = [abs(r[3].info["particle_stress_direct"][0, 0] - ref[("particle", "xx")]) / ref[("particle", "xx")] for r in sub]
+        tt = [r[3].timings["total"] for r in sub]
+        ax[0].loglog(nd, e, "o-", label=f"P{order} variational")
+        ax[0].loglog(nd, ed, "x--", label=f"P{order} direct")
+        ax[1].loglog(tt, e, "o-", label=f"P{order}")
+    ax[0].set_xlabel("ndof")
+    ax[0].set_ylabel("rel. error particle stress xx")
+    ax[1].set_xlabel("total time [s]")
+    ax[1].set_ylabel("rel. error particle stress xx")
+    for a_ in ax:
+        a_.grid(True, which="both", alpha=0.3)
+        a_.legend(fontsize=7)
+    fig.suptitle("BFM reference, paper Section 5 test (vs finest highest-order level)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "bfm_convergence.png"), dpi=120)
+    print(f"wrote reports/bfm_reference.md and reports/bfm_convergence.png in {time.perf_counter() - t_start:.1f}s")
+
+
+if __name__ == "__main__":
+    main()
