@@ -122,6 +122,16 @@ def main(argv=None):
     p.set_defaults(fn=cmd_demo)
     p = sub.add_parser("backends", help="list linear solver backends")
     p.set_defaults(fn=cmd_backends)
+    # subcommands owned by other modules: `fdm run` (fdm/run.py), `fdm case` / `fdm report` (cases/)
+    from .run import add_commands as add_run_commands
+
+    add_run_commands(sub)
+    try:
+        import cases
+    except ImportError:  # cases/ is not installed with a wheel, only in a checkout
+        cases = None
+    if cases is not None:
+        cases.add_commands(sub)
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     try:
