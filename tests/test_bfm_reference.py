@@ -190,9 +190,14 @@ class _Source:
 
 
 def test_converged_paper_reference(paper):
+    """The cached reference (P4, R/8) agrees with an independent discretisation computed here
+    (P3 on a twice finer mesh, R/16): reports/bfm_reference.md measured relative errors
+    7.5e-8 and 1.3e-8 against P4 R/32, so they must agree to ~1e-7 relative."""
     ref = bfm_reference.converged_paper_reference()
     np.testing.assert_allclose(ref.particle_stress, paper.particle_stress, atol=1e-5)
-    assert abs(ref.particle_stress[0, 0] - 0.01621715) < 1e-8
+    R = 0.05
+    other = bfm_reference.solve(paper_single(), h_surface=R / 16, h_far=10 * R / 16, order=3)
+    assert abs(ref.particle_stress[0, 0] - other.particle_stress[0, 0]) < 2e-7 * abs(other.particle_stress[0, 0])
     assert ref.info["order"] == 4
 
 
