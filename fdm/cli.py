@@ -126,6 +126,9 @@ def main(argv=None):
     from .run import add_commands as add_run_commands
 
     add_run_commands(sub)
+    from .sweep import add_commands as add_sweep_commands
+
+    add_sweep_commands(sub)
     try:
         import cases
     except ImportError:  # cases/ is not installed with a wheel, only in a checkout

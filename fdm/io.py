@@ -80,15 +80,20 @@ def scene_from_dict(d):
                  allow_overlap=bool(comp.get("allow_overlap", False)), backend=comp.get("backend"))
 
 
-def read_scene(path):
-    """Read and validate a TOML scene file."""
+def load_toml(path, what="scene"):
+    """Read a TOML file; a missing or malformed file raises SceneError naming `what`."""
     try:
         with open(path, "rb") as f:
-            d = tomllib.load(f)
+            return tomllib.load(f)
     except FileNotFoundError:
-        raise SceneError(f"scene file {path!r} not found") from None
+        raise SceneError(f"{what} file {str(path)!r} not found") from None
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"scene file {path!r} is not valid TOML: {exc}") from None
+        raise SceneError(f"{what} file {str(path)!r} is not valid TOML: {exc}") from None
+
+
+def read_scene(path):
+    """Read and validate a TOML scene file."""
+    d = load_toml(path, "scene")
     try:
         return scene_from_dict(d)
     except TypeError as exc:  # wrong value types reaching the dataclasses

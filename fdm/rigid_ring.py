@@ -28,8 +28,56 @@ class Ring:
     offsets: np.ndarray
 
 
-def ring(scene):
-    """Collocation points of every particle of `scene` (vectorised over points)."""
+def ring(scene, drop_covered=False, min_keep=3):
+    """Collocation points of every particle of `scene` (vectorised over points).
+
+    Parameters
+    ----------
+    scene : fdm.Scene
+    drop_covered : bool
+        Contact treatment for overlapping particles (dynamics, Section 7: "the overlapping
+        leads to a single bigger particle"): drop every point of particle i that lies strictly
+        inside another particle j (|x_k - X_j| < R_j (1 - 1e-9)). Constraining the fluid at such a
+        point to particle i's rigid motion would pull the interior of j, which is covered by
+        j's own ring; dropping it leaves the ring of the union of the two disks. A particle that
+        would keep fewer than `min_keep` points keeps all of them (its rigid unknowns need
+        rows). Without overlaps the result is the same as with False.
+    min_keep : int
+
+    Returns
+    -------
+    Ring
+    """
+    rg = _ring_all(scene)
+    if not drop_covered or len(scene.particles) < 2:
+        return rg
+    keep = ~covered(scene, rg)
+    n = len(scene.particles)
+    kept = np.bincount(rg.owner, weights=keep, minlength=n)
+    keep |= (kept < min_keep)[rg.owner]
+    if keep.all():
+        return rg
+    owner = rg.owner[keep]
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=n))])
+    return Ring(points=rg.points[keep], owner=owner, offsets=offsets)
+
+
+def covered(scene, rg):
+    """Boolean mask of the points of `rg` that lie strictly inside a particle other than their
+    owner (only pairs of overlapping particles are examined)."""
+    c, r = scene.centres, scene.radii
+    d = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
+    ov = d < r[:, None] + r[None, :]
+    np.fill_diagonal(ov, False)
+    out = np.zeros(rg.points.shape[0], dtype=bool)
+    for i, j in zip(*np.nonzero(ov)):
+        sl = slice(rg.offsets[i], rg.offsets[i + 1])
+        q = rg.points[sl]
+        out[sl] |= np.hypot(q[:, 0] - c[j, 0], q[:, 1] - c[j, 1]) < r[j] * (1.0 - 1e-9)
+    return out
+
+
+def _ring_all(scene):
     n = len(scene.particles)
     ncs = np.array([scene.nc_of(i) for i in range(n)], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(ncs)])

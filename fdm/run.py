@@ -1,5 +1,249 @@
-"""Production runs of suspension dynamics (issue 5). `add_commands` registers `fdm run`."""
+"""Production runs of suspension dynamics (issue 5): ``fdm run CASE.toml [--resume] [--steps N]``.
+
+A case file is a scene file (`fdm.io`) plus a ``[run]`` table::
+
+    [run]
+    name = "suspension_150"
+    dt = 0.05                 # time step (Eqs. 19-20)
+    n_steps = 2000            # total number of configurations (--steps overrides)
+    checkpoint_every = 10     # steps between checkpoints (and CSV flushes)
+    snapshot_every = 100      # steps between VTK snapshots (0 = none)
+    seed = 1                  # relocation RNG (initial positions: the [random] table's seed)
+    output = "reports/suspension_150"     # series.csv, checkpoint.npz, PNG plots (small)
+    snapshots = "out/suspension_150"      # VTK files (large, not committed); "" = none
+    report = "reports/suspension_150.md"  # summary report ("" = none)
+    max_draws = 1000          # relocation draws before giving up (SceneError)
+    plots = true
+    repulsion_range = 0.0     # Glowinski-type short-range repulsion (0 = off, as the paper)
+    repulsion_stiffness = 1.0
+
+Relative paths are relative to the current directory. Outputs: ``series.csv`` (one row per
+configuration n, every quantity of `measure`), ``checkpoint.npz`` (`fdm.checkpoint`), VTK
+snapshots ``step_NNNNNN.vtu`` (velocity and pressure at the mesh vertices, region tags), the
+PNG plots and the report (`fdm.suspension_report`). ``--resume`` continues from the last
+checkpoint: rows after it are dropped from the CSV and recomputed, so the trajectory and the
+series are those of an uninterrupted run. "The same" means to round-off: the checkpoint restores
+bit-identical state, but threaded PARDISO is not bitwise reproducible from one call to the next
+(~1e-15), so two uninterrupted runs differ at that level too (and, the dynamics being chaotic,
+such differences grow over thousands of steps; statistics are unaffected).
+"""
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import time
+
+import numpy as np
+
+from . import checkpoint
+from .dynamics import Dynamics, State, overlaps
+from .errors import SceneError
+from .io import scene_from_dict
+from .region import area_fraction, half_A, neighbour_distances, region_stress
+
+log = logging.getLogger(__name__)
+
+RUN_KEYS = {"name": None, "dt": 0.05, "n_steps": 100, "checkpoint_every": 10, "snapshot_every": 0, "seed": 0,
+            "output": None, "snapshots": "", "report": "", "max_draws": 1000, "plots": True, "backend": None,
+            "repulsion_range": 0.0, "repulsion_stiffness": 1.0}
+
+COLUMNS = ["step", "t", "strain", "phi", "n_A", "n_int", "n_cint", "n_cext", "sxx", "syy", "sxy", "syx",
+           "eps_eff", "eta_r", "p_mean", "d_h", "d_v", "relocations", "clamps", "n_overlap", "min_gap",
+           "n_dropped", "residual", "t_ring", "t_system", "t_factor", "t_solve", "t_bulk", "t_measure", "t_step"]
+TIMING = [c for c in COLUMNS if c.startswith("t_")] + ["residual"]
+
+
+class Case:
+    """A parsed case file: the scene and the run options."""
+
+    def __init__(self, scene, run, path=None):
+        self.scene, self.run, self.path = scene, run, path
+
+
+def case_from_dict(d, path=None):
+    """Build a `Case` from the dict of a case file (scene part by `fdm.io.scene_from_dict`)."""
+    d = dict(d)
+    run = dict(d.pop("run", {}))
+    bad = set(run) - set(RUN_KEYS)
+    if bad:
+        raise SceneError(f"unknown key(s) {sorted(bad)} in [run]; allowed: {sorted(RUN_KEYS)}")
+    opts = {**RUN_KEYS, **run}
+    if opts["name"] is None:
+        opts["name"] = os.path.splitext(os.path.basename(path))[0] if path else "run"
+    if opts["output"] is None:
+        opts["output"] = os.path.join("out", opts["name"])
+    for k in ("n_steps", "checkpoint_every"):
+        if int(opts[k]) < 1:
+            raise SceneError(f"[run] {k} must be a positive integer, got {opts[k]!r}")
+    if float(opts["dt"]) <= 0:
+        raise SceneError(f"[run] dt must be positive, got {opts['dt']!r}")
+    return Case(scene_from_dict(d), opts, path)
+
+
+def read_case(path):
+    """Read a TOML case file."""
+    from .io import load_toml
+
+    d = load_toml(path, "case")
+    return case_from_dict(d, path)
+
+
+def measure(res, state):
+    """Every per-configuration quantity of Section 6.2 / 7 for configuration `state` solved in
+    `res` (one CSV row, dict in `COLUMNS` order)."""
+    t0 = time.perf_counter()
+    scene = res.scene
+    half = half_A(scene.domain)
+    rs = region_stress(res)
+    c = state.centres
+    dh, dv = neighbour_distances(c, half)
+    nov, gap = overlaps(c, scene.radii)
+    cin = (np.abs(c[:, 0]) < half[0]) & (np.abs(c[:, 1]) < half[1])
+    s, tm = rs.stress, res.timings
+    row = {"step": state.step, "t": state.t, "strain": scene.eps * state.t,
+           "phi": area_fraction(c, scene.radii, half), "n_A": int(cin.sum()), "n_int": rs.n_int,
+           "n_cint": rs.n_cint, "n_cext": rs.n_cext, "sxx": s[0, 0], "syy": s[1, 1], "sxy": s[0, 1], "syx": s[1, 0],
+           "eps_eff": rs.eps_eff, "eta_r": rs.eta_r, "p_mean": rs.p_mean, "d_h": dh, "d_v": dv,
+           "relocations": state.relocations, "clamps": state.clamps, "n_overlap": nov, "min_gap": gap,
+           "n_dropped": res.info.get("n_dropped", 0), "residual": res.residual, "t_ring": tm.get("ring", 0.0),
+           "t_system": tm.get("system", 0.0), "t_factor": tm.get("factor", 0.0), "t_solve": tm.get("solve", 0.0),
+           "t_bulk": tm.get("bulk_stress", 0.0)}
+    row["t_measure"] = time.perf_counter() - t0
+    return row
+
+
+def _fmt(v):
+    return repr(int(v)) if isinstance(v, (int, np.integer)) else repr(float(v))
+
+
+def read_series(path):
+    """The CSV time series as a dict of float arrays (complete rows only)."""
+    with open(path) as f:
+        head = f.readline().strip().split(",")
+        rows = [ln.strip().split(",") for ln in f]
+    rows = [r for r in rows if len(r) == len(head)]
+    arr = np.array(rows, dtype=float).reshape(-1, len(head))
+    return {k: arr[:, i] for i, k in enumerate(head)}
+
+
+def _truncate_series(path, step):
+    """Keep the header and the complete rows with step < `step` (resume after a kill)."""
+    with open(path) as f:
+        lines = f.readlines()
+    n = len(lines[0].split(","))
+    keep = [lines[0]] + [ln for ln in lines[1:] if ln.endswith("\n") and len(ln.split(",")) == n
+                         and int(ln.split(",", 1)[0]) < step]
+    with open(path, "w") as f:
+        f.writelines(keep)
+    if len(keep) - 1 != step:
+        raise SceneError(f"time series {path!r} has {len(keep) - 1} rows before checkpoint step {step}")
+
+
+def write_vtk(res, path, state=None):
+    """VTK snapshot (meshio): velocity and pressure at the mesh vertices, region tag per cell,
+    and the particle centres/radii as field data."""
+    import meshio
+
+    fs = res.fields["fixed"]
+    m = fs.grid.mesh
+    u, p = res.fields["u"], res.fields["p"]
+    pts = np.column_stack([m.p.T, np.zeros(m.p.shape[1])])
+    vel = u[fs.basis_u.nodal_dofs].T
+    pv = p[fs.basis_p.nodal_dofs[0]]
+    reg = np.searchsorted(np.array(["A", "B", "C"]), fs.grid.region)
+    fd = {}
+    if state is not None:
+        fd = {"centres": state.centres, "radii": res.scene.radii, "time": np.array([state.t])}
+    meshio.Mesh(pts, [("quad", m.t.T)], point_data={"velocity": np.column_stack([vel, np.zeros(len(vel))]),
+                                                    "pressure": pv},
+                cell_data={"region": [reg]}, field_data=fd).write(path)
+
+
+def _hms(s):
+    s = int(max(s, 0))
+    return f"{s // 3600}h{s % 3600 // 60:02d}m{s % 60:02d}s"
+
+
+def run_case(case, resume=False, steps=None, progress=True, on_step=None):
+    """Run (or resume) a case.
+
+    Parameters
+    ----------
+    case : Case or path
+    resume : continue from ``output/checkpoint.npz``
+    steps : total number of configurations (overrides ``[run] n_steps``)
+    progress : print one progress line per step to stderr
+    on_step : callable(step, row) called after each row is written (tests use it to stop a run)
+
+    Returns
+    -------
+    (State after the last step, path of the CSV series)
+    """
+    if not isinstance(case, Case):
+        case = read_case(case)
+    o = case.run
+    out = o["output"]
+    os.makedirs(out, exist_ok=True)
+    ck, csv = os.path.join(out, "checkpoint.npz"), os.path.join(out, "series.csv")
+    dyn = Dynamics(case.scene, float(o["dt"]), max_draws=int(o["max_draws"]), backend=o["backend"],
+                   repulsion_range=float(o["repulsion_range"]), repulsion_stiffness=float(o["repulsion_stiffness"]))
+    n_total = int(steps if steps is not None else o["n_steps"])
+    if resume:
+        state, meta = checkpoint.load(ck)
+        if meta.get("n_particles") != len(case.scene.particles) or meta.get("dt") != dyn.dt:
+            raise SceneError(f"checkpoint {ck!r} does not belong to this case ({meta})")
+        _truncate_series(csv, state.step)
+        log.info("resuming %s at step %d", o["name"], state.step)
+    else:
+        state = State.initial(case.scene.centres, [p.theta for p in case.scene.particles], seed=int(o["seed"]))
+        with open(csv, "w") as f:
+            f.write(",".join(COLUMNS) + "\n")
+    meta = {"name": o["name"], "n_particles": len(case.scene.particles), "dt": dyn.dt, "case": case.path}
+    snap = o["snapshots"] if int(o["snapshot_every"]) > 0 else ""
+    if snap:
+        os.makedirs(snap, exist_ok=True)
+    res, t_start, n0, times = None, time.perf_counter(), state.step, []
+    with open(csv, "a") as f:
+        while state.step < n_total:
+            t0 = time.perf_counter()
+            new, res = dyn.step(state)
+            row = measure(res, state)
+            row["t_step"] = time.perf_counter() - t0
+            f.write(",".join(_fmt(row[c]) for c in COLUMNS) + "\n")
+            f.flush()
+            if snap and state.step % int(o["snapshot_every"]) == 0:
+                write_vtk(res, os.path.join(snap, f"step_{state.step:06d}.vtu"), state)
+            times.append(row["t_step"])
+            if progress:
+                sps = float(np.mean(times[-20:]))
+                print(f"{o['name']}: step {state.step + 1}/{n_total} strain {row['strain']:.3f} "
+                      f"phi {row['phi']:.4f} eta_r {row['eta_r']:.4f} {sps:.2f} s/step "
+                      f"ETA {_hms(sps * (n_total - state.step - 1))}", file=sys.stderr, flush=True)
+            if on_step is not None:
+                on_step(state.step, row)
+            state = new
+            if state.step % int(o["checkpoint_every"]) == 0:
+                checkpoint.save(ck, state, meta)
+    checkpoint.save(ck, state, meta)
+    log.info("%s: %d steps in %.1f s", o["name"], state.step - n0, time.perf_counter() - t_start)
+    if o["plots"] or o["report"]:
+        from .suspension_report import finish
+
+        finish(case, read_series(csv), res, state)
+    return state, csv
+
+
+def cmd_run(args):
+    state, csv = run_case(args.case, resume=args.resume, steps=args.steps, progress=not args.quiet)
+    print(f"{state.step} steps, {state.relocations} relocations; series in {csv}")
 
 
 def add_commands(sub):
     """Register the run subcommands on the `fdm` CLI (argparse subparsers)."""
+    p = sub.add_parser("run", help="run (or resume) a suspension dynamics case (issue 5)")
+    p.add_argument("case", help="case file: a scene TOML with a [run] table")
+    p.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint")
+    p.add_argument("--steps", type=int, default=None, help="total number of steps (overrides [run] n_steps)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress line per step")
+    p.set_defaults(fn=cmd_run)

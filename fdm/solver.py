@@ -20,7 +20,8 @@ from .stress import domain_average, interior_integrals, multiplier_moment
 log = logging.getLogger(__name__)
 
 
-def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True):
+def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True, drop_covered=None,
+          external_force=None):
     """Solve the combined weak form (Eqs. 15-18) for one particle configuration.
 
     Parameters
@@ -34,6 +35,15 @@ def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True):
         Compute the fluid/particle split (interior integrals); None = ``'split' in scene.compute``.
     keep_fields : bool
         Keep u, p, lambda and the bases in ``result.fields``.
+    drop_covered : bool or None
+        Drop the collocation points of a particle that fall inside another one (contact
+        treatment of overlapping particles, see `fdm.rigid_ring.ring`); None = drop them when
+        ``scene.allow_overlap`` (a scene without overlaps is unaffected either way). The number
+        dropped is ``result.info['n_dropped']``.
+    external_force : (n_particles, 3) array or None
+        Non-hydrodynamic force and torque (F_x, F_y, T) on each particle (e.g. the short-range
+        repulsion of `fdm.dynamics.repulsion`); it enters the force/torque balance of the free
+        particles (Eqs. 13-14 become hydrodynamic + external = 0). Ignored for fixed particles.
 
     Returns
     -------
@@ -53,10 +63,14 @@ def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True):
     t["fixed_blocks"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    rg = ring(scene)
+    drop = scene.allow_overlap if drop_covered is None else bool(drop_covered)
+    rg = ring(scene, drop_covered=drop)
     t["ring"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     sysm = build_system(fs, scene, rg)
+    if external_force is not None and sysm.n_rigid:
+        f = np.asarray(external_force, float).reshape(len(scene.particles), 3)[scene.free]
+        sysm.b[sysm.n_lam:sysm.n_lam + sysm.n_rigid] = f.ravel()
     t["system"] = time.perf_counter() - t0
 
     x, sinfo = backends.solve(sysm.U, sysm.b, backend=name, rtol=rtol)
@@ -79,7 +93,8 @@ def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True):
     info = {"n_unknowns": int(sysm.U.shape[0]), "nnz_upper": int(sysm.U.nnz), "n_lambda": sysm.n_lam,
             "n_rigid": sysm.n_rigid, "n_velocity": int(fs.basis_u.N), "n_pressure": int(fs.basis_p.N),
             "n_elements": int(fs.grid.mesh.t.shape[1]), "refinements": sinfo["refinements"],
-            "nc": [int(n) for n in np.diff(rg.offsets)]}
+            "nc": [int(n) for n in np.diff(rg.offsets)],
+            "n_dropped": int(sum(scene.nc_of(i) for i in range(len(scene.particles))) - rg.points.shape[0])}
     forces = np.stack([np.bincount(rg.owner, weights=lam[:, c], minlength=len(scene.particles))
                        for c in range(2)], axis=1) if len(scene.particles) else np.zeros((0, 2))
     if split and len(scene.particles):

@@ -1,0 +1,163 @@
+"""Plots (like Figs. 16-22) and the summary report of a dynamics run (`fdm run`)."""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .region import half_A
+from .statistics import summarize
+
+PAPER = {"sxx": 1.603, "syy": -1.656, "sxy": "~0 (+-0.03)", "d_h": 0.111, "d_v": 0.106, "eps_eff": "0.485 (phi 0.277)"}
+KEYS = ["phi", "sxx", "syy", "sxy", "eps_eff", "eta_r", "d_h", "d_v", "p_mean", "half_trace", "half_diff"]
+LABEL = {"phi": "phi (Eq. 27)", "sxx": "sigma_xx (Eq. 28)", "syy": "sigma_yy", "sxy": "sigma_xy",
+         "eps_eff": "eps_eff", "eta_r": "eta_r (Eq. 29)", "d_h": "horizontal distance", "d_v": "vertical distance",
+         "p_mean": "<p> over A", "half_trace": "(sigma_xx + sigma_yy)/2", "half_diff": "(sigma_xx - sigma_yy)/2"}
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_series(cols, path, discard=0):
+    """phi(t) (Fig. 19), stresses (Fig. 20), distances (Fig. 21), eta_r and eps_eff (Fig. 22)."""
+    plt = _plt()
+    s = cols["strain"]
+    fig, ax = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    ax[0, 0].plot(s, cols["phi"])
+    ax[0, 0].set_ylabel("phi in A")
+    for k in ("sxx", "syy", "sxy"):
+        ax[0, 1].plot(s, cols[k], label=k)
+    ax[0, 1].legend()
+    ax[0, 1].set_ylabel("bulk stress in A")
+    ax[1, 0].plot(s, cols["d_h"], label="horizontal")
+    ax[1, 0].plot(s, cols["d_v"], label="vertical")
+    ax[1, 0].legend()
+    ax[1, 0].set_ylabel("closest-neighbour distance")
+    ax[1, 1].plot(s, cols["eta_r"], label="eta_r")
+    ax[1, 1].plot(s, cols["eps_eff"] / np.abs(cols["eps_eff"]).max() * np.nanmean(cols["eta_r"]), ":",
+                  label="eps_eff (scaled)")
+    ax[1, 1].legend()
+    ax[1, 1].set_ylabel("relative viscosity")
+    for a in ax.ravel():
+        if discard:
+            a.axvline(s[min(discard, len(s) - 1)], color="k", lw=0.8, ls="--")
+    for a in ax[1]:
+        a.set_xlabel("strain eps t")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_fields(res, path):
+    """Velocity magnitude, pressure and sigma_xx in A for one configuration (Figs. 16-18)."""
+    plt = _plt()
+    import matplotlib.tri as mtri
+
+    from .quadrature import evaluate
+
+    fs = res.fields["fixed"]
+    m = fs.grid.mesh
+    ax_, ay_ = half_A(res.scene.domain)
+    inA = np.flatnonzero((np.abs(m.p[0]) <= ax_ + 1e-12) & (np.abs(m.p[1]) <= ay_ + 1e-12))
+    x, y = m.p[0, inA], m.p[1, inA]
+    u = res.fields["u"][fs.basis_u.nodal_dofs[:, inA]]
+    pv, g = evaluate(fs, res.fields["u"], res.fields["p"], np.column_stack([x, y]))
+    sxx = -pv + 2.0 * fs.eta * g[0, 0]
+    tri = mtri.Triangulation(x, y)
+    fig, axs = plt.subplots(1, 3, figsize=(16, 5))
+    th = np.linspace(0, 2 * np.pi, 60)
+    for a, f, title in zip(axs, (np.hypot(*u), pv, sxx), ("|u|", "pressure", "sigma_xx")):
+        lo, hi = np.percentile(f, [1, 99])
+        cs = a.tricontourf(tri, np.clip(f, lo, hi), 30, cmap="viridis" if title == "|u|" else "RdBu_r")
+        for c, r in zip(res.scene.centres, res.scene.radii):
+            a.plot(c[0] + r * np.cos(th), c[1] + r * np.sin(th), "k-", lw=0.5)
+        a.set(xlim=(-ax_, ax_), ylim=(-ay_, ay_), aspect="equal", title=title)
+        fig.colorbar(cs, ax=a, shrink=0.8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _cell(v):
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def report_text(case, cols, state, stats, discard, figs):
+    """Markdown summary of a run (statistics with blocking SEs, paper values, timings)."""
+    o = case.run
+    n = len(cols["step"])
+    partial = state.step < int(o["n_steps"])
+    sc = case.scene
+    d = sc.domain
+    L = [f"# Suspension run `{o['name']}`" + (" (PARTIAL)" if partial else ""), ""]
+    if partial:
+        L += [f"**Partial run: {state.step} of {o['n_steps']} steps.** Statistics below are from these steps only "
+              f"and are not converged; continue with `fdm run {case.path} --resume`.", ""]
+    L += [f"Case `{case.path}`: {len(sc.particles)} free disks R = {sc.radii[0]:g}, eps = {sc.eps:g}, "
+          f"eta = {sc.eta:g}, dt = {o['dt']:g}; domain {type(d).__name__} {d}.", "",
+          f"Steps {n} (strain {cols['strain'][-1] if n else 0:.3f}), relocations {state.relocations}, "
+          f"inflow clamps {state.clamps}, steps with overlaps {int((cols['n_overlap'] > 0).sum())} "
+          f"(max {int(cols['n_overlap'].max()) if n else 0} pairs, smallest gap {cols['min_gap'].min():.3g}).", ""]
+    L += ["## Time averages", "",
+          f"Start-up transient detected by MSER-5 (on every series, largest kept): **{discard} steps** discarded. "
+          "Standard errors by blocking (Flyvbjerg-Petersen, largest estimate over levels with >= 16 blocks); "
+          "n_eff = (std / SE)^2.", "",
+          "| quantity | mean | SE | std | n_eff | block | paper |", "|---|---|---|---|---|---|---|"]
+    for k in KEYS:
+        s = stats[k]
+        L.append(f"| {LABEL[k]} | {s.mean:.4f} | {s.se:.4f} | {s.std:.4f} | {s.n_eff:.1f} | {s.block} | "
+                 f"{_cell(PAPER.get(k, ''))} |")
+    ht, pm = stats["half_trace"].mean, stats["p_mean"].mean
+    L += ["", "## Pressure gauge", "",
+          "The pressure is pinned to zero at an outer corner, so sigma_xx + sigma_yy carries the pressure level in A "
+          "while sigma_xx - sigma_yy does not. Here (sigma_xx + sigma_yy)/2 = "
+          f"{ht:.4f} +- {stats['half_trace'].se:.4f} and -<p>_A = {-pm:.4f} +- {stats['p_mean'].se:.4f}; "
+          f"(sigma_xx + sigma_yy)/2 + <p>_A = {ht + pm:.4f}. A non-zero half-trace that follows -<p>_A is gauge, "
+          "not anisotropy: only sigma_xx - sigma_yy (and eta_r) is physical for an incompressible suspension.", ""]
+    tcols = ["t_ring", "t_system", "t_factor", "t_solve", "t_bulk", "t_measure", "t_step"]
+    med = {k: float(np.median(cols[k])) for k in tcols}
+    other = med["t_step"] - med["t_factor"]
+    L += ["## Speed (median per step)", "", "| stage | s |", "|---|---|"]
+    L += [f"| {k[2:]} | {med[k]:.3f} |" for k in tcols]
+    L += ["", f"Everything except the factorization: {other:.3f} s = {100 * other / max(med['t_factor'], 1e-12):.0f}% "
+          f"of the factorization.", ""]
+    L += ["## Figures", ""] + [f"![{os.path.basename(f)}]({f})" for f in figs]
+    return "\n".join(L) + "\n"
+
+
+def add_derived(cols):
+    """Gauge-dependent / independent combinations of the stress columns."""
+    cols = dict(cols)
+    cols["half_trace"] = 0.5 * (cols["sxx"] + cols["syy"])
+    cols["half_diff"] = 0.5 * (cols["sxx"] - cols["syy"])
+    return cols
+
+
+def finish(case, cols, res, state):
+    """Write the plots into the run's output folder and the report (``[run] report``)."""
+    o = case.run
+    cols = add_derived(cols)
+    if len(cols["step"]) == 0:
+        return None
+    stats, discard = summarize(cols, KEYS)
+    figs = []
+    if o["plots"]:
+        p = os.path.join(o["output"], "series.png")
+        plot_series(cols, p, discard)
+        figs.append(p)
+        if res is not None:
+            p = os.path.join(o["output"], "fields.png")
+            plot_fields(res, p)
+            figs.append(p)
+    if o["report"]:
+        rep = o["report"]
+        rel = [os.path.relpath(f, os.path.dirname(os.path.abspath(rep))) for f in figs]
+        with open(rep, "w") as f:
+            f.write(report_text(case, cols, state, stats, discard, rel))
+    return stats
