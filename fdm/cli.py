@@ -136,7 +136,10 @@ def main(argv=None):
     if cases is not None:
         cases.add_commands(sub)
     args = ap.parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    level = logging.INFO if args.verbose else logging.WARNING
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    for h in logging.getLogger().handlers:  # libraries that set their own logger levels (dask)
+        h.setLevel(level)
     try:
         args.fn(args)
     except SceneError as exc:

@@ -166,13 +166,17 @@ def run_point(case_dict, n_steps):
 
 
 def _client(scheduler=None, workers=None):
+    import dask
+
+    # distributed configures its loggers (INFO) when first imported: keep them at WARNING
+    dask.config.set({"logging": {"distributed": "warning"}})
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
         return Client(scheduler), None
     n = int(workers or max(1, (os.cpu_count() or 2) // 2))
     threads = str(max(1, (os.cpu_count() or 2) // n))
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=logging.WARNING,
                            env={"MKL_NUM_THREADS": threads, "OMP_NUM_THREADS": threads})
     return Client(cluster), cluster
@@ -228,14 +232,23 @@ def write_results(sweep, results):
     if sweep.report:
         from .sweep_report import write_report
 
-        write_report(sweep, results)
+        write_report(sweep, results, command=getattr(sweep, "command", None))
     return path
 
 
 def cmd_sweep(args):
     sw = read_sweep(args.sweep)
+    sw.target_steps = sw.n_steps  # what the sweep file asks for: the report marks shorter runs partial
+    sw.command = " ".join([".venv/bin/fdm sweep", args.sweep] + (["--steps", str(args.steps)] if args.steps else [])
+                          + (["--only", args.only] if args.only else []))
     if args.steps:
         sw.n_steps = int(args.steps)
+    if args.only:
+        want = set(args.only.split(","))
+        unknown = want - {n for n, _ in sw.runs}
+        if unknown:
+            raise SceneError(f"--only: no run(s) {sorted(unknown)} in sweep {sw.name}; runs: {[n for n, _ in sw.runs]}")
+        sw.runs = [(n, c) for n, c in sw.runs if n in want]
     run_sweep(sw, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
 
 
@@ -245,5 +258,6 @@ def add_commands(sub):
     p.add_argument("--scheduler", default=None, help="address of an existing dask scheduler (default: LocalCluster)")
     p.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
     p.add_argument("--steps", type=int, default=None, help="override n_steps")
+    p.add_argument("--only", default=None, help="comma-separated run names to run (default: all)")
     p.add_argument("-q", "--quiet", action="store_true")
     p.set_defaults(fn=cmd_sweep)

@@ -33,11 +33,12 @@ def write_report(sweep, results, command=None):
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    partial = [r for r in results if r["steps"] < sweep.n_steps]
+    target = getattr(sweep, "target_steps", sweep.n_steps)
+    partial = [r for r in results if r["steps"] < target]
     cmd = command or f".venv/bin/fdm sweep <sweep.toml> (sweep {sweep.name})"
     lines = [f"# Viscosity curve: {sweep.name}\n", f"Command: `{cmd}`\n",
-             ("**PARTIAL**: " + ", ".join(f"{r['run']} ({r['steps']}/{sweep.n_steps} steps)" for r in partial) + "\n")
-             if partial else f"All {len(results)} runs finished ({sweep.n_steps} steps each).\n",
+             ("**PARTIAL**: " + ", ".join(f"{r['run']} ({r['steps']}/{target} steps)" for r in partial) + "\n")
+             if partial else f"All {len(results)} runs finished ({target} steps each).\n",
              "Means after the MSER-detected transient (`discarded` steps); standard errors by blocking "
              "(correlation-aware). Einstein 2D: eta_r = 1 + 2 phi.\n",
              "| run | particles | R | A side / R | steps | discarded | phi | eta_r | 1 + 2 phi | eps_eff | s/step |",
