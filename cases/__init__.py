@@ -1,6 +1,64 @@
-"""Validation cases of Sections 5 and 7 (issue 4). `add_commands` registers `fdm case` and
-`fdm report` on the CLI."""
+"""Validation cases of Section 5 (issue 4). `add_commands` registers `fdm case NAME [--quick]`
+and `fdm report [--quick]`.
+
+Every case is a module of this package with a docstring naming the paper's figure, a few
+module-level parameters (those of the figure caption), ``run(quick) -> data`` (the one call)
+and ``write(data, outdir, cmd, elapsed) -> [png paths]`` (the report writer, which also writes
+``<outdir>/<case>.md``). Full runs write to ``reports/``; ``--quick`` runs (smaller sweeps, used
+by the regression gates in tests/test_cases.py) write to ``out/cases/`` unless ``--out`` says
+otherwise.
+"""
+from __future__ import annotations
+
+import importlib
+import time
+
+#: report order of `fdm report`
+CASES = ("nc_convergence", "rotation_invariance", "stress_split", "local_fields", "exact_strain",
+         "speed_vs_error", "hard_cases")
+
+
+def load(name):
+    if name not in CASES:
+        raise KeyError(f"unknown case {name!r}; known: {', '.join(CASES)}")
+    return importlib.import_module(f"{__name__}.{name}")
+
+
+def run_case(name, quick=False, out=None):
+    """Run one case and write its report; returns (data, [written paths])."""
+    from . import _common as C
+
+    mod = load(name)
+    outdir = C.out_dir(quick, out)
+    t0 = time.perf_counter()
+    data = mod.run(quick=quick)
+    cmd = C.command(name, quick) if out is None else C.command(name, quick) + f" --out {out}"
+    pngs = mod.write(data, outdir, cmd, time.perf_counter() - t0)
+    return data, [f"{outdir}/{name}.md", *pngs]
+
+
+def _cmd_case(args):
+    _, paths = run_case(args.name, quick=args.quick, out=args.out)
+    print("wrote " + ", ".join(paths))
+
+
+def _cmd_report(args):
+    t0 = time.perf_counter()
+    for name in CASES:
+        t1 = time.perf_counter()
+        _, paths = run_case(name, quick=args.quick, out=args.out)
+        print(f"{name}: {time.perf_counter() - t1:.1f} s, wrote {', '.join(paths)}", flush=True)
+    print(f"all reports in {time.perf_counter() - t0:.1f} s")
 
 
 def add_commands(sub):
     """Register the case subcommands on the `fdm` CLI (argparse subparsers)."""
+    p = sub.add_parser("case", help="run one validation case of Section 5 and write reports/<case>.md")
+    p.add_argument("name", choices=CASES)
+    p.add_argument("--quick", action="store_true", help="small sweep (the regression gates' size), to out/cases/")
+    p.add_argument("--out", default=None, help="output folder (default reports/, or out/cases/ with --quick)")
+    p.set_defaults(fn=_cmd_case)
+    p = sub.add_parser("report", help="run every validation case and regenerate all reports")
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--out", default=None)
+    p.set_defaults(fn=_cmd_report)

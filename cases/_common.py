@@ -1,0 +1,154 @@
+"""Shared plumbing of the validation cases: cached solves of the paper's Section 5 test with
+both solvers, the error measure, and the Markdown/PNG writers.
+
+Error of the particle contribution (used by every case): the fdm bulk stress minus the
+converged boundary-fitted bulk stress, divided by the reference particle contribution,
+
+    err = (bulk_xx[fdm] - bulk_xx[ref]) / particle_xx[ref],
+
+which is the paper's "the error can mostly be attributed to the error in the particle
+contribution" (Section 5.2); it equals (bulk_xx - 1) / (ref - 1) - 1 to 1e-6 since the
+reference fluid part is 1 to 1e-8.
+"""
+from __future__ import annotations
+
+import functools
+import os
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+REPORTS = os.path.join(REPO, "reports")
+QUICK_OUT = os.path.join(REPO, "out", "cases")
+
+#: the paper's Section 5 test (caption of Figs. 3-8)
+PAPER = {"L": 1.0, "radius": 0.05, "eps": 0.5, "eta": 1.0}
+
+
+def command(name, quick=False):
+    """The command that reproduces a case report (after the README setup)."""
+    return f".venv/bin/fdm case {name}" + (" --quick" if quick else "")
+
+
+# ---------------------------------------------------------------------------------- solves
+@functools.lru_cache(maxsize=16)
+def reference(radius=PAPER["radius"]):
+    """Converged boundary-fitted reference of the Section 5 test (bfm_reference, cached)."""
+    import bfm_reference
+
+    return bfm_reference.converged_paper_reference(radius=radius)
+
+
+def ref_values(radius=PAPER["radius"]):
+    r = reference(radius)
+    return {"bulk_xx": float(r.bulk_stress[0, 0]), "bulk_yy": float(r.bulk_stress[1, 1]),
+            "fluid_xx": float(r.fluid_stress[0, 0]), "particle_xx": float(r.particle_stress[0, 0]),
+            "particle_yy": float(r.particle_stress[1, 1])}
+
+
+def particle_error(bulk_xx, radius=PAPER["radius"]):
+    """Relative error of the particle contribution (module docstring)."""
+    ref = ref_values(radius)
+    return (bulk_xx - ref["bulk_xx"]) / ref["particle_xx"]
+
+
+@functools.lru_cache(maxsize=512)
+def _fdm(grid, nc, radius, theta, backend, split):
+    import fdm
+    from fdm.scenes import paper_single
+
+    scene = paper_single(grid=grid, nc=nc, radius=radius, theta=theta, backend=backend,
+                         compute=("bulk", "split") if split else ("bulk",))
+    t0 = time.perf_counter()
+    res = fdm.solve(scene)
+    return res, time.perf_counter() - t0
+
+
+def fdm_paper(grid=100, nc=28, radius=PAPER["radius"], theta=0.0, backend=None, split=True):
+    """(Result, wall seconds) of fdm on the Section 5 test (cached per parameter set in-process;
+    the wall time is the one of the first, uncached call)."""
+    return _fdm(int(grid), int(nc), float(radius), float(theta), backend, bool(split))
+
+
+def row_of(res, radius=PAPER["radius"]):
+    """Scalar summary of an fdm Result of the paper test."""
+    b, f, p = res.bulk_stress, res.fluid_stress, res.particle_stress
+    out = {"bulk_xx": float(b[0, 0]), "bulk_yy": float(b[1, 1]), "bulk_xy": float(b[0, 1]),
+           "err": particle_error(b[0, 0], radius),
+           "residual": float(res.residual), "t_solve": float(res.timings["total"])}
+    if f is not None:
+        out.update(fluid_xx=float(f[0, 0]), particle_xx=float(p[0, 0]))
+    return out
+
+
+def evaluate(fs, u, p, pts, chunk=2000):
+    """`fdm.quadrature.evaluate` in chunks (its skfem inverse mapping allocates a block that
+    grows with the number of points per call; 90,000 points at once need ~26 GiB)."""
+    from fdm.quadrature import evaluate as ev
+
+    parts = [ev(fs, u, p, pts[i:i + chunk]) for i in range(0, len(pts), chunk)]
+    return np.concatenate([a for a, _ in parts]), np.concatenate([g for _, g in parts], axis=2)
+
+
+# ---------------------------------------------------------------------------------- output
+def out_dir(quick, out=None):
+    d = out if out is not None else (QUICK_OUT if quick else REPORTS)
+    os.makedirs(d, exist_ok=True)
+    return d
+
+
+def md_table(headers, rows):
+    def fmt(v):
+        if isinstance(v, float):
+            return f"{v:.4g}" if abs(v) < 1e-3 or abs(v) >= 1e4 else f"{v:.6g}"
+        return str(v)
+
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(fmt(v) for v in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def write_md(path, title, cmd, body, elapsed):
+    """Write a case report: title, the reproducing command at the top, body, total time."""
+    with open(path, "w") as fh:
+        fh.write(f"# {title}\n\nProduced by:\n\n```\n{cmd}\n```\n\n{body.strip()}\n\n"
+                 f"Total case time {elapsed:.1f} s (2-core machine; the single-solve times above are "
+                 f"wall seconds of that run).\n")
+    return path
+
+
+def pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save(fig, path, axes=()):
+    """Legends on `axes`, tight layout, write the PNG, close; returns the path."""
+    for a in axes:
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    fig.clf()
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def pct(x):
+    return f"{100.0 * x:+.2f}%"
+
+
+def sci(x, d=2):
+    return f"{x:.{d}e}"
+
+
+def spread(values):
+    v = np.asarray(values, float)
+    return float(v.max() - v.min())

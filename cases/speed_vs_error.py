@@ -1,0 +1,241 @@
+"""Speed against error (issue 4): the error of the particle contribution to sigma_xx against
+the converged reference versus wall time, measured in one run, for fdm (grids 50..200, N_c the
+default and the a-posteriori optimum of the `nc_convergence` scan, backends pardiso and superlu
+on the smaller grids) and for the boundary-fitted reference (mesh levels and orders, meshing
+included); a log-log Pareto plot; then the same for 10 fixed particles R = 0.05 at seeded random
+positions (fdm.scenes.box(centres, free=False)): the reference remeshes, fdm reuses its cached
+fixed blocks, so fdm's first (cold: assembly + factorisation) and subsequent (warm: cached fixed
+blocks) solves are timed separately.
+
+Writes reports/speed_vs_error.md/.png. Times are wall seconds on the machine of the run.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import _common as C
+
+TITLE = "Speed versus error: fdm against the boundary-fitted reference"
+R = C.PAPER["radius"]
+FDM_GRIDS = (50, 100, 200)
+SUPERLU_GRIDS = (50, 100)
+BFM_LEVELS = ((2, 4), (2, 8), (2, 16), (2, 32), (3, 4), (3, 8), (3, 16), (4, 4), (4, 8))
+QUICK = {"grids": (50, 100), "superlu": (50,), "bfm": ((2, 4), (3, 4)), "multi": False}
+MULTI_N, MULTI_SEED, MULTI_GAP, MULTI_WALL = 10, 0, 0.02, 0.15
+MULTI_GRIDS = (50, 100, 200)
+MULTI_BFM = ((2, 4), (2, 8), (3, 4), (3, 8), (4, 4))
+MULTI_REF = (4, 8)           # the 10-particle reference level; checked against P3 R/8 and P4 R/4
+TARGETS = (0.01, 0.001)
+
+
+def fdm_cold(scene, backend=None):
+    """Wall time of a solve without cached fixed blocks, then of a second (warm) solve."""
+    import fdm
+    from fdm.assemble import _fixed
+
+    _fixed.cache_clear()
+    t0 = time.perf_counter()
+    res = fdm.solve(scene, backend=backend, split=False, keep_fields=False)
+    cold = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    fdm.solve(scene, backend=backend, split=False, keep_fields=False)
+    return res, cold, time.perf_counter() - t0
+
+
+def bfm_timed(scene, order, div):
+    import bfm_reference
+
+    t0 = time.perf_counter()
+    res = bfm_reference.solve(scene, h_surface=R / div, h_far=10 * R / div, order=order)
+    return res, time.perf_counter() - t0
+
+
+def opt_nc(grid):
+    """The a-posteriori N_c,opt of the nc_convergence scan (min |err| near one point per element)."""
+    from .nc_convergence import GRIDS, n_one
+
+    n1 = n_one(R, grid)
+    cands = [n for n in GRIDS.get(grid, range(int(n1), int(1.3 * n1) + 1)) if 0.9 * n1 <= n <= 1.3 * n1]
+    errs = [abs(C.row_of(C.fdm_paper(grid, n, split=False)[0])["err"]) for n in cands]
+    return int(cands[int(np.argmin(errs))])
+
+
+def single(quick):
+    from fdm.scenes import paper_single
+    from fdm.scene import default_nc
+
+    grids = QUICK["grids"] if quick else FDM_GRIDS
+    slu = QUICK["superlu"] if quick else SUPERLU_GRIDS
+    ref = C.ref_values()
+    rows = []
+    for g in grids:
+        ncs = {"default": default_nc(R, 1.0 / g), "optimal": opt_nc(g)}
+        for kind, nc in ncs.items():
+            for be in ("pardiso",) + (("superlu",) if g in slu else ()):
+                if kind == "optimal" and nc == ncs["default"]:
+                    continue
+                res, cold, warm = fdm_cold(paper_single(grid=g, nc=nc, compute=("bulk",)), be)
+                rows.append({"solver": "fdm", "level": f"{g}x{g}, N_c = {nc} ({kind})", "backend": be,
+                             "err": (res.bulk_stress[0, 0] - ref["bulk_xx"]) / ref["particle_xx"],
+                             "time": cold, "warm": warm, "kind": kind})
+    for order, div in (QUICK["bfm"] if quick else BFM_LEVELS):
+        res, wall = bfm_timed(paper_single(), order, div)
+        rows.append({"solver": "bfm", "level": f"P{order}, h_surface = R/{div}", "backend": res.backend,
+                     "err": (res.particle_stress[0, 0] - ref["particle_xx"]) / ref["particle_xx"],
+                     "time": wall, "warm": None, "kind": f"P{order}", "ndof": res.info["ndof"]})
+    return {"ref": ref, "rows": rows}
+
+
+def multi_scenes():
+    """The two 10-particle scenes: fixed at rest (fdm.scenes.box(centres, free=False)) and fixed
+    but translating with the imposed flow at their centres (u = eps X, v = -eps Y), which is the
+    stresslet-dominated situation of a suspension. Centres are kept MULTI_WALL away from the box
+    wall: a particle at rest within a few h of a wall that moves at eps x squeezes a lubrication
+    layer that no fixed grid resolves (with seed 0 and no clearance one disk sits 0.003 from the
+    wall, the bulk stress is 170 and fdm is 60-90% off)."""
+    from fdm.scene import Particle
+    from fdm.scenes import box, random_centres
+
+    half = 0.5 - MULTI_WALL + R
+    centres = random_centres(MULTI_N, R, (half, half), seed=MULTI_SEED, min_gap=MULTI_GAP)
+    rest = box(centres, radius=R, free=False, compute=("bulk",))
+    parts = tuple(Particle(centre=tuple(c), radius=R, free=False, velocity=(rest.eps * c[0], -rest.eps * c[1]))
+                  for c in centres)
+    return centres, {"at rest": rest, "moving with the imposed flow": rest.with_particles(parts)}
+
+
+def multi_one(base):
+    from fdm.scene import Box, default_nc
+
+    refres, reft = bfm_timed(base, *MULTI_REF)
+    rows, bref = [], refres.bulk_stress[0, 0]
+    ref_part = float(refres.particle_stress[0, 0])
+    for g in MULTI_GRIDS:
+        sc = base.replace(domain=Box(nx=g, ny=g))
+        res, cold, warm = fdm_cold(sc)
+        rows.append({"solver": "fdm", "level": f"{g}x{g}, N_c = {default_nc(R, 1.0 / g)} (default)",
+                     "backend": res.backend, "err": (res.bulk_stress[0, 0] - bref) / ref_part,
+                     "time": cold, "warm": warm, "kind": "default"})
+    for order, div in MULTI_BFM:
+        res, wall = bfm_timed(base, order, div)
+        rows.append({"solver": "bfm", "level": f"P{order}, h_surface = R/{div}", "backend": res.backend,
+                     "err": (res.particle_stress[0, 0] - ref_part) / ref_part, "time": wall, "warm": None,
+                     "kind": f"P{order}", "ndof": res.info["ndof"]})
+    check = [r for r in rows if r["level"] in ("P3, h_surface = R/8", "P4, h_surface = R/4")]
+    return {"ref_level": f"P{MULTI_REF[0]}, h_surface = R/{MULTI_REF[1]}", "ref_time": reft,
+            "ref_bulk": float(bref), "ref_particle": ref_part, "ref_fluid": float(refres.fluid_stress[0, 0]),
+            "ref_err_est": max(abs(r["err"]) for r in check) if check else None, "rows": rows}
+
+
+def multi():
+    centres, scenes = multi_scenes()
+    return {"centres": centres.tolist(), "variants": {k: multi_one(sc) for k, sc in scenes.items()}}
+
+
+def cheapest(rows, target, solver, warm=False):
+    ok = [r for r in rows if r["solver"] == solver and abs(r["err"]) <= target]
+    if not ok:
+        return None
+    key = "warm" if warm and solver == "fdm" else "time"
+    return min(ok, key=lambda r: r[key])
+
+
+def verdict(rows, label):
+    out = []
+    for t in TARGETS:
+        f, b = cheapest(rows, t, "fdm"), cheapest(rows, t, "bfm")
+        fw = cheapest(rows, t, "fdm", warm=True)
+        fs = f"fdm {f['time']:.2f} s ({f['level']}, {f['backend']})" if f else "fdm: no run reached it"
+        if fw:
+            fs += f"; warm {fw['warm']:.2f} s"
+        bs = f"bfm {b['time']:.2f} s ({b['level']})" if b else "bfm: no run reached it"
+        if f and b:
+            win = "fdm" if f["time"] < b["time"] else "the boundary-fitted reference"
+            who = f"**{win} is cheaper** (x{max(f['time'], b['time']) / min(f['time'], b['time']):.1f})"
+        else:
+            who = "**" + ("fdm" if f else "bfm" if b else "neither") + " only**"
+        out.append(f"- {label}, error <= {100 * t:g}%: {who}: {fs}; {bs}.")
+    return "\n".join(out)
+
+
+def run(quick=False):
+    data = {"single": single(quick)}
+    data["multi"] = None if quick else multi()
+    return data
+
+
+def _table(rows):
+    return C.md_table(["solver", "level", "backend", "err particle xx", "wall [s] (first solve)",
+                       "wall [s] (warm, cached fixed blocks)"],
+                      [(r["solver"], r["level"], r["backend"], C.pct(r["err"]), f"{r['time']:.2f}",
+                        "" if r["warm"] is None else f"{r['warm']:.2f}") for r in rows])
+
+
+def _plot(ax, rows, title):
+    marks = {"default": "o", "optimal": "D", "P2": "s", "P3": "^", "P4": "v"}
+    for r in rows:
+        col = ("C0" if r["backend"] == "pardiso" else "C1") if r["solver"] == "fdm" else "C3"
+        ax.loglog(r["time"], max(abs(r["err"]), 1e-9), marks.get(r["kind"], "o"), color=col,
+                  mfc="none" if r["solver"] == "bfm" else col)
+        if r["solver"] == "fdm" and r["warm"] is not None and r["backend"] == "pardiso":
+            ax.loglog(r["warm"], max(abs(r["err"]), 1e-9), marks[r["kind"]], color="C2", mfc="none")
+    for s, col in (("fdm", "C0"), ("bfm", "C3")):
+        pts = sorted((r["time"], abs(r["err"])) for r in rows if r["solver"] == s)
+        front, best = [], np.inf
+        for t, e in pts:
+            if e < best:
+                front.append((t, e))
+                best = e
+        if front:
+            ax.loglog(*zip(*front), "-", color=col, lw=1, alpha=0.7)
+    for t in TARGETS:
+        ax.axhline(t, color="0.6", ls=":", lw=0.8)
+    ax.set(xlabel="wall time [s]", ylabel="abs error of particle contribution (xx)", title=title)
+    from matplotlib.lines import Line2D
+
+    ax.legend(handles=[Line2D([], [], color="C0", marker="o", ls="", label="fdm pardiso (o default, D optimal N_c)"),
+                       Line2D([], [], color="C1", marker="o", ls="", label="fdm superlu"),
+                       Line2D([], [], color="C2", marker="o", mfc="none", ls="", label="fdm warm (cached fixed blocks)"),
+                       Line2D([], [], color="C3", marker="s", mfc="none", ls="", label="bfm (s P2, ^ P3, v P4)")],
+              fontsize=7)
+
+
+def write(data, outdir, cmd, elapsed):
+    plt = C.pyplot()
+    multi_d = data["multi"]
+    variants = multi_d["variants"] if multi_d else {}
+    fig, axes = plt.subplots(1, 1 + len(variants), figsize=(6 * (1 + len(variants)), 5), squeeze=False)
+    _plot(axes[0, 0], data["single"]["rows"], "one particle (Section 5 test)")
+    for k, (name, v) in enumerate(variants.items()):
+        _plot(axes[0, 1 + k], v["rows"], f"{MULTI_N} fixed particles {name}")
+    png = C.save(fig, f"{outdir}/speed_vs_error.png")
+    s = data["single"]
+    body = ["## Verdict", verdict(s["rows"], "one particle")]
+    for name, v in variants.items():
+        body.append(verdict(v["rows"], f"{MULTI_N} fixed particles {name} (fdm first solve)"))
+        wf = [r for r in v["rows"] if r["solver"] == "fdm"]
+        body.append(f"- {name}: with cached fixed blocks (every later time step on the same mesh) fdm costs "
+                    + ", ".join(f"{r['warm']:.2f} s ({r['level'].split(',')[0]})" for r in wf) + ".")
+    body.append("fdm's `optimal` N_c is a-posteriori (picked from the nc_convergence scan against the reference); "
+                "its error sits on a sign change of an N_c-sawtooth and is luck more than convergence; the "
+                "`default` rows (N_c = round(2 pi R/h)) are what a user gets.")
+    body += ["![speed vs error](speed_vs_error.png)", "## One particle (Section 5 test)",
+             f"Reference: bfm_reference.converged_paper_reference (particle xx {s['ref']['particle_xx']:.10f}). "
+             "fdm error: (bulk_xx - bulk_xx[ref]) / particle_xx[ref] (fdm's bulk from Eq. 25); bfm error: its "
+             "particle part against the converged one. fdm first solve = fresh fixed blocks (cache cleared) + "
+             "factorisation; bfm = gmsh meshing + assembly + solve + post.", _table(s["rows"])]
+    if multi_d:
+        body += [f"## {MULTI_N} fixed particles",
+                 f"R = {R}, centres `fdm.scenes.random_centres({MULTI_N}, {R}, ({0.5 - MULTI_WALL + R:g}, "
+                 f"{0.5 - MULTI_WALL + R:g}), seed={MULTI_SEED}, min_gap={MULTI_GAP})` (surfaces at least {MULTI_WALL - R:g} "
+                 f"from the wall; `multi_scenes` says why): "
+                 + ", ".join(f"({x:.3f}, {y:.3f})" for x, y in multi_d["centres"]) + ". fdm grids get the same scene with another Box resolution."]
+        for name, v in variants.items():
+            body += [f"### {name}",
+                     f"Reference: bfm {v['ref_level']} (bulk xx {v['ref_bulk']:.8f}, fluid xx {v['ref_fluid']:.8f}, "
+                     f"particle xx {v['ref_particle']:.8f}, {v['ref_time']:.2f} s); its own error is at most the "
+                     f"difference to P3 R/8 / P4 R/4: {C.sci(v['ref_err_est'] or float('nan'))}.", _table(v["rows"])]
+    C.write_md(f"{outdir}/speed_vs_error.md", TITLE, cmd, "\n\n".join(body), elapsed)
+    return [png]

@@ -1,0 +1,190 @@
+"""Regression gates of the Section 5 validation cases (cases/, issue 4).
+
+They run the `--quick` variants of the cases (the same code as `fdm case NAME`, smaller sweeps)
+and compare with the boundary-fitted reference computed at test time
+(`bfm_reference.converged_paper_reference`, ~1.5 s, cached in-process) or with the exact
+solution (`fdm.exact`); no expected value is hard-coded except the tolerances, each justified
+in its test's docstring by what the paper reports and what we measured (reports/<case>.md).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cases import _common as C
+from cases import exact_strain, local_fields, nc_convergence, rotation_invariance, stress_split
+
+
+@pytest.fixture(scope="module")
+def ref():
+    return C.ref_values()
+
+
+def test_particle_error_definition(ref):
+    """The error measure is zero for the reference itself and the reference fluid part is 1
+    (the imposed strain: 2 eta <D> = 2 eta E exactly), so (bulk - 1)/(ref - 1) - 1 and our
+    (bulk - ref)/particle agree to ~1e-6 (bfm_reference.md: fluid xx 1 +- 1e-7)."""
+    assert C.particle_error(ref["bulk_xx"]) == 0.0
+    assert abs(ref["fluid_xx"] - 1.0) < 1e-6
+    b = ref["bulk_xx"] + 0.01 * ref["particle_xx"]
+    assert abs(((b - 1) / (ref["bulk_xx"] - 1) - 1) - C.particle_error(b)) < 1e-4
+
+
+def test_nc_convergence_100(ref):
+    """Fig. 4, 100x100. The paper: underestimation at small N_c, N_c,opt ~ 28 (about one point
+    per element, 2 pi R/h = 31.4), and a plateau ~2% above the reference at large N_c.
+    Gates: err(N_c = 24) < 0 (measured -2.5%); N_c,opt within 15% of one point per element
+    (the paper's 28 is 11% below 31.4; we measure 34, 8% above); error at N_c,opt below 1%
+    (measured 0.4%); plateau (N_c >= 1.5 x 2 pi R/h) mean error in [1%, 3%] (paper ~2%,
+    measured ~1.9%)."""
+    data = nc_convergence.run(quick=True)
+    s = data["summary"][100]
+    rows = {r["nc"]: r for r in data["scans"][100]}
+    assert rows[24]["err"] < 0
+    assert abs(s["nc_opt"] - s["n_one"]) <= 0.15 * s["n_one"], s
+    assert abs(s["err_opt"]) < 0.01
+    assert 0.01 <= s["plateau_mean"] <= 0.03, s
+    for r in rows.values():
+        assert r["residual"] < 1e-10
+        assert abs(r["bulk_yy"] + r["bulk_xx"]) < 0.1 * ref["particle_xx"]  # |yy| ~ xx (symmetry)
+
+
+@pytest.mark.slow
+def test_nc_convergence_50():
+    """Fig. 4, 50x50 (even N_c 8..44, ~10 s). The paper: N_c,opt ~ 15 and a plateau ~6% at
+    large N_c. Gates: N_c,opt within 15% of one point per element (15.7; measured 16) and the
+    plateau (N_c >= 24) mean error in [4%, 8%] (measured 6.2%)."""
+    rows = nc_convergence.scan(50, range(8, 45, 2))
+    s = nc_convergence.analyse(rows, C.PAPER["radius"], 50)
+    assert abs(s["nc_opt"] - s["n_one"]) <= 0.15 * s["n_one"], s
+    assert 0.04 <= s["plateau_mean"] <= 0.08, s
+
+
+def test_rotation_invariance(ref):
+    """Figs. 5-6, N_c = 30 on 100x100. The paper: bulk stress 'nearly independent' of theta and
+    matching the reference. theta = pi/15 is the theta = 0 configuration relabelled, so those two
+    must agree to solver round-off (gate 1e-4 of the particle part; measured 2e-6). The spread over
+    theta (measured 2.3% of the particle part on these 4 angles, 2.9% on the 11 of the report) is
+    gated below 4%, and every angle within 3% of the reference (the large-N_c plateau level of
+    Fig. 4; measured at most 1.8%)."""
+    data = rotation_invariance.run(quick=True)
+    assert data["period_diff"] < 1e-4
+    assert data["spread_xx"] < 0.04
+    assert all(abs(r["err"]) < 0.03 for r in data["rows"])
+
+
+def test_stress_split(ref):
+    """Figs. 7-8. (1) The split's finding: fdm's fluid part (Eq. 26) is below the reference by
+    exactly 2 eta (1/A) int_P D (the discrete D leaking into the ring): on the symmetric
+    100x100 N_c = 28 test, fluid + 2 eta int_P D / A equals the reference fluid part to 1e-6
+    (measured 2e-8) while the leak itself is > 1e-4 (measured 2.7e-4, paper: 'about 1e-5').
+    (2) Particle part (Eq. 23) within 3% of the reference at every theta (the Fig. 4 plateau
+    level). (3) Quadrature: fdm's deterministic disk rule agrees with a converged one to 1e-12
+    (it is exact per polynomial piece); 10,000-point Monte Carlo, as in the paper, has a
+    statistical error that cannot be below 1e-8 (measured ~3e-5 on the pressure integral)."""
+    data = stress_split.run(quick=True)
+    h = [r for r in data["hrows"] if r["grid"] == 100 and r["nc"] == 28][0]
+    assert abs(h["fluid_noD"] - ref["fluid_xx"]) < 1e-6
+    assert h["dleak"] > 1e-4
+    for r in data["rows"]:
+        assert abs(r["particle_xx"] - ref["particle_xx"]) < 0.03 * ref["particle_xx"]
+    q = data["quad"]
+    assert q["det_p_err"] < 1e-12 and q["det_D_err"] < 1e-12
+    assert q["mc_p_rms"] > 1e-8
+
+
+def test_local_fields():
+    """Fig. 3 (100x100, N_c = 28). The paper: fdm velocity matches the reference, is ~0 inside;
+    the pressure matches far away and departs ~0.01 (one element) from the surface.
+    Gates: departure distance (|dp| > 5% of |p_ref(R)|) between h/4 and 2h (measured 0.75 h);
+    max |speed| difference outside below 3% of max speed (measured 1%, at the surface kink);
+    speed inside below 2% of the max speed on the axis (0.25 at x = 0.5; measured 1.3%, i.e.
+    0.12 eps R: the ring pins the velocity only at its points); pressure difference for x > 0.2 below
+    1% of |p_ref(R)| ~ 2 (measured 2e-3)."""
+    d = local_fields.run(quick=True)
+    h = d["h"]
+    assert h / 4 <= d["departure"][0.05] <= 2 * h
+    assert d["speed_err_max"] < 0.03
+    assert d["speed_inside_max"] < 0.02 * np.nanmax(d["speed_ref"])
+    assert d["far"] < 0.01 * abs(d["p_surface_ref"])
+
+
+def test_exact_strain():
+    """Exact cylinder in strain. bfm P2 on a graded mesh must show its textbook orders (velocity
+    L2 ~ 3, pressure L2 ~ 2; reports/bfm_reference.md measured 2.99 / 1.95): gates 2.5 and 1.6.
+    fdm cannot (the velocity has a gradient jump inside elements): the paper reports no order; we
+    gate that the velocity L2 error decreases with h at an observed order above 1 (measured 1.4
+    on 25..100) and that the bulk deviatoric stress is within 1% of the exact value at 100x100
+    (measured 0.14%)."""
+    d = exact_strain.run(quick=True)
+    assert d["bfm"]["orders"]["u_l2"][1] > 2.5
+    assert d["bfm"]["orders"]["p_l2"][1] > 1.6
+    u = [r["u_l2"] for r in d["fdm"]["rows"]]
+    assert all(a > b for a, b in zip(u, u[1:]))
+    assert d["fdm"]["orders"]["u_l2"][1] > 1.0
+    assert d["fdm"]["rows"][-1]["bulk_err"] < 0.01
+
+
+def test_cli_registers_cases():
+    """`fdm case NAME [--quick]` and `fdm report` parse (cases.add_commands)."""
+    import argparse
+
+    import cases
+
+    ap = argparse.ArgumentParser()
+    sub = ap.add_subparsers(dest="cmd")
+    cases.add_commands(sub)
+    a = ap.parse_args(["case", "nc_convergence", "--quick"])
+    assert a.name == "nc_convergence" and a.quick and callable(a.fn)
+    assert ap.parse_args(["report"]).fn is not None
+    for name in cases.CASES:
+        mod = cases.load(name)
+        assert mod.__doc__ and callable(mod.run) and callable(mod.write)
+
+
+@pytest.mark.slow
+def test_speed_vs_error_quick(tmp_path):
+    """Speed vs error (timings are machine dependent, so only definedness is gated): the quick
+    run finishes, every error is finite, and the report states a verdict at 1% and 0.1%."""
+    import cases
+
+    data, paths = cases.run_case("speed_vs_error", quick=True, out=str(tmp_path))
+    assert all(math.isfinite(r["err"]) and r["time"] > 0 for r in data["single"]["rows"])
+    text = open(paths[0]).read()
+    assert "error <= 1%" in text and "error <= 0.1%" in text
+
+
+def test_hard_cases_defined(ref):
+    """Hard cases that must give defined results (issue 4). An overlap (gap -0.25 h, allowed
+    explicitly) solves to finite stresses with residual < 1e-10 (measured 3e-15) and the
+    reference refuses to mesh it with a SceneError instead of returning garbage; N_c = max_nc
+    (4 points per element; on 50x50 here to keep the gate fast) is solvable with residual
+    < 1e-10 and overestimates the particle contribution (the paper: overestimation at large
+    N_c; measured +17% on 50x50 against its +6% plateau, +12% on 100x100 in
+    reports/hard_cases.md), and max_nc + 1 is refused."""
+    from cases import hard_cases
+
+    over = hard_cases.pair(-0.25, quick=True)
+    assert over["finite"] and over["residual"] < 1e-10
+    assert "bfm refuses: SceneError" in over["note"]
+    row, refused = hard_cases.max_nc_case(grid=50)
+    assert refused
+    assert row["finite"] and row["residual"] < 1e-10
+    assert row["err"] > 0
+
+
+@pytest.mark.slow
+def test_hard_cases_quick():
+    """Thin gaps h and 0.25 h and corner-versus-centre placement, each against a bfm reference
+    computed now (P3, h_surface = R/8; P3 and P4 agree to ~1e-5 of the particle part there):
+    fdm within 3% of the particle contribution (the Fig. 4 plateau level; measured -1.3%, -0.1%,
+    -0.6%, +0.4%), finite, residual < 1e-10."""
+    from cases import hard_cases
+
+    data = hard_cases.run(quick=True)
+    for r in data["rows"]:
+        assert r["finite"] and r["residual"] < 1e-10
+        if r["err"] is not None and not r["case"].startswith("N_c = max_nc"):
+            assert abs(r["err"]) < 0.03, r
