@@ -191,9 +191,21 @@ Domain = Union[Box, ThreeLayer]
 
 
 def default_nc(radius, h):
-    """Default N_c: about one collocation point per element along the circumference,
-    round(2 pi R / h) (Section 5.2: N_c,opt ~ 15 on 50x50 and ~ 28 on 100x100 for R = 0.05)."""
-    return max(8, int(round(2.0 * math.pi * radius / h)))
+    """Default N_c: the smallest EVEN number of at least one point per element along the
+    circumference, 2 ceil(pi R / h) (at least 8).
+
+    Section 5.2 puts N_c,opt at about one point per element. `cases/nc_convergence` measured
+    (reports/nc_convergence.md) that odd N_c break the up-down mirror symmetry of the flow and
+    scatter the bulk stress by up to +-25% on 50x50, and that this even rule beats the former
+    round(2 pi R / h) for every R in 0.02-0.05 on 50x50 and 100x100 (e.g. R = 0.03 on 100x100:
+    +1.3% instead of +2.0%; R = 0.04: -0.13% instead of +5.2%)."""
+    return max(8, 2 * int(math.ceil(math.pi * radius / h - 1e-9)))
+
+
+def dense_nc(radius, h):
+    """N_c above which the rows approach linear dependence: 2 points per element along the
+    circumference (`fdm.solve` logs a warning; the paper's growing overestimation, Fig. 4)."""
+    return int(math.floor(2.0 * 2.0 * math.pi * radius / h))
 
 
 def max_nc(radius, h):

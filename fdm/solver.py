@@ -62,6 +62,15 @@ def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True, drop_cov
     fs = fixed_system(scene)
     t["fixed_blocks"] = time.perf_counter() - t0
 
+    from .scene import dense_nc
+
+    for i, prt in enumerate(scene.particles):
+        h = scene.domain.h_at(*prt.centre)
+        if scene.nc_of(i) > dense_nc(prt.radius, h):
+            log.warning("particle %d: N_c = %d is above 2 points per element (%d): the constraints are close to "
+                        "linearly dependent and the bulk stress is overestimated (Fig. 4)", i, scene.nc_of(i),
+                        dense_nc(prt.radius, h))
+            break
     t0 = time.perf_counter()
     drop = scene.allow_overlap if drop_covered is None else bool(drop_covered)
     rg = ring(scene, drop_covered=drop)

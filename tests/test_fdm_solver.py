@@ -42,9 +42,10 @@ def test_exact_solution_velocity_converges():
     Expected order: the interface is not resolved by the fixed grid, so the extended solution
     has a gradient jump inside cut elements and the L2 velocity error of a fictitious-domain
     method is O(h) to O(h^1.5) (Girault & Glowinski 1995), not the Q2 optimum h^3. Measured
-    here (grids 20, 40, 80; r > 2R): 7.5e-4, 9.6e-5, 4.0e-5, fitted order ~2.1 (the coarse pair
-    is superconvergent, the fine pair is at ~1.3). We assert at least first order and a cap on
-    the finest error.
+    here (grids 20, 40, 80, default N_c 8, 14, 26; r > 2R): 7.5e-4, 1.5e-4, 2.8e-5, fitted
+    order 2.4 (this range is pre-asymptotic and the far-field error follows the stresslet
+    error; with the former odd default N_c the fine pair was at only ~1.3). We assert at
+    least first order and a cap on the finest error.
     """
     a, eps = 0.05, 0.5
     bc = exact.ExactStrainBC(eps=eps, a=a)
@@ -61,8 +62,8 @@ def test_exact_solution_velocity_converges():
 def test_exact_solution_stresslet_converges():
     """Deviatoric particle contribution from the multipliers (Eqs. 23, 25) -> S/A, S = 4 pi eta a^2 E.
 
-    Measured relative errors at grids 30, 60, 120 (default N_c 9, 19, 38): 6.1%, 2.1%, 0.37%,
-    fitted order ~2.0. Expected ~2: the multipliers represent the traction to O(h) pointwise
+    Measured relative errors at grids 30, 60, 120 (default N_c 10, 20, 38): 9.2%, 2.8%, 0.37%,
+    fitted order 2.3. Expected ~2: the multipliers represent the traction to O(h) pointwise
     but the moment of a smooth traction density converges at second order. Asserted: order
     within 2.0 +- 0.4 (the N_c rounding makes the sequence irregular) and < 0.5% on 120x120.
     """
