@@ -88,6 +88,22 @@ def main():
                   f"total **{tot_s / tot_p:.1f}x**; SuperLU residual {info_s['residual']:.1e}; "
                   f"bulk stress difference {np.abs(bulk_s - bulk_p).max():.1e}.", ""]
         print("\n".join(lines[-8:]))
+    series = os.path.join(os.path.dirname(os.path.abspath(__file__)), "suspension_150", "series.csv")
+    if os.path.exists(series):
+        from fdm.run import read_series
+
+        c = read_series(series)
+        keys = ["t_ring", "t_system", "t_factor", "t_solve", "t_bulk", "t_measure", "t_step"]
+        med = {k: float(np.median(c[k])) for k in keys}
+        rest = med["t_step"] - med["t_factor"]
+        lines += ["## Per time step of the production run (`fdm run cases/suspension_150.toml`)", "",
+                  f"Medians over the {c['step'].size} steps in `reports/suspension_150/series.csv` (Table 1 mesh, "
+                  "150 free disks R = 0.03; measured while other jobs shared the 2 cores). Nothing that never "
+                  "changes is rebuilt in the loop (the fixed blocks are cached per mesh).", "",
+                  "| stage | median [s] |", "|---|---|"]
+        lines += [f"| {k[2:]} | {med[k]:.3f} |" for k in keys]
+        lines += ["", f"Everything but the factorization: {rest:.3f} s = **{100 * rest / med['t_factor']:.0f}%** "
+                  "of the factorization (target < 25%).", ""]
     out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "performance.md")
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")
