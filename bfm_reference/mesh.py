@@ -269,6 +269,19 @@ def _gmsh_mesh(scene, hs, h_far):
             gmsh.finalize()
 
 
+def _check_disjoint(scene):
+    """A boundary-fitted mesh needs disjoint disks (the fluid between touching disks vanishes)."""
+    c, r = scene.centres, scene.radii
+    if len(r) < 2:
+        return
+    gap = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1]) - (r[:, None] + r[None, :])
+    np.fill_diagonal(gap, np.inf)
+    if (gap <= 0).any():
+        i, j = np.unravel_index(np.argmin(gap), gap.shape)
+        raise SceneError(f"bfm_reference needs disjoint disks: particles {min(i, j)} and {max(i, j)} touch or "
+                         f"overlap (gap {gap[i, j]:.3g}); the fictitious-domain solver accepts overlaps")
+
+
 def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
     """Mesh the fluid domain of `scene` and curve its circles to order `geom_order`.
 
@@ -293,6 +306,7 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
 
     t0 = time.perf_counter()
     hs, hf = resolve_sizes(scene, h_surface, h_far)
+    _check_disjoint(scene)
     coords, tri, segs = _gmsh_mesh(scene, hs, hf)
     t_gmsh = time.perf_counter() - t0
 
