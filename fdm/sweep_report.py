@@ -41,13 +41,16 @@ def write_report(sweep, results, command=None):
              if partial else f"All {len(results)} runs finished ({target} steps each).\n",
              "Means after the MSER-detected transient (`discarded` steps); standard errors by blocking "
              "(correlation-aware). Einstein 2D: eta_r = 1 + 2 phi.\n",
-             "| run | particles | R | A side / R | steps | discarded | phi | eta_r | 1 + 2 phi | eps_eff | s/step |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| run | particles | R | A side / R | steps | discarded | phi | eta_r | 1 + 2 phi | (eta_r - 1) / (2 phi) | eps_eff | s/step |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         lines.append(f"| {r['run']} | {r['n_particles']} | {r['radius']:g} | {lA / r['radius']:.0f} | {r['steps']} | "
                      f"{r['discarded']} | {r['phi']:.4f} +- {r['phi_se']:.4f} | {r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | "
-                     f"{1 + 2 * r['phi']:.4f} | {r['eps_eff']:.4f} +- {r['eps_eff_se']:.4f} | {r['s_per_step']:.2f} |")
-    lines += ["", f"![eta_r vs phi]({os.path.basename(png)})", "",
+                     f"{1 + 2 * r['phi']:.4f} | {(r['eta_r'] - 1) / (2 * r['phi']):.3f} | {r['eps_eff']:.4f} +- {r['eps_eff_se']:.4f} | {r['s_per_step']:.2f} |")
+    lines += ["", "(eta_r - 1) / (2 phi) -> 1 is the Einstein limit; above it at finite phi come the pair "
+              "interactions (O(phi^2)) and the fdm discretisation error of the particle contribution "
+              "(about +2% for R = 0.03 on h = 0.01 with N_c = 19, reports/nc_convergence.md).",
+              "", f"![eta_r vs phi]({os.path.basename(png)})", "",
               "Box walls raise a single particle's stresslet (about 3% for R = 0.05 in L = 1); here the "
               "sample region A is surrounded by the B and C bands, so the walls are "
               f"{dom.get('lxB', 0.25) + dom.get('lxC', 0.25):g} away from A."]
