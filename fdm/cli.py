@@ -101,6 +101,20 @@ def cmd_demo(args):
     write_result(res, os.path.join(args.out, "paper_single.json"))
     print(f"particle contribution to the bulk stress: xx {res.particle_stress[0, 0]:.6f}, "
           f"yy {res.particle_stress[1, 1]:.6f}")
+    if not args.no_reference:
+        import time
+
+        from bfm_reference import converged_paper_reference
+
+        t0 = time.perf_counter()
+        ref = converged_paper_reference()
+        tr = time.perf_counter() - t0
+        pr = ref.particle_stress[0, 0]
+        err = (res.bulk_stress[0, 0] - ref.bulk_stress[0, 0]) / pr
+        print(f"boundary-fitted reference (NGSolve P4, {tr:.1f} s): bulk xx {ref.bulk_stress[0, 0]:.7f}, "
+              f"fluid xx {ref.fluid_stress[0, 0]:.7f}, particle xx {pr:.7f}")
+        print(f"fdm bulk xx error relative to the particle contribution: {100 * err:+.2f}% "
+              f"(fdm {res.timings['total']:.1f} s); see reports/nc_convergence.md for N_c and grids")
     print(f"wrote {path} and {os.path.join(args.out, 'paper_single.json')}")
 
 
@@ -119,6 +133,7 @@ def main(argv=None):
     p.add_argument("--nc", type=int, default=28)
     p.add_argument("--backend", default=None)
     p.add_argument("--out", default="out")
+    p.add_argument("--no-reference", action="store_true", help="skip the boundary-fitted reference solve")
     p.set_defaults(fn=cmd_demo)
     p = sub.add_parser("backends", help="list linear solver backends")
     p.set_defaults(fn=cmd_backends)

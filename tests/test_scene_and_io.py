@@ -111,3 +111,11 @@ def test_cli_solve_json(tmp_path):
     d = json.loads(p.stdout)
     assert d["backend"] == "pardiso" and d["residual"] < 1e-10
     assert np.allclose(np.add(d["fluid_stress"], d["particle_stress"]), d["bulk_stress"])
+
+
+def test_cli_demo_writes_plot_and_compares_with_reference(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "fdm", "demo", "--grid", "20", "--nc", "16", "--out", str(tmp_path)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "paper_single.png").stat().st_size > 10_000
+    assert "boundary-fitted reference" in p.stdout and "particle contribution" in p.stdout
