@@ -35,6 +35,7 @@ from typing import List, Optional
 import numpy as np
 
 from fdm.errors import SceneError
+from fdm.scene import pair_gaps
 
 log = logging.getLogger(__name__)
 
@@ -274,8 +275,7 @@ def _check_disjoint(scene):
     c, r = scene.centres, scene.radii
     if len(r) < 2:
         return
-    gap = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1]) - (r[:, None] + r[None, :])
-    np.fill_diagonal(gap, np.inf)
+    gap = pair_gaps(c, r)
     if (gap <= 0).any():
         i, j = np.unravel_index(np.argmin(gap), gap.shape)
         raise SceneError(f"bfm_reference needs disjoint disks: particles {min(i, j)} and {max(i, j)} touch or "

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .errors import SceneError
-from .scene import Particle
+from .scene import Particle, pair_gaps
 
 log = logging.getLogger(__name__)
 
@@ -215,9 +215,7 @@ def overlaps(centres, radii):
     r = np.asarray(radii, float)
     if len(r) < 2:
         return 0, float("inf")
-    d = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1]) - (r[:, None] + r[None, :])
-    iu = np.triu_indices(len(r), 1)
-    g = d[iu]
+    g = pair_gaps(c, r)[np.triu_indices(len(r), 1)]
     return int((g < 0).sum()), float(g.min())
 
 

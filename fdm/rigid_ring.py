@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .scene import pair_gaps
+
 
 @dataclass(frozen=True)
 class Ring:
@@ -66,9 +68,7 @@ def covered(scene, rg):
     """Boolean mask of the points of `rg` that lie strictly inside a particle other than their
     owner (only pairs of overlapping particles are examined)."""
     c, r = scene.centres, scene.radii
-    d = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
-    ov = d < r[:, None] + r[None, :]
-    np.fill_diagonal(ov, False)
+    ov = pair_gaps(c, r) < 0
     out = np.zeros(rg.points.shape[0], dtype=bool)
     for i, j in zip(*np.nonzero(ov)):
         sl = slice(rg.offsets[i], rg.offsets[i + 1])

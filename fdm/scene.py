@@ -23,6 +23,15 @@ CORNERS = {"bottom-left": (-1, -1), "bottom-right": (1, -1), "top-left": (-1, 1)
 COMPUTE = {"bulk", "split"}
 
 
+def pair_gaps(centres, radii):
+    """Surface gaps d_ij - R_i - R_j of all pairs, (n, n), +inf on the diagonal."""
+    c = np.asarray(centres, float).reshape(-1, 2)
+    r = np.asarray(radii, float)
+    gap = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1]) - (r[:, None] + r[None, :])
+    np.fill_diagonal(gap, np.inf)
+    return gap
+
+
 def _finite(name, value):
     arr = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(arr)):
@@ -297,9 +306,7 @@ class Scene:
                 f"[-{hx}, {hx}] x [-{hy}, {hy}]" + (" (region C must stay particle-free)" if where != "the box" else "")
             )
         if not self.allow_overlap and len(r) > 1:
-            d = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
-            gap = d - (r[:, None] + r[None, :])
-            np.fill_diagonal(gap, np.inf)
+            gap = pair_gaps(c, r)
             if (gap < 0).any():
                 i, j = np.unravel_index(np.argmin(gap), gap.shape)
                 raise SceneError(

@@ -33,7 +33,6 @@ import logging
 import os
 import sys
 import time
-import tomllib
 
 import numpy as np
 
@@ -88,11 +87,9 @@ def sweep_from_dict(d, path="<dict>"):
     if "case" in d:
         base = d["case"]
     elif "base" in s:
-        try:
-            with open(s["base"], "rb") as f:
-                base = tomllib.load(f)
-        except FileNotFoundError:
-            raise SceneError(f"sweep {path}: base case {s['base']!r} not found") from None
+        from .io import load_toml
+
+        base = load_toml(s["base"], f"sweep {path}: base case")
     else:
         raise SceneError(f"sweep {path}: needs [sweep] base = 'case.toml' or an inline [case] table")
     name = s.get("name", "sweep")
