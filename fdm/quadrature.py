@@ -76,10 +76,10 @@ def evaluate(fs, u, p, points):
 
     Returns p (n,) and grad (2, 2, n) with grad[i, j] = du_i/dx_j.
     """
-    grid, bs, bp = fs.grid, fs.basis_s, fs.basis_p
-    x = np.ascontiguousarray(points.T)
-    cells = grid.locate(x[0], x[1])
-    loc = bs.mapping.invF(x[:, :, None], tind=cells)
+    from .rigid_ring import reference_coords
+
+    bs, bp = fs.basis_s, fs.basis_p
+    cells, loc = reference_coords(fs.grid, bs, points)
     pv = np.zeros(points.shape[0])
     for k in range(bp.Nbfun):
         pv += bp.elem.gbasis(bp.mapping, loc, k, tind=cells)[0].value[:, 0] * p[bp.element_dofs[k, cells]]

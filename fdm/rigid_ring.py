@@ -90,6 +90,14 @@ def _ring_all(scene):
     return Ring(points=pts.reshape(-1, 2), owner=owner, offsets=offsets)
 
 
+def reference_coords(grid, basis, points):
+    """Element (found on the tensor grid by binary search) and reference coordinates
+    (scikit-fem's inverse mapping) of each of `points` (n, 2): (cells (n,), loc (2, n, 1))."""
+    x = np.ascontiguousarray(points.T)
+    cells = grid.locate(x[0], x[1])
+    return cells, basis.mapping.invF(x[:, :, None], tind=cells)
+
+
 def eval_rows(grid, basis, points):
     """Values of the scalar basis functions of `basis` at `points` (n, 2).
 
@@ -97,9 +105,7 @@ def eval_rows(grid, basis, points):
     local function at each point. Elements are found on the tensor grid by binary search;
     the reference coordinates come from scikit-fem's inverse mapping.
     """
-    x = np.ascontiguousarray(points.T)
-    cells = grid.locate(x[0], x[1])
-    loc = basis.mapping.invF(x[:, :, None], tind=cells)
+    cells, loc = reference_coords(grid, basis, points)
     phi = np.array([basis.elem.gbasis(basis.mapping, loc, k, tind=cells)[0].value[:, 0]
                     for k in range(basis.Nbfun)])
     return basis.element_dofs[:, cells], phi
