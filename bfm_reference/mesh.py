@@ -51,6 +51,12 @@ GRADING_RADII = 3.0
 MAX_SLOPE = 0.5
 #: element size at the pressure-pin corner relative to h_far (1 = no corner refinement)
 CORNER_RATIO = 0.1
+#: a pair whose surface gap is below GAP_RESOLVE * h_surface gets a refined gap: the size at the
+#: gap midpoint is GAP_CELLS_ACROSS elements across the gap, growing with slope GAP_SLOPE
+#: (the lubrication pressure lives on the width sqrt(R gap) around the line of centres)
+GAP_RESOLVE = 2.0
+GAP_CELLS_ACROSS = 2.0
+GAP_SLOPE = 0.25
 #: refuse meshes estimated to have more triangles than this (memory/time guard)
 MAX_ELEMENTS = 3_000_000
 
@@ -191,19 +197,41 @@ def _gmsh_mesh(scene, hs, h_far):
 
         fm = gmsh.model.mesh.field
         thresholds = []
+
+        def threshold(dist, size_min, dist_max):
+            """Size size_min at distance 0 growing linearly to h_far at dist_max."""
+            th = fm.add("Threshold")
+            fm.setNumber(th, "InField", dist)
+            fm.setNumber(th, "SizeMin", size_min)
+            fm.setNumber(th, "SizeMax", h_far)
+            fm.setNumber(th, "DistMin", 0.0)
+            fm.setNumber(th, "DistMax", dist_max)
+            thresholds.append(th)
+
         for h in sorted(set(hs)):
             cl = [c for c, i in owner.items() if hs[i] == h]
             dist = fm.add("Distance")
             fm.setNumbers(dist, "CurvesList", cl)
             r_min = min(scene.particles[owner[c]].radius for c in cl)
             fm.setNumber(dist, "Sampling", max(100, int(math.ceil(4 * 2 * math.pi * r_min / h))))
-            th = fm.add("Threshold")
-            fm.setNumber(th, "InField", dist)
-            fm.setNumber(th, "SizeMin", h)
-            fm.setNumber(th, "SizeMax", h_far)
-            fm.setNumber(th, "DistMin", 0.0)
-            fm.setNumber(th, "DistMax", _dist_max(r_min, h, h_far))
-            thresholds.append(th)
+            threshold(dist, h, _dist_max(r_min, h, h_far))
+        # refine the thin gaps between close pairs (near-contact cases, issue 7)
+        size_min = min(hs) if hs else h_far
+        if len(scene.particles) > 1:
+            gaps = pair_gaps(scene.centres, scene.radii)
+            for i, j in zip(*np.nonzero(np.triu(gaps < GAP_RESOLVE * np.minimum.outer(hs, hs), 1))):
+                ci, cj = np.asarray(scene.particles[i].centre), np.asarray(scene.particles[j].centre)
+                ri, rj = scene.particles[i].radius, scene.particles[j].radius
+                nv = (cj - ci) / np.hypot(*(cj - ci))
+                mid = ci + (ri + 0.5 * gaps[i, j]) * nv
+                hg = gaps[i, j] / GAP_CELLS_ACROSS
+                hmax = min(hs[i], hs[j])
+                if hg >= 0.99 * hmax:   # the surface size already resolves this gap
+                    continue
+                dist = fm.add("MathEval")   # distance to the midpoint (no extra model point)
+                fm.setString(dist, "F", f"Sqrt((x - ({mid[0]:.17f}))^2 + (y - ({mid[1]:.17f}))^2)")
+                size_min = min(size_min, hg)
+                threshold(dist, hg, (h_far - hg) / GAP_SLOPE)
         # refine towards the pressure-pin corner: p(corner) = 0 sets the level of every isotropic
         # stress part, and the corner value of p is the least accurate one (Stokes corner flow)
         corner_pts = [tag for dim, tag in gmsh.model.getEntities(0)
@@ -212,19 +240,13 @@ def _gmsh_mesh(scene, hs, h_far):
             hc = CORNER_RATIO * h_far
             dist = fm.add("Distance")
             fm.setNumbers(dist, "PointsList", corner_pts)
-            th = fm.add("Threshold")
-            fm.setNumber(th, "InField", dist)
-            fm.setNumber(th, "SizeMin", hc)
-            fm.setNumber(th, "SizeMax", h_far)
-            fm.setNumber(th, "DistMin", 0.0)
-            fm.setNumber(th, "DistMax", (h_far - hc) / MAX_SLOPE)
-            thresholds.append(th)
+            threshold(dist, hc, (h_far - hc) / MAX_SLOPE)
         if thresholds:
             mn = fm.add("Min")
             fm.setNumbers(mn, "FieldsList", thresholds)
             fm.setAsBackgroundMesh(mn)
         gmsh.option.setNumber("Mesh.MeshSizeMax", h_far)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", min(hs) if hs else h_far)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", size_min)
         gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
         gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0 if thresholds else 1)

@@ -15,7 +15,7 @@ import time
 
 #: report order of `fdm report`
 CASES = ("nc_convergence", "rotation_invariance", "stress_split", "local_fields", "exact_strain",
-         "speed_vs_error", "hard_cases")
+         "speed_vs_error", "hard_cases", "near_contact")
 
 
 def load(name):

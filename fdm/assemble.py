@@ -5,7 +5,8 @@ Unknowns, in this order: multipliers lambda (2 per collocation point), rigid-bod
 as its upper triangle (CSR, every diagonal entry stored)::
 
     [ 0    -G    C    0  ]   lambda rows: C u - G q = rigid velocity of fixed particles - C_D g
-    [ .     0    0    0  ]   rigid rows: -G^T lambda = 0 (force- and torque-free, Eqs. 13-14)
+    [ .     R    0    0  ]   rigid rows: -G^T lambda + R q = 0 (force- and torque-free, Eqs. 13-14;
+                                 R = 0 unless the scene asks for `fdm.lubrication`)
     [ .     .    K    B^T]   momentum: 2 eta D(u):D(v) - p div v + <v, lambda> (Eq. 15)
     [ .     .    .    0  ]   continuity (Eq. 16)
 
@@ -167,19 +168,26 @@ class System:
         return np.cumsum([self.n_lam, self.n_rigid])
 
 
-def build_system(fs, scene, rg):
-    """Assemble the system of one configuration (only the collocation rows are new)."""
+def build_system(fs, scene, rg, lub=None):
+    """Assemble the system of one configuration (only the collocation rows are new).
+
+    `lub`: optional ((rows, cols, vals), rhs) of the lubrication resistance in the rigid block
+    (`fdm.lubrication.rigid_block`, upper triangle)."""
     n_lam = 2 * rg.points.shape[0]
     (gr, gc, gv), prescribed, n_rigid = rigid_map(scene, rg)
+    if lub is None:
+        e = np.zeros(0, dtype=np.int64)
+        lub = ((e, e, np.zeros(0)), np.zeros(n_rigid))
+    (lr, lc, lv), lrhs = lub
     m = n_lam + n_rigid
     r, c, v = collocation_rows(fs, rg.points)
     fi = fs.free_index[c]
     inner = fi >= 0
     rhs_lam = prescribed - np.bincount(r[~inner], weights=v[~inner] * fs.g[c[~inner]], minlength=n_lam)
     diag = np.arange(m)
-    rows = np.concatenate([diag, r[inner], gr])
-    cols = np.concatenate([diag, m + fi[inner], n_lam + gc])
-    vals = np.concatenate([np.zeros(m), v[inner], -gv])
+    rows = np.concatenate([diag, r[inner], gr, n_lam + lr])
+    cols = np.concatenate([diag, m + fi[inner], n_lam + gc, n_lam + lc])
+    vals = np.concatenate([np.zeros(m), v[inner], -gv, lv])
     top = sp.csr_matrix((vals, (rows, cols)), shape=(m, m + fs.n_fixed))
     top.sort_indices()
     F = fs.F
@@ -188,7 +196,7 @@ def build_system(fs, scene, rg):
                        np.concatenate([top.indptr.astype(np.int64), F.indptr[1:].astype(np.int64) + top.nnz])),
                       shape=(m + fs.n_fixed, m + fs.n_fixed))
     U.has_sorted_indices = True
-    b = np.concatenate([rhs_lam, np.zeros(n_rigid), fs.rhs])
+    b = np.concatenate([rhs_lam, lrhs, fs.rhs])
     return System(U=U, b=b, n_lam=n_lam, n_rigid=n_rigid)
 
 

@@ -21,6 +21,11 @@ A scene file reads like a figure caption::
     split = true
     backend = "pardiso"  # optional
     allow_overlap = false
+    [lubrication]       # optional near-contact correction (fdm.lubrication); absent = off
+    enabled = true
+    cutoff = 1.5        # in element sizes h
+    min_gap = 0.01      # cap, in reduced radii a*
+    tangential = true
 """
 from __future__ import annotations
 
@@ -44,7 +49,7 @@ def _check_keys(where, given, allowed):
 
 def scene_from_dict(d):
     """Build a validated `Scene` from the dict of a scene file."""
-    _check_keys("top level", d, ("domain", "fluid", "flow", "particles", "random", "compute"))
+    _check_keys("top level", d, ("domain", "fluid", "flow", "particles", "random", "compute", "lubrication"))
     dom = dict(d.get("domain", {}))
     kind = dom.pop("kind", "box")
     if kind not in _DOMAIN_KEYS:
@@ -74,10 +79,18 @@ def scene_from_dict(d):
         _check_keys("random", r, ("n_particles", "radius", "seed", "free", "nc"))
         for c in random_centres(int(r["n_particles"]), float(r["radius"]), domain.particle_half, seed=int(r.get("seed", 0))):
             parts.append(Particle(centre=tuple(c), radius=float(r["radius"]), nc=r.get("nc"), free=bool(r.get("free", True))))
+    lub = dict(d.get("lubrication", {}))
+    _check_keys("lubrication", lub, ("enabled", "cutoff", "min_gap", "tangential"))
+    lubrication = None
+    if lub.pop("enabled", bool(lub)):
+        from .lubrication import Lubrication
+
+        lubrication = Lubrication(**lub)
     return Scene(domain=domain, particles=tuple(parts), eta=fluid.get("eta", 1.0), eps=flow.get("eps", 0.5),
                  pressure_corner=flow.get("pressure_corner", "bottom-left"),
                  compute=("bulk", "split") if comp.get("split", False) else ("bulk",),
-                 allow_overlap=bool(comp.get("allow_overlap", False)), backend=comp.get("backend"))
+                 allow_overlap=bool(comp.get("allow_overlap", False)), backend=comp.get("backend"),
+                 lubrication=lubrication)
 
 
 def load_toml(path, what="scene"):

@@ -8,6 +8,8 @@ Bulk-stress conventions (Eqs. 21-26), identical for both solvers:
 - ``particle_stress`` (1/A) sum_i int_{dP_i} (sigma.n) x ds with x the absolute position and n
   the normal pointing out of the particle, Eq. (21)/(23). For force-free particles
   x and x - X_i give the same value.
+- ``lubrication_stress`` (fdm with `fdm.lubrication` on) the pair stresslet (1/A) sum r_ij F_ij of
+  the lubrication correction; a part of ``bulk_stress`` (of its particle part), not extra.
 - bulk = fluid + particle. All are 2x2 numpy arrays (row i, column j = t_i x_j).
 """
 from __future__ import annotations
@@ -41,6 +43,8 @@ class Result:
     fields : dict
         Solver-specific arrays (fdm: 'u', 'p', 'lam', 'points', the bases), left out of
         `summary`.
+    lubrication_stress : (2, 2) array or None
+        See the module docstring; None when the correction is off.
     """
 
     scene: object
@@ -53,6 +57,7 @@ class Result:
     timings: Dict[str, float] = field(default_factory=dict)
     info: Dict[str, object] = field(default_factory=dict)
     fields: Dict[str, object] = field(default_factory=dict, repr=False)
+    lubrication_stress: Optional[np.ndarray] = None
 
     def summary(self):
         """A JSON-serialisable dict of the scalar results."""
@@ -63,6 +68,7 @@ class Result:
             "bulk_stress": arr(self.bulk_stress),
             "fluid_stress": arr(self.fluid_stress),
             "particle_stress": arr(self.particle_stress),
+            "lubrication_stress": arr(self.lubrication_stress),
             "rigid": arr(self.rigid),
             "backend": self.backend,
             "residual": float(self.residual),

@@ -253,6 +253,9 @@ class Scene:
         Accept overlapping particles (needed by dynamics; off by default).
     backend : str or None
         Linear solver backend name (see `fdm.backends.available`); None = best available.
+    lubrication : fdm.lubrication.Lubrication, bool or None
+        Short-range lubrication correction for close pairs (issue 7, not in the paper);
+        True = default settings, None/False = off (the paper's method).
     """
 
     domain: Domain = field(default_factory=Box)
@@ -264,6 +267,7 @@ class Scene:
     compute: Tuple[str, ...] = ("bulk",)
     allow_overlap: bool = False
     backend: Optional[str] = None
+    lubrication: Optional[object] = None
 
     def __post_init__(self):
         if not isinstance(self.domain, (Box, ThreeLayer)):
@@ -287,6 +291,16 @@ class Scene:
             from .backends import check_backend
 
             check_backend(self.backend)
+        from .lubrication import Lubrication
+
+        lub = self.lubrication
+        if lub is True:
+            lub = Lubrication()
+        elif lub is False:
+            lub = None
+        if lub is not None and not isinstance(lub, Lubrication):
+            raise SceneError(f"lubrication must be an fdm.lubrication.Lubrication, True, False or None, got {lub!r}")
+        object.__setattr__(self, "lubrication", lub)
         self._check_particles()
 
     # ------------------------------------------------------------------ validation

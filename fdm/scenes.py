@@ -26,14 +26,15 @@ def paper_single(grid=100, nc=28, radius=0.05, theta=0.0, free=False, L=1.0, eps
 
 def box(centres, radius=0.05, grid=100, free=True, nc=None, theta=0.0, L=1.0, eps=0.5, eta=1.0,
         compute=("bulk", "split"), backend=None, allow_overlap=False, lubrication=False):
-    """The paper's box with particles at `centres` (all the same radius, all free or all fixed)."""
-    if lubrication:
-        raise SceneError("lubrication correction is not implemented yet (issue 7)")
+    """The paper's box with particles at `centres` (all the same radius, all free or all fixed).
+
+    `lubrication`: False (the paper's method), True (`fdm.lubrication.Lubrication()` defaults) or
+    a `Lubrication` with other settings."""
     radii = np.broadcast_to(np.asarray(radius, float), (len(centres),))
     parts = tuple(Particle(centre=tuple(c), radius=float(r), nc=nc, theta=theta, free=free)
                   for c, r in zip(centres, radii))
     return Scene(domain=Box(lx=L, ly=L, nx=grid, ny=grid), particles=parts, eta=eta, eps=eps,
-                 compute=compute, backend=backend, allow_overlap=allow_overlap)
+                 compute=compute, backend=backend, allow_overlap=allow_overlap, lubrication=lubrication)
 
 
 def random_centres(n, radius, half, seed=0, min_gap=0.0, max_tries=200_000):

@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from . import backends
+from . import backends, lubrication
 from .assemble import build_system, fixed_system, unpack
 from .errors import SceneError
 from .result import Result
@@ -76,10 +76,11 @@ def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True, drop_cov
     rg = ring(scene, drop_covered=drop)
     t["ring"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    sysm = build_system(fs, scene, rg)
+    pc = lubrication.pairs(scene)
+    sysm = build_system(fs, scene, rg, lubrication.rigid_block(scene, pc))
     if external_force is not None and sysm.n_rigid:
         f = np.asarray(external_force, float).reshape(len(scene.particles), 3)[scene.free]
-        sysm.b[sysm.n_lam:sysm.n_lam + sysm.n_rigid] = f.ravel()
+        sysm.b[sysm.n_lam:sysm.n_lam + sysm.n_rigid] += f.ravel()
     t["system"] = time.perf_counter() - t0
 
     x, sinfo = backends.solve(sysm.U, sysm.b, backend=name, rtol=rtol)
@@ -96,6 +97,7 @@ def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True, drop_cov
     for i in np.flatnonzero(~free):
         prt = scene.particles[i]
         rigid[i] = (*prt.velocity, prt.omega)
+    lub_stress = lubrication.pair_stresslet(scene, pc, rigid, A) if scene.lubrication is not None else None
     t["bulk_stress"] = time.perf_counter() - t0
 
     fluid = particle = None
@@ -103,6 +105,7 @@ def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True, drop_cov
             "n_rigid": sysm.n_rigid, "n_velocity": int(fs.basis_u.N), "n_pressure": int(fs.basis_p.N),
             "n_elements": int(fs.grid.mesh.t.shape[1]), "refinements": sinfo["refinements"],
             "nc": [int(n) for n in np.diff(rg.offsets)],
+            "n_lubrication_pairs": pc.n_pairs,
             "n_dropped": int(sum(scene.nc_of(i) for i in range(len(scene.particles))) - rg.points.shape[0])}
     forces = np.stack([np.bincount(rg.owner, weights=lam[:, c], minlength=len(scene.particles))
                        for c in range(2)], axis=1) if len(scene.particles) else np.zeros((0, 2))
@@ -125,5 +128,8 @@ def solve(scene, backend=None, rtol=1e-8, split=None, keep_fields=True, drop_cov
                   "fixed": fs}
     log.info("solved %d unknowns with %s (residual %.1e) in %.2f s", info["n_unknowns"], sinfo["backend"],
              sinfo["residual"], t["total"])
+    if pc.n_pairs:
+        fields["lubrication_force"] = lubrication.pair_forces(scene, pc, rigid)
     return Result(scene=scene, bulk_stress=bulk, fluid_stress=fluid, particle_stress=particle, rigid=rigid,
-                  backend=sinfo["backend"], residual=sinfo["residual"], timings=t, info=info, fields=fields)
+                  backend=sinfo["backend"], residual=sinfo["residual"], timings=t, info=info, fields=fields,
+                  lubrication_stress=lub_stress)

@@ -9,6 +9,7 @@ in its test's docstring by what the paper reports and what we measured (reports/
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -188,3 +189,18 @@ def test_hard_cases_quick():
         assert r["finite"] and r["residual"] < 1e-10
         if r["err"] is not None and not r["case"].startswith("N_c = max_nc"):
             assert abs(r["err"]) < 0.03, r
+
+
+def test_near_contact_quick(tmp_path):
+    """The gap-sweep case runs end to end and its gate row holds (issue 7)."""
+    from cases import near_contact
+
+    data = near_contact.run(quick=True)
+    pngs = near_contact.write(data, str(tmp_path), "cmd", 0.0)
+    assert (tmp_path / "near_contact.md").exists() and all(os.path.exists(p) for p in pngs)
+    g = near_contact.gate_row(data)
+    assert g["off"]["err_n"] > 0.3 and abs(g["on"]["err_n"]) < 0.05
+    far = near_contact.gate_row(data, gap_h=4.0)
+    assert far["on"]["pairs"] == 0 and abs(far["on"]["err_n"] - far["off"]["err_n"]) < 1e-8
+    over = [r for r in data["rows"] if r["gap_h"] < 0]
+    assert over and all(r["on"]["finite"] and r["on"]["residual"] < 1e-8 for r in over)

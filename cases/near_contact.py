@@ -1,0 +1,171 @@
+"""Near contact (issue 7; the paper does not address it): two equal free disks in the paper's box
+(L = 1, eps = 0.5, eta = 1) at surface gaps from 4 h down to 0.1 h and slightly overlapping,
+line of centres along x, along y and at 45 degrees, R = 0.05 and 0.03, fdm on 50x50, 100x100 and
+200x200 (default N_c) without and with the lubrication correction (`fdm.lubrication`, default
+settings), against the boundary-fitted reference at the same configuration (P3, h_surface = R/10,
+the gap refined to gap/2).
+
+Measured per configuration: the relative velocity U_2 - U_1 along (separation) and across the line
+of centres, both rotation rates, and the particle bulk stress. Velocity errors are divided by
+|U_2 - U_1| of the reference, rotation errors by eps, the particle-stress error by the reference
+particle xx. Overlapping pairs are fdm-only (a boundary-fitted mesh cannot hold them).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import _common as C
+
+TITLE = "Near contact: a free pair at gaps 4 h to 0.1 h, without and with the lubrication correction"
+RADII = (0.05, 0.03)
+GRIDS = (50, 100, 200)
+ANGLES = (0.0, 90.0, 45.0)
+GAPS = (4.0, 2.0, 1.5, 1.0, 0.5, 0.25, 0.1)       # in element sizes h
+OVERLAPS = (-0.1, -0.25)
+QUICK = {"radii": (0.05,), "grids": (100,), "angles": (0.0,), "gaps": (4.0, 1.0), "overlaps": (-0.25,)}
+REF = {"order": 3, "divisor": 10}
+
+
+def scene(radius, grid, angle, gap, lubrication=False):
+    from fdm.scenes import box
+
+    n = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
+    d = radius + 0.5 * gap
+    return box([tuple(-d * n), tuple(d * n)], radius=radius, grid=grid, free=True,
+               compute=("bulk", "split"), allow_overlap=gap <= 0, lubrication=lubrication)
+
+
+def _kin(rigid, angle):
+    n = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
+    t = np.array([-n[1], n[0]])
+    du = rigid[1, :2] - rigid[0, :2]
+    return {"vn": float(du @ n), "vt": float(du @ t), "w1": float(rigid[0, 2]), "w2": float(rigid[1, 2])}
+
+
+def one(radius, grid, angle, g):
+    import bfm_reference
+    import fdm
+
+    h = 1.0 / grid
+    gap = g * h
+    row = {"radius": radius, "grid": grid, "angle": angle, "gap_h": g, "gap": gap}
+    if gap > 0:
+        t0 = time.perf_counter()
+        ref = bfm_reference.solve(scene(radius, grid, angle, gap), h_surface=radius / REF["divisor"],
+                                  order=REF["order"])
+        row["ref"] = {**_kin(ref.rigid, angle), "pxx": float(ref.particle_stress[0, 0]),
+                      "wall": time.perf_counter() - t0}
+    for key, lub in (("off", False), ("on", True)):
+        t0 = time.perf_counter()
+        res = fdm.solve(scene(radius, grid, angle, gap, lubrication=lub), keep_fields=False)
+        wall = time.perf_counter() - t0
+        r = {**_kin(res.rigid, angle), "pxx": float(res.particle_stress[0, 0]), "wall": wall,
+             "residual": float(res.residual), "pairs": res.info.get("n_lubrication_pairs", 0),
+             "lub_xx": None if res.lubrication_stress is None else float(res.lubrication_stress[0, 0]),
+             "finite": bool(np.all(np.isfinite(res.rigid)))}
+        if "ref" in row:
+            rf = row["ref"]
+            scale = np.hypot(rf["vn"], rf["vt"])
+            r.update(err_n=(r["vn"] - rf["vn"]) / scale, err_t=(r["vt"] - rf["vt"]) / scale,
+                     err_w=max(abs(r["w1"] - rf["w1"]), abs(r["w2"] - rf["w2"])) / C.PAPER["eps"],
+                     err_p=(r["pxx"] - rf["pxx"]) / rf["pxx"])
+        row[key] = r
+    return row
+
+
+def run(quick=False):
+    cfg = QUICK if quick else {"radii": RADII, "grids": GRIDS, "angles": ANGLES, "gaps": GAPS,
+                               "overlaps": OVERLAPS}
+    rows = []
+    for radius in cfg["radii"]:
+        for grid in cfg["grids"]:
+            for angle in cfg["angles"]:
+                for g in cfg["gaps"] + cfg["overlaps"]:
+                    rows.append(one(radius, grid, angle, g))
+                    r = rows[-1]
+                    if "ref" in r:
+                        key, what = ("err_t", "across") if angle == 45.0 else ("err_n", "along")
+                        print(f"near_contact: R {radius} {grid}x{grid} {angle:g} deg gap {g:g} h: error of U2-U1 "
+                              f"{what} off {C.pct(r['off'][key])}, on {C.pct(r['on'][key])}", flush=True)
+    return {"rows": rows}
+
+
+def gate_row(data, radius=0.05, grid=100, angle=0.0, gap_h=1.0):
+    """The row of the issue's acceptance test (free pair at gap = h on 100x100)."""
+    for r in data["rows"]:
+        if (r["radius"], r["grid"], r["angle"], r["gap_h"]) == (radius, grid, angle, gap_h):
+            return r
+    raise KeyError((radius, grid, angle, gap_h))
+
+
+def write(data, outdir, cmd, elapsed):
+    from fdm.lubrication import Lubrication
+
+    plt = C.pyplot()
+    rows = [r for r in data["rows"] if "ref" in r]
+    radii = sorted({r["radius"] for r in rows}, reverse=True)
+    angles = [a for a in ANGLES if any(r["angle"] == a for r in rows)]
+    grids = sorted({r["grid"] for r in rows})
+    fig, axes = plt.subplots(len(radii), len(angles), figsize=(4.2 * len(angles), 3.4 * len(radii)),
+                             squeeze=False)
+    for i, radius in enumerate(radii):
+        for j, angle in enumerate(angles):
+            ax = axes[i, j]
+            for k, grid in enumerate(grids):
+                sel = sorted((r for r in rows if (r["radius"], r["angle"], r["grid"]) == (radius, angle, grid)),
+                             key=lambda r: r["gap_h"])
+                if not sel:
+                    continue
+                gh = [r["gap_h"] for r in sel]
+                key = "err_n" if angle != 45.0 else "err_t"
+                ax.plot(gh, [100 * r["off"][key] for r in sel], "--o", color=f"C{k}", mfc="none",
+                        label=f"{grid}x{grid} off")
+                ax.plot(gh, [100 * r["on"][key] for r in sel], "-s", color=f"C{k}", label=f"{grid}x{grid} on")
+            ax.axhspan(-5, 5, color="0.9")
+            ax.axhline(0, color="k", lw=0.8)
+            ax.set_xscale("log")
+            ax.set_yscale("symlog", linthresh=10)
+            comp = "along" if angle != 45.0 else "across"
+            ax.set(xlabel="gap / h", ylabel=f"error of U2-U1 {comp} [%]", title=f"R = {radius}, {angle:g} deg")
+            ax.legend(fontsize=6)
+    png = C.save(fig, f"{outdir}/near_contact.png")
+
+    lub = Lubrication()
+    body = [f"Correction settings (`fdm.lubrication.Lubrication()` defaults): cut-off {lub.cutoff} h, cap at "
+            f"gap {lub.min_gap} a*, tangential modes {'on' if lub.tangential else 'off'}. Reference: bfm "
+            f"P{REF['order']}, h_surface = R/{REF['divisor']}, gap refined to gap/2. 'off' = the paper's method.",
+            "Errors of the relative velocity are divided by |U2 - U1| of the reference (so the 45-degree "
+            "pair, which the strain shears rather than separates, is measured across the line of centres), "
+            "rotation errors by eps, the particle-stress error by the reference particle xx. The grey band "
+            "is +-5%.",
+            "![near contact](near_contact.png)"]
+    for radius in radii:
+        for angle in angles:
+            sel = sorted((r for r in rows if (r["radius"], r["angle"]) == (radius, angle)),
+                         key=lambda r: (r["grid"], -r["gap_h"]))
+            if not sel:
+                continue
+            body.append(f"### R = {radius}, line of centres at {angle:g} degrees")
+            body.append(C.md_table(
+                ["grid", "gap/h", "ref U2-U1 along", "ref across", "along off", "along on", "across off",
+                 "across on", "omega off", "omega on", "particle xx off", "particle xx on", "lub. part xx",
+                 "fdm on [s]"],
+                [(f"{r['grid']}", f"{r['gap_h']:g}", f"{r['ref']['vn']:.5f}", C.sci(r["ref"]["vt"]),
+                  C.pct(r["off"]["err_n"]), C.pct(r["on"]["err_n"]), C.pct(r["off"]["err_t"]),
+                  C.pct(r["on"]["err_t"]), C.sci(r["off"]["err_w"]), C.sci(r["on"]["err_w"]),
+                  C.pct(r["off"]["err_p"]), C.pct(r["on"]["err_p"]),
+                  "-" if not r["on"]["lub_xx"] else C.sci(r["on"]["lub_xx"]), f"{r['on']['wall']:.2f}")
+                 for r in sel]))
+    over = [r for r in data["rows"] if "ref" not in r]
+    if over:
+        body.append("### Overlapping pairs (fdm only; covered collocation points dropped)")
+        body.append(C.md_table(
+            ["R", "grid", "angle", "gap/h", "U2-U1 along off", "along on", "finite", "residual on",
+             "lub. part xx"],
+            [(f"{r['radius']}", f"{r['grid']}", f"{r['angle']:g}", f"{r['gap_h']:g}", f"{r['off']['vn']:.5f}",
+              f"{r['on']['vn']:.5f}", str(r["on"]["finite"]), C.sci(r["on"]["residual"]),
+              C.sci(r["on"]["lub_xx"] or 0.0)) for r in over]))
+    C.write_md(f"{outdir}/near_contact.md", TITLE, cmd, "\n\n".join(body), elapsed)
+    return [png]

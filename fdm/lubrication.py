@@ -1,0 +1,218 @@
+"""Short-range lubrication correction for close pairs of particles (issue 7; not in the paper).
+
+A fixed grid cannot resolve the fluid in a gap narrower than about an element, so the
+near-contact resistance of a pair saturates at what the grid sees. This module adds, below a
+cut-off gap delta_c of the order of the element size h, the analytic lubrication resistance of
+two circular cylinders MINUS its value at the cut-off (the approach of resolved lattice-Boltzmann
+and CFD-DEM codes, e.g. Nguyen & Ladd, Phys. Rev. E 66, 046708 (2002)), so that the correction
+vanishes continuously at delta_c. It is a symmetric positive semi-definite matrix R added to the
+rigid-body rows of the saddle-point system (the force and torque balance of Eqs. 13-14 become
+hydrodynamic + lubrication = 0 with F_lub = -R q), see `fdm.assemble.build_system`.
+
+Derivation (2D Reynolds lubrication, viscosity mu, radii a1, a2, gap delta << a, reduced radius
+a* = a1 a2 / (a1 + a2); n the unit vector from centre 1 to centre 2, t = n rotated by +90 deg;
+local gap h(s) = delta + s^2 / (2 a*) along the tangent coordinate s; integrals
+J_n = int ds / (1 + xi^2)^n with s = sqrt(2 a* delta) xi: J_1 = pi, J_2 = pi/2, J_3 = 3 pi/8)::
+
+    squeeze   V_n = (U_1 - U_2) . n (closing speed); flux q = V_n s, dp/ds = -12 mu V_n s / h^3,
+              F = int p ds = 12 mu V_n int s^2/h^3 ds = (3 pi / 2) mu (2 a* / delta)^(3/2) V_n
+    tangent   surface speeds at the gap W_1 = U_1.t + a_1 omega_1, W_2 = U_2.t - a_2 omega_2;
+              Reynolds with the moving gap shape, d/ds(h^3 p'/(12 mu)) = s [ (W_1 + W_2)/(2 a*)
+              - U_1.t/a_1 - U_2.t/a_2 ], zero mean pressure gradient, gives the dissipation
+              Phi = pi mu sqrt(2 a* / delta) (Delta^2 + S^2),
+              Delta = W_2 - W_1,  S = (a_1 - a_2)/(a_1 + a_2) (U_1.t - U_2.t) + a_1 omega_1 - a_2 omega_2
+
+The tangential (shear and rotation) resistance of cylinders grows like delta^(-1/2) (spheres:
+logarithmically); both forms are rigid-motion invariant (a pair translating or rotating as one
+body has Delta = S = 0). Limits checked against the literature for a cylinder next to a plane
+(a_2 -> inf, Jeffrey & Onishi, Q. J. Mech. Appl. Math. 34 (1981) 129): normal force
+3 sqrt(2) pi mu V (a/delta)^(3/2), parallel translation 2 sqrt(2) pi mu U (a/delta)^(1/2),
+rotation torque 2 sqrt(2) pi mu a^2 omega (a/delta)^(1/2). The coefficients are not fitted;
+`tests/test_lubrication.py` checks the squeeze coefficient against the boundary-fitted reference.
+
+Resistance matrix of a pair over q = (U_1, V_1, omega_1, U_2, V_2, omega_2)::
+
+    R = dc_n(delta) d_n d_n^T + dc_t(delta) (d_D d_D^T + d_S d_S^T),   dc = c(delta_eff) - c(delta_c)
+    d_n = (n, 0, -n, 0),  d_D = (-t, -d_1, t, -d_2),  d_S = (k t, d_1, -k t, -d_2),  k = (a_1 - a_2)/(a_1 + a_2)
+    c_n = (3 pi / 2) mu (2 a* / delta)^(3/2),   c_t = pi mu (2 a* / delta)^(1/2)
+
+with the lever arms d_i = a_i (1 + delta / (a_1 + a_2)) (= a_i to the order of the theory) to the
+common gap point, so that d_1 + d_2 is the centre distance and a pair moving as one rigid body
+(any translation and rotation) has R q = 0 exactly, not only to O(delta).
+
+Overlap and contact: delta_eff = max(delta, delta_min) with delta_min = `Lubrication.min_gap`
+times a*, so the correction is capped at its value at delta_min (documented cap; the solve stays
+well-posed because R is bounded and semi-definite). Pairs with one fixed particle contribute
+their free-free block to the matrix and the coupling to the prescribed velocity to the right-hand
+side; pairs of two fixed particles are left out (nothing moves).
+
+Bulk stress: the lubrication forces are non-zero net forces on the resolved particles, so the
+multipliers carry -F_lub and Eq. (25) already contains their pair stresslet; `pair_stresslet`
+computes it separately, (1/A) sum over pairs r_ij F_ij, reported as ``result.lubrication_stress``
+(a part of the bulk stress, not added to it again).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import SceneError
+from .scene import pair_gaps
+
+
+@dataclass(frozen=True)
+class Lubrication:
+    """Settings of the lubrication correction (a Scene option, off by default).
+
+    Parameters
+    ----------
+    cutoff : float
+        Cut-off gap delta_c in units of the local element size h (the correction is zero for
+        gaps >= cutoff * h).
+    min_gap : float
+        Cap: gaps below ``min_gap * a*`` (contact, overlap) use the resistance at that gap.
+    tangential : bool
+        Include the shear/rotation modes (delta^(-1/2)); False keeps only the squeeze mode.
+    """
+
+    cutoff: float = 1.5
+    min_gap: float = 0.01
+    tangential: bool = True
+
+    def __post_init__(self):
+        for name in ("cutoff", "min_gap"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                    or not np.isfinite(v) or v <= 0:
+                raise SceneError(f"lubrication {name} must be a finite positive number, got {v!r}")
+        if not isinstance(self.tangential, (bool, np.bool_)):
+            raise SceneError(f"lubrication tangential must be true or false, got {self.tangential!r}")
+
+
+def c_normal(delta, a_star, eta):
+    """Squeeze resistance (3 pi / 2) eta (2 a* / delta)^(3/2) of two cylinders."""
+    return 1.5 * np.pi * eta * (2.0 * a_star / delta) ** 1.5
+
+
+def c_tangential(delta, a_star, eta):
+    """Shear/rotation dissipation coefficient pi eta (2 a* / delta)^(1/2) of two cylinders."""
+    return np.pi * eta * np.sqrt(2.0 * a_star / delta)
+
+
+@dataclass
+class PairCorrection:
+    """The close pairs of one configuration and their 6x6 resistance blocks."""
+
+    i: np.ndarray          # (m,) first particle of each pair
+    j: np.ndarray          # (m,) second particle
+    gap: np.ndarray        # (m,) surface gap (negative = overlap)
+    blocks: np.ndarray     # (m, 6, 6) over (U_i, V_i, omega_i, U_j, V_j, omega_j)
+
+    @property
+    def n_pairs(self):
+        return int(self.i.size)
+
+
+def pairs(scene):
+    """Close pairs of `scene` with their correction blocks (empty without the option)."""
+    lub = getattr(scene, "lubrication", None)
+    n = len(scene.particles)
+    empty = PairCorrection(np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros((0, 6, 6)))
+    if lub is None or n < 2:
+        return empty
+    c, r, free = scene.centres, scene.radii, scene.free
+    gap = pair_gaps(c, r)
+    mid = 0.5 * (c[:, None, :] + c[None, :, :])
+    iu, ju = np.triu_indices(n, 1)
+    keep = free[iu] | free[ju]
+    iu, ju = iu[keep], ju[keep]
+    g = gap[iu, ju]
+    h = np.array([scene.domain.h_at(*mid[a, b]) for a, b in zip(iu, ju)]) if iu.size else np.zeros(0)
+    close = g < lub.cutoff * h
+    if not close.any():
+        return empty
+    iu, ju, g, h = iu[close], ju[close], g[close], h[close]
+    a1, a2 = r[iu], r[ju]
+    a_star = a1 * a2 / (a1 + a2)
+    d = c[ju] - c[iu]
+    nv = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+    tv = np.stack([-nv[:, 1], nv[:, 0]], axis=1)
+    dc_ = lub.cutoff * h
+    g_eff = np.maximum(g, lub.min_gap * a_star)
+    eta = scene.eta
+    cn = np.maximum(c_normal(g_eff, a_star, eta) - c_normal(dc_, a_star, eta), 0.0)
+    m = iu.size
+    z = np.zeros(m)
+    dn = np.stack([nv[:, 0], nv[:, 1], z, -nv[:, 0], -nv[:, 1], z], axis=1)
+    blocks = cn[:, None, None] * dn[:, :, None] * dn[:, None, :]
+    if lub.tangential:
+        ct = np.maximum(c_tangential(g_eff, a_star, eta) - c_tangential(dc_, a_star, eta), 0.0)
+        k = (a1 - a2) / (a1 + a2)
+        # lever arms to the common gap point (d1 + d2 = centre distance): exact rigid-motion invariance
+        d1, d2 = a1 * (1.0 + g / (a1 + a2)), a2 * (1.0 + g / (a1 + a2))
+        dD = np.stack([-tv[:, 0], -tv[:, 1], -d1, tv[:, 0], tv[:, 1], -d2], axis=1)
+        dS = np.stack([k * tv[:, 0], k * tv[:, 1], d1, -k * tv[:, 0], -k * tv[:, 1], -d2], axis=1)
+        blocks += ct[:, None, None] * (dD[:, :, None] * dD[:, None, :] + dS[:, :, None] * dS[:, None, :])
+    return PairCorrection(i=iu, j=ju, gap=g, blocks=blocks)
+
+
+def rigid_block(scene, pc):
+    """The correction in the rigid unknowns of the free particles.
+
+    Returns
+    -------
+    (rows, cols, vals), rhs
+        COO triplets of the upper triangle of R over the 3 n_free rigid unknowns (0-based within
+        that block), and the right-hand side -R_fc q_c from the prescribed velocity of fixed
+        partners (3 n_free,).
+    """
+    free = scene.free
+    n_free = int(free.sum())
+    rhs = np.zeros(3 * n_free)
+    if pc.n_pairs == 0:
+        e = np.zeros(0, dtype=np.int64)
+        return (e, e, np.zeros(0)), rhs
+    col0 = np.full(len(scene.particles), -1, dtype=np.int64)
+    col0[free] = 3 * np.arange(n_free)
+    # global index of each of the 6 local unknowns (-1 = fixed particle)
+    idx = np.concatenate([col0[pc.i][:, None] + np.arange(3), col0[pc.j][:, None] + np.arange(3)], axis=1)
+    idx[np.concatenate([np.repeat((col0[pc.i] < 0)[:, None], 3, 1), np.repeat((col0[pc.j] < 0)[:, None], 3, 1)],
+                       axis=1)] = -1
+    q = np.array([(*p.velocity, p.omega) for p in scene.particles], dtype=float)
+    qloc = np.concatenate([q[pc.i], q[pc.j]], axis=1)
+    qloc[idx >= 0] = 0.0                                  # only prescribed (fixed) velocities
+    fixed_rhs = -np.einsum("mab,mb->ma", pc.blocks, qloc)  # (m, 6)
+    ok = idx >= 0
+    np.add.at(rhs, idx[ok], fixed_rhs[ok])
+    rr = np.broadcast_to(idx[:, :, None], pc.blocks.shape)
+    cc = np.broadcast_to(idx[:, None, :], pc.blocks.shape)
+    sel = (rr >= 0) & (cc >= 0) & (rr <= cc)
+    return (rr[sel], cc[sel], pc.blocks[sel]), rhs
+
+
+def pair_forces(scene, pc, rigid):
+    """Lubrication force and torque on every particle, (n, 3): F = -R q per pair."""
+    out = np.zeros((len(scene.particles), 3))
+    if pc.n_pairs == 0:
+        return out
+    q = np.concatenate([rigid[pc.i], rigid[pc.j]], axis=1)
+    f = -np.einsum("mab,mb->ma", pc.blocks, q)
+    np.add.at(out, pc.i, f[:, :3])
+    np.add.at(out, pc.j, f[:, 3:])
+    return out
+
+
+def pair_stresslet(scene, pc, rigid, area):
+    """Pair stresslet of the lubrication forces, (1/A) sum over pairs of F_ij (X_j - X_i)^T with
+    F_ij the force on i (row = force component, column = position, as `fdm.result`), (2, 2).
+
+    Eq. (25) already contains it (the multipliers of each particle carry -F_lub; the moment of
+    the unresolved gap tractions themselves is O(gap F) and is neglected): it is reported as the
+    lubrication part of the bulk stress, not added again."""
+    if pc.n_pairs == 0:
+        return np.zeros((2, 2))
+    q = np.concatenate([rigid[pc.i], rigid[pc.j]], axis=1)
+    f = -np.einsum("mab,mb->ma", pc.blocks[:, :3, :], q)[:, :2]
+    r = scene.centres[pc.j] - scene.centres[pc.i]
+    return np.einsum("mi,mj->ij", f, r) / area

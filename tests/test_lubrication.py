@@ -1,0 +1,198 @@
+"""Gates of the lubrication correction (issue 7, `fdm.lubrication`).
+
+The analytic coefficients are checked against the boundary-fitted reference (prescribed motion,
+quiescent fluid), the correction's algebra (symmetry, semi-definiteness, rigid-motion invariance,
+cut-off continuity, cap) on its own, and the acceptance test of the issue (free pair at gap = h
+on 100x100 within 5% of the reference) end to end.
+"""
+import numpy as np
+import pytest
+
+import bfm_reference
+import fdm
+from fdm.errors import SceneError
+from fdm.io import scene_from_dict
+from fdm.lubrication import Lubrication, c_normal, c_tangential, pair_stresslet, pairs
+from fdm.scene import Box, Particle, Scene
+from fdm.scenes import box
+
+R = 0.05
+A_STAR = R / 2
+
+
+def _moving_pair(gap, v1, w1):
+    """Particle 1 moves with (v1, w1), particle 2 with (-v1, w1), quiescent box (eps = 0)."""
+    d = R + gap / 2
+    return Scene(domain=Box(nx=10, ny=10), eps=0.0,
+                 particles=(Particle(centre=(-d, 0.0), radius=R, velocity=v1, omega=w1),
+                            Particle(centre=(d, 0.0), radius=R, velocity=(-v1[0], -v1[1]), omega=w1)))
+
+
+def test_reference_resolves_a_thin_gap():
+    """The reference refines a gap of 0.02 R to gap/2: its squeeze force changes by less than
+    1e-3 from P3 to P4 on that mesh (measured: 2e-4), so it can check the coefficients."""
+    sc = _moving_pair(0.001, (0.5, 0.0), 0.0)
+    f3 = bfm_reference.solve(sc, h_surface=R / 10, order=3).info["particle_forces"][0][0]
+    f4 = bfm_reference.solve(sc, h_surface=R / 10, order=4).info["particle_forces"][0][0]
+    assert abs(f3 / f4 - 1) < 1e-3, (f3, f4)
+
+
+@pytest.mark.parametrize("mode", ["squeeze", "shear", "rotation"])
+def test_asymptotic_coefficients_match_the_reference(mode):
+    """The reference force/torque divided by the analytic coefficient tends to 1 as the gap
+    closes, and its distance from 1 shrinks at the order of the next term of the expansion
+    (squeeze: relative O(delta); shear and rotation: relative O(delta^(1/2)))."""
+    gaps = (0.002, 0.0005)
+    ratios = []
+    for gap in gaps:
+        if mode == "squeeze":       # closing speed 1
+            res = bfm_reference.solve(_moving_pair(gap, (0.5, 0.0), 0.0), h_surface=R / 10, order=3)
+            value, coef = -res.info["particle_forces"][0][0], c_normal(gap, A_STAR, 1.0)
+        elif mode == "shear":       # tangential surface-speed difference 1, S = 0
+            res = bfm_reference.solve(_moving_pair(gap, (0.0, 0.5), 0.0), h_surface=R / 10, order=3)
+            value, coef = -res.info["particle_forces"][0][1], c_tangential(gap, A_STAR, 1.0)
+        else:                       # both rotate with omega = 1: Delta = -2 R, torque 2 R^2 c_t
+            res = bfm_reference.solve(_moving_pair(gap, (0.0, 0.0), 1.0), h_surface=R / 10, order=3)
+            value, coef = -np.ravel(res.info["particle_torques"])[0], 2 * R * R * c_tangential(gap, A_STAR, 1.0)
+        ratios.append(value / coef)
+    dev = np.array(ratios) - 1.0
+    assert np.all(dev > 0), ratios          # the regular part adds to the singular one
+    order = np.log(dev[0] / dev[1]) / np.log(gaps[0] / gaps[1])
+    expected = 1.0 if mode == "squeeze" else 0.5
+    assert abs(order - expected) < 0.25, (ratios, order)
+    assert dev[1] < (0.03 if mode == "squeeze" else 0.1), ratios
+
+
+def _random_pair_blocks(seed=0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(5):
+        r1, r2 = rng.uniform(0.03, 0.06, 2)
+        ang = rng.uniform(0, 2 * np.pi)
+        n = np.array([np.cos(ang), np.sin(ang)])
+        gap = rng.uniform(0.001, 0.01)
+        c1 = rng.uniform(-0.2, 0.2, 2)
+        c2 = c1 + (r1 + r2 + gap) * n
+        sc = Scene(domain=Box(nx=100, ny=100), lubrication=True,
+                   particles=(Particle(centre=tuple(c1), radius=r1, free=True),
+                              Particle(centre=tuple(c2), radius=r2, free=True)))
+        out.append((sc, pairs(sc)))
+    return out
+
+
+def test_blocks_are_symmetric_semidefinite_and_rigid_motion_invariant():
+    for sc, pc in _random_pair_blocks():
+        assert pc.n_pairs == 1
+        B = pc.blocks[0]
+        assert np.allclose(B, B.T, rtol=0, atol=1e-12 * np.abs(B).max())
+        ev = np.linalg.eigvalsh(B)
+        assert ev.min() > -1e-12 * ev.max()
+        assert np.sum(ev > 1e-9 * ev.max()) == 3          # squeeze, shear, rotation modes
+        c = sc.centres
+        pivot = np.array([0.3, -0.1])
+        for U, om in (((1.0, -2.0), 0.0), ((0.0, 0.0), 1.0), ((0.5, 0.2), -3.0)):
+            q = np.concatenate([[U[0] - om * (c[k, 1] - pivot[1]), U[1] + om * (c[k, 0] - pivot[0]), om]
+                                for k in range(2)])
+            assert np.abs(B @ q).max() < 1e-10 * np.abs(B).max() * np.abs(q).max(), (U, om)
+
+
+def test_correction_vanishes_continuously_at_the_cutoff_and_is_capped_in_overlap():
+    lub = Lubrication()
+    h = 0.01
+
+    def block(gap, **kw):
+        d = R + gap / 2
+        sc = box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, allow_overlap=gap <= 0,
+                 lubrication=Lubrication(**kw) if kw else True)
+        pc = pairs(sc)
+        return pc.blocks[0] if pc.n_pairs else np.zeros((6, 6))
+
+    dc = lub.cutoff * h
+    assert np.all(block(dc * (1 + 1e-9)) == 0)
+    near = np.abs(block(dc * (1 - 1e-6))).max()
+    assert 0 < near < 1e-4 * np.abs(block(0.5 * dc)).max()
+    # squeeze entry = c_n(gap) - c_n(cut-off) below the cut-off
+    gap = 0.004
+    assert block(gap, tangential=False)[0, 0] == pytest.approx(
+        c_normal(gap, A_STAR, 1.0) - c_normal(dc, A_STAR, 1.0), rel=1e-12)
+    # contact and overlap: the value at the cap gap, finite
+    cap = lub.min_gap * A_STAR
+    assert np.array_equal(block(0.0, tangential=False), block(-0.004, tangential=False))
+    assert np.all(np.isfinite(block(-0.004)))
+    assert block(-0.004, tangential=False)[0, 0] == pytest.approx(
+        c_normal(cap, A_STAR, 1.0) - c_normal(dc, A_STAR, 1.0), rel=1e-12)
+
+
+def test_far_apart_pairs_are_unchanged():
+    """Beyond the cut-off the linear system is the same bit for bit (the solutions then agree to
+    round-off only, PARDISO is not bit-reproducible between calls)."""
+    from fdm import lubrication
+    from fdm.assemble import build_system, fixed_system
+    from fdm.rigid_ring import ring
+
+    d = R + 0.02                                           # gap 0.04 = 2 h on 50x50 > cut-off
+    sc_off = box([(-d, 0.0), (d, 0.0)], radius=R, grid=50, compute=("bulk",))
+    sc_on = box([(-d, 0.0), (d, 0.0)], radius=R, grid=50, compute=("bulk",), lubrication=True)
+    systems = [build_system(fixed_system(sc), sc, ring(sc), lubrication.rigid_block(sc, lubrication.pairs(sc)))
+               for sc in (sc_off, sc_on)]
+    assert (systems[0].U != systems[1].U).nnz == 0 and np.array_equal(systems[0].b, systems[1].b)
+    off = fdm.solve(sc_off, keep_fields=False)
+    on = fdm.solve(sc_on, keep_fields=False)
+    assert on.info["n_lubrication_pairs"] == 0
+    assert np.allclose(on.rigid, off.rigid, rtol=1e-10, atol=1e-14)
+    assert off.lubrication_stress is None and np.all(on.lubrication_stress == 0)
+
+
+@pytest.fixture(scope="module")
+def gate():
+    """Free pair R = 0.05 at gap = h on 100x100 (the issue's acceptance test)."""
+    d = R + 0.005
+    ref = bfm_reference.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100), h_surface=R / 10, order=3)
+    off = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",)), keep_fields=False)
+    on = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",), lubrication=True))
+    vsep = [r.rigid[1, 0] - r.rigid[0, 0] for r in (ref, off, on)]
+    return ref, off, on, vsep
+
+
+def test_separation_velocity_at_gap_h_within_5_percent(gate):
+    _, _, on, (v_ref, v_off, v_on) = gate
+    assert on.info["n_lubrication_pairs"] == 1
+    assert v_off / v_ref - 1 > 0.3          # the under-resolved gap the correction is for
+    assert abs(v_on / v_ref - 1) < 0.05, (v_on, v_ref)
+
+
+def test_lubrication_stress_is_the_pair_stresslet_carried_by_the_multipliers(gate):
+    """Eq. (25) contains the pair stresslet through the net multiplier force of each particle:
+    (1/A) sum_i (sum of lambda of i) X_i^T equals (1/A) sum_pairs r_ij F_ij."""
+    _, _, on, _ = gate
+    A = on.scene.area
+    from_lambda = np.einsum("ki,kj->ij", on.fields["forces"], on.scene.centres) / A
+    assert np.allclose(on.lubrication_stress, from_lambda, rtol=1e-6, atol=1e-12)
+    assert on.lubrication_stress[0, 0] > 0          # resisting separation raises sigma_xx
+    F = on.fields["lubrication_force"]
+    assert np.allclose(F[0], -F[1]) and F[0, 0] > 0  # equal and opposite, pulling 1 towards 2
+    again = pair_stresslet(on.scene, pairs(on.scene), on.rigid, A)
+    assert np.array_equal(again, on.lubrication_stress)
+
+
+def test_overlapping_pair_with_correction_solves():
+    d = R - 0.00125
+    res = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",), allow_overlap=True,
+                        lubrication=True), keep_fields=False)
+    assert res.residual < 1e-8 and np.all(np.isfinite(res.rigid)) and np.all(np.isfinite(res.bulk_stress))
+    assert res.info["n_lubrication_pairs"] == 1
+
+
+def test_scene_file_switches_it_on_and_rejects_bad_settings():
+    base = {"domain": {"kind": "box", "n": 20},
+            "particles": [{"centre": [-0.06, 0.0], "radius": 0.05, "free": True},
+                          {"centre": [0.06, 0.0], "radius": 0.05, "free": True}]}
+    assert scene_from_dict(base).lubrication is None
+    sc = scene_from_dict({**base, "lubrication": {"enabled": True, "cutoff": 2.0}})
+    assert sc.lubrication == Lubrication(cutoff=2.0)
+    assert scene_from_dict({**base, "lubrication": {"enabled": False, "cutoff": 2.0}}).lubrication is None
+    for bad in ({"cutoff": -1.0}, {"min_gap": 0.0}, {"cutof": 1.0}, {"tangential": "yes"}):
+        with pytest.raises(SceneError):
+            scene_from_dict({**base, "lubrication": {"enabled": True, **bad}})
+    with pytest.raises(SceneError):
+        box([(0.0, 0.0)], lubrication="on")
