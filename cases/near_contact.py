@@ -5,6 +5,11 @@ line of centres along x, along y and at 45 degrees, R = 0.05 and 0.03, fdm on 50
 settings), against the boundary-fitted reference at the same configuration (P3, h_surface = R/10,
 the gap refined to gap/2).
 
+Calibration of the cut-off rule (`fdm.lubrication.cutoff_gap`): the pair moves with prescribed
+velocities (closing speed 1, quiescent box), and what the grid resolves of the squeeze resistance,
+G = c_n(gap) - (F_ref - F_fdm), is tabulated in units of eta (2 a*) / h; its level at gaps
+0.5-1 h sets beta = `fdm.lubrication.GRID_RESISTANCE`.
+
 Measured per configuration: the relative velocity U_2 - U_1 along (separation) and across the line
 of centres, both rotation rates, and the particle bulk stress. Velocity errors are divided by
 |U_2 - U_1| of the reference, rotation errors by eps, the particle-stress error by the reference
@@ -24,7 +29,9 @@ GRIDS = (50, 100, 200)
 ANGLES = (0.0, 90.0, 45.0)
 GAPS = (4.0, 2.0, 1.5, 1.0, 0.5, 0.25, 0.1)       # in element sizes h
 OVERLAPS = (-0.1, -0.25)
-QUICK = {"radii": (0.05,), "grids": (100,), "angles": (0.0,), "gaps": (4.0, 1.0), "overlaps": (-0.25,)}
+CALIBRATION_GAPS = (1.0, 0.75, 0.5)
+QUICK = {"radii": (0.05,), "grids": (100,), "angles": (0.0,), "gaps": (4.0, 1.0), "overlaps": (-0.25,),
+         "calibration": (1.0,)}
 REF = {"order": 3, "divisor": 10}
 
 
@@ -75,9 +82,36 @@ def one(radius, grid, angle, g):
     return row
 
 
+def squeeze(radius, grid, g):
+    """Prescribed-motion squeeze (closing speed 1, eps = 0): fdm and reference force, and what
+    the grid resolves of the squeeze resistance in units of eta 2 a* / h."""
+    import bfm_reference
+    import fdm
+    from fdm.lubrication import c_normal
+    from fdm.scene import Box, Particle, Scene
+
+    h = 1.0 / grid
+    d = radius + 0.5 * g * h
+    sc = Scene(domain=Box(nx=grid, ny=grid), eps=0.0,
+               particles=(Particle(centre=(-d, 0.0), radius=radius, velocity=(0.5, 0.0)),
+                          Particle(centre=(d, 0.0), radius=radius, velocity=(-0.5, 0.0))))
+    f_fdm = -float(fdm.solve(sc).fields["forces"][0, 0])
+    f_ref = -float(bfm_reference.solve(sc, h_surface=radius / REF["divisor"], order=REF["order"])
+                   .info["particle_forces"][0][0])
+    a_star = radius / 2
+    cn = float(c_normal(g * h, a_star, C.PAPER["eta"]))
+    G = cn - (f_ref - f_fdm)
+    return {"radius": radius, "grid": grid, "gap_h": g, "f_fdm": f_fdm, "f_ref": f_ref, "c_n": cn, "G": G,
+            "beta": G * h / (C.PAPER["eta"] * 2 * a_star)}
+
+
 def run(quick=False):
     cfg = QUICK if quick else {"radii": RADII, "grids": GRIDS, "angles": ANGLES, "gaps": GAPS,
-                               "overlaps": OVERLAPS}
+                               "overlaps": OVERLAPS, "calibration": CALIBRATION_GAPS}
+    calib = [squeeze(cfg["radii"][0], grid, g) for grid in cfg["grids"] for g in cfg["calibration"]]
+    for c in calib:
+        print(f"near_contact: squeeze {c['grid']}x{c['grid']} gap {c['gap_h']:g} h: grid resolves "
+              f"beta = {c['beta']:.2f}", flush=True)
     rows = []
     for radius in cfg["radii"]:
         for grid in cfg["grids"]:
@@ -89,7 +123,7 @@ def run(quick=False):
                         key, what = ("err_t", "across") if angle == 45.0 else ("err_n", "along")
                         print(f"near_contact: R {radius} {grid}x{grid} {angle:g} deg gap {g:g} h: error of U2-U1 "
                               f"{what} off {C.pct(r['off'][key])}, on {C.pct(r['on'][key])}", flush=True)
-    return {"rows": rows}
+    return {"rows": rows, "calibration": calib}
 
 
 def gate_row(data, radius=0.05, grid=100, angle=0.0, gap_h=1.0):
@@ -132,15 +166,25 @@ def write(data, outdir, cmd, elapsed):
             ax.legend(fontsize=6)
     png = C.save(fig, f"{outdir}/near_contact.png")
 
+    from fdm.lubrication import cutoff_gap
+
     lub = Lubrication()
-    body = [f"Correction settings (`fdm.lubrication.Lubrication()` defaults): cut-off {lub.cutoff} h, cap at "
+    cuts = ", ".join(f"{cutoff_gap(lub, r / 2, 1.0 / g) * g:.2f} h ({g}x{g}, R = {r})" for r in radii for g in grids)
+    body = [f"Correction settings (`fdm.lubrication.Lubrication()` defaults): cut-off by the rule of "
+            f"`fdm.lubrication.cutoff_gap` with beta = {lub.grid_resistance:g}: {cuts}; cap at "
             f"gap {lub.min_gap} a*, tangential modes {'on' if lub.tangential else 'off'}. Reference: bfm "
             f"P{REF['order']}, h_surface = R/{REF['divisor']}, gap refined to gap/2. 'off' = the paper's method.",
             "Errors of the relative velocity are divided by |U2 - U1| of the reference (so the 45-degree "
             "pair, which the strain shears rather than separates, is measured across the line of centres), "
             "rotation errors by eps, the particle-stress error by the reference particle xx. The grey band "
             "is +-5%.",
-            "![near contact](near_contact.png)"]
+            "![near contact](near_contact.png)",
+            "### Grid-resolved squeeze resistance (calibration of beta)",
+            "Prescribed closing speed 1 in a quiescent box; G = c_n - (F_ref - F_fdm) is the part of the "
+            "analytic resistance c_n the grid already has; beta = G h / (eta 2 a*).",
+            C.md_table(["R", "grid", "gap/h", "F fdm", "F ref", "c_n", "G", "beta"],
+                       [(f"{c['radius']}", f"{c['grid']}", f"{c['gap_h']:g}", f"{c['f_fdm']:.2f}", f"{c['f_ref']:.2f}",
+                         f"{c['c_n']:.2f}", f"{c['G']:.2f}", f"{c['beta']:.2f}") for c in data["calibration"]])]
     for radius in radii:
         for angle in angles:
             sel = sorted((r for r in rows if (r["radius"], r["angle"]) == (radius, angle)),

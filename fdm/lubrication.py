@@ -2,8 +2,8 @@
 
 A fixed grid cannot resolve the fluid in a gap narrower than about an element, so the
 near-contact resistance of a pair saturates at what the grid sees. This module adds, below a
-cut-off gap delta_c of the order of the element size h, the analytic lubrication resistance of
-two circular cylinders MINUS its value at the cut-off (the approach of resolved lattice-Boltzmann
+cut-off gap delta_c of the order of the element size h (`cutoff_gap`), the analytic lubrication
+resistance of two circular cylinders MINUS its value at the cut-off (the approach of resolved lattice-Boltzmann
 and CFD-DEM codes, e.g. Nguyen & Ladd, Phys. Rev. E 66, 046708 (2002)), so that the correction
 vanishes continuously at delta_c. It is a symmetric positive semi-definite matrix R added to the
 rigid-body rows of the saddle-point system (the force and torque balance of Eqs. 13-14 become
@@ -54,11 +54,16 @@ computes it separately, (1/A) sum over pairs r_ij F_ij, reported as ``result.lub
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
 from .errors import SceneError
 from .scene import pair_gaps
+
+
+#: the largest squeeze resistance the grid resolves, in units of eta (2 a*) / h (see `cutoff_gap`)
+GRID_RESISTANCE = 5.0
 
 
 @dataclass(frozen=True)
@@ -67,27 +72,50 @@ class Lubrication:
 
     Parameters
     ----------
-    cutoff : float
+    cutoff : float or None
         Cut-off gap delta_c in units of the local element size h (the correction is zero for
-        gaps >= cutoff * h).
+        gaps >= cutoff * h). None (default): the rule of `cutoff_gap`.
+    grid_resistance : float
+        beta of the default cut-off rule (ignored when `cutoff` is given).
     min_gap : float
         Cap: gaps below ``min_gap * a*`` (contact, overlap) use the resistance at that gap.
     tangential : bool
         Include the shear/rotation modes (delta^(-1/2)); False keeps only the squeeze mode.
     """
 
-    cutoff: float = 1.5
+    cutoff: Optional[float] = None
+    grid_resistance: float = GRID_RESISTANCE
     min_gap: float = 0.01
     tangential: bool = True
 
     def __post_init__(self):
-        for name in ("cutoff", "min_gap"):
+        for name in ("cutoff", "grid_resistance", "min_gap"):
             v = getattr(self, name)
+            if v is None and name == "cutoff":
+                continue
             if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
                     or not np.isfinite(v) or v <= 0:
                 raise SceneError(f"lubrication {name} must be a finite positive number, got {v!r}")
         if not isinstance(self.tangential, (bool, np.bool_)):
             raise SceneError(f"lubrication tangential must be true or false, got {self.tangential!r}")
+
+
+def cutoff_gap(lub, a_star, h):
+    """Cut-off gap delta_c of a pair (reduced radius a*, local element size h).
+
+    Default rule: the grid resolves the squeeze resistance of a pair up to about
+    beta eta (2 a*) / h (beta = `GRID_RESISTANCE`; the number of elements along the particle
+    sets it), so the correction starts where the analytic resistance exceeds that,
+    c_n(delta_c) = beta eta 2 a* / h, i.e. delta_c = 2 a* (3 pi h / (2 beta 2 a*))^(2/3)
+    (R = 0.05: 1.3 h, 1.6 h, 2.1 h on 50x50, 100x100, 200x200). beta = 5 is measured, not fitted
+    to the free-pair results: it is what the grid resolves of the squeeze force in the
+    prescribed-motion test of `cases.near_contact` (c_n - (F_ref - F_fdm) at gaps 0.5-1 h,
+    table "grid-resolved squeeze resistance" of `reports/near_contact.md`).
+    """
+    if lub.cutoff is not None:
+        return lub.cutoff * np.asarray(h, float)
+    two_a = 2.0 * np.asarray(a_star, float)
+    return two_a * (1.5 * np.pi * np.asarray(h, float) / (lub.grid_resistance * two_a)) ** (2.0 / 3.0)
 
 
 def c_normal(delta, a_star, eta):
@@ -129,16 +157,16 @@ def pairs(scene):
     iu, ju = iu[keep], ju[keep]
     g = gap[iu, ju]
     h = np.array([scene.domain.h_at(*mid[a, b]) for a, b in zip(iu, ju)]) if iu.size else np.zeros(0)
-    close = g < lub.cutoff * h
+    a_star = r[iu] * r[ju] / (r[iu] + r[ju])
+    dc_ = cutoff_gap(lub, a_star, h)
+    close = g < dc_
     if not close.any():
         return empty
-    iu, ju, g, h = iu[close], ju[close], g[close], h[close]
+    iu, ju, g, dc_, a_star = iu[close], ju[close], g[close], dc_[close], a_star[close]
     a1, a2 = r[iu], r[ju]
-    a_star = a1 * a2 / (a1 + a2)
     d = c[ju] - c[iu]
     nv = d / np.hypot(d[:, 0], d[:, 1])[:, None]
     tv = np.stack([-nv[:, 1], nv[:, 0]], axis=1)
-    dc_ = lub.cutoff * h
     g_eff = np.maximum(g, lub.min_gap * a_star)
     eta = scene.eta
     cn = np.maximum(c_normal(g_eff, a_star, eta) - c_normal(dc_, a_star, eta), 0.0)

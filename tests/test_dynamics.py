@@ -377,9 +377,9 @@ def test_case_file_switches_on_lubrication_for_the_dynamics(tmp_path):
     """`[lubrication]` in a case file reaches every step's solve (issue 7)."""
     d = read_case_dict()
     d["run"].update({"output": str(tmp_path / "out"), "snapshots": "", "report": "", "plots": False})
-    d["lubrication"] = {"enabled": True, "cutoff": 1.5}
+    d["lubrication"] = {"enabled": True, "cutoff": 3.0, "min_gap": 0.02}
     case = case_from_dict(d, "suspension_smoke.toml")
-    assert case.scene.lubrication is not None and case.scene.lubrication.cutoff == 1.5
+    assert case.scene.lubrication == fdm.lubrication.Lubrication(cutoff=3.0, min_gap=0.02)
     dyn = Dynamics(case.scene, 0.05)
     state = State.initial(case.scene.centres, seed=1)
     n_pairs = []
@@ -387,6 +387,6 @@ def test_case_file_switches_on_lubrication_for_the_dynamics(tmp_path):
         state, res = dyn.step(state)
         assert res.scene.lubrication == case.scene.lubrication
         n_pairs.append(res.info["n_lubrication_pairs"])
-    assert max(n_pairs) > 0, n_pairs        # the smoke case has pairs closer than 1.5 h
+    assert max(n_pairs) > 0, n_pairs        # the smoke case has pairs closer than the cut-off
     final, csv = run_case(case, steps=3, progress=False)
     assert len(read_series(csv)["step"]) == 3

@@ -12,7 +12,7 @@ import bfm_reference
 import fdm
 from fdm.errors import SceneError
 from fdm.io import scene_from_dict
-from fdm.lubrication import Lubrication, c_normal, c_tangential, pair_stresslet, pairs
+from fdm.lubrication import Lubrication, c_normal, c_tangential, cutoff_gap, pair_stresslet, pairs
 from fdm.scene import Box, Particle, Scene
 from fdm.scenes import box
 
@@ -107,7 +107,8 @@ def test_correction_vanishes_continuously_at_the_cutoff_and_is_capped_in_overlap
         pc = pairs(sc)
         return pc.blocks[0] if pc.n_pairs else np.zeros((6, 6))
 
-    dc = lub.cutoff * h
+    dc = cutoff_gap(lub, A_STAR, h)
+    assert 1.5 * h < dc < 1.8 * h                          # the default rule on 100x100, R = 0.05
     assert np.all(block(dc * (1 + 1e-9)) == 0)
     near = np.abs(block(dc * (1 - 1e-6))).max()
     assert 0 < near < 1e-4 * np.abs(block(0.5 * dc)).max()
@@ -115,6 +116,7 @@ def test_correction_vanishes_continuously_at_the_cutoff_and_is_capped_in_overlap
     gap = 0.004
     assert block(gap, tangential=False)[0, 0] == pytest.approx(
         c_normal(gap, A_STAR, 1.0) - c_normal(dc, A_STAR, 1.0), rel=1e-12)
+    assert block(0.012, cutoff=1.0)[0, 0] == 0 and block(0.012, cutoff=1.3)[0, 0] > 0
     # contact and overlap: the value at the cap gap, finite
     cap = lub.min_gap * A_STAR
     assert np.array_equal(block(0.0, tangential=False), block(-0.004, tangential=False))
@@ -191,7 +193,8 @@ def test_scene_file_switches_it_on_and_rejects_bad_settings():
     sc = scene_from_dict({**base, "lubrication": {"enabled": True, "cutoff": 2.0}})
     assert sc.lubrication == Lubrication(cutoff=2.0)
     assert scene_from_dict({**base, "lubrication": {"enabled": False, "cutoff": 2.0}}).lubrication is None
-    for bad in ({"cutoff": -1.0}, {"min_gap": 0.0}, {"cutof": 1.0}, {"tangential": "yes"}):
+    for bad in ({"cutoff": -1.0}, {"min_gap": 0.0}, {"cutof": 1.0}, {"tangential": "yes"},
+                {"grid_resistance": float("nan")}):
         with pytest.raises(SceneError):
             scene_from_dict({**base, "lubrication": {"enabled": True, **bad}})
     with pytest.raises(SceneError):
