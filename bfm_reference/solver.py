@@ -361,6 +361,8 @@ def solve(scene, h_surface=None, h_far=None, order=2, inverse=None):
     ----------
     scene : fdm.scene.Scene
         Only the outer boundary of ``scene.domain`` matters (Box or ThreeLayer alike).
+        ``scene.lubrication`` is ignored: the boundary-fitted mesh resolves the gap flow itself
+        (pairs closer than 2 h_surface get the gap refined to gap / 2, `bfm_reference.mesh`).
     h_surface : float, sequence or None
         Element size on the particle surfaces (default R_i / 10).
     h_far : float or None

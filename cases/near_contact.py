@@ -30,8 +30,9 @@ ANGLES = (0.0, 90.0, 45.0)
 GAPS = (4.0, 2.0, 1.5, 1.0, 0.5, 0.25, 0.1)       # in element sizes h
 OVERLAPS = (-0.1, -0.25)
 CALIBRATION_GAPS = (1.0, 0.75, 0.5)
+TANGENTIAL_GAPS = (2.0, 1.0, 0.5, 0.25)   # prescribed shear / rotation on 100x100
 QUICK = {"radii": (0.05,), "grids": (100,), "angles": (0.0,), "gaps": (4.0, 1.0), "overlaps": (-0.25,),
-         "calibration": (1.0,)}
+         "calibration": (1.0,), "tangential": ()}
 REF = {"order": 3, "divisor": 10}
 
 
@@ -105,9 +106,41 @@ def squeeze(radius, grid, g):
             "beta": G * h / (C.PAPER["eta"] * 2 * a_star)}
 
 
+def tangential(radius, grid, g):
+    """Prescribed shear (U_t = +-0.5) and rotation (omega = 1 both) in a quiescent box: fdm and
+    reference force / torque on particle 1 beside the analytic c_t and 2 R^2 c_t."""
+    import bfm_reference
+    import fdm
+    from fdm.lubrication import c_tangential
+    from fdm.scene import Box, Particle, Scene
+
+    h = 1.0 / grid
+    d = radius + 0.5 * g * h
+    out = {"radius": radius, "grid": grid, "gap_h": g}
+    ct = float(c_tangential(g * h, radius / 2, C.PAPER["eta"]))
+    for mode, (v, w), comp, analytic in (("shear", ((0.0, 0.5), 0.0), "force", ct),
+                                         ("rotation", ((0.0, 0.0), 1.0), "torque", 2 * radius ** 2 * ct)):
+        sc = Scene(domain=Box(nx=grid, ny=grid), eps=0.0,
+                   particles=(Particle(centre=(-d, 0.0), radius=radius, velocity=v, omega=w),
+                              Particle(centre=(d, 0.0), radius=radius, velocity=(-v[0], -v[1]), omega=w)))
+        rf = fdm.solve(sc)
+        lam, pts, own = rf.fields["lam"], rf.fields["points"], rf.fields["owner"]
+        rel = pts - sc.centres[own]
+        ref = bfm_reference.solve(sc, h_surface=radius / REF["divisor"], order=REF["order"])
+        if comp == "force":
+            f_fdm, f_ref = -float(rf.fields["forces"][0, 1]), -float(ref.info["particle_forces"][0][1])
+        else:
+            f_fdm = -float(np.sum((rel[:, 0] * lam[:, 1] - rel[:, 1] * lam[:, 0])[own == 0]))
+            f_ref = -float(np.ravel(ref.info["particle_torques"])[0])
+        out[mode] = {"fdm": f_fdm, "ref": f_ref, "analytic": analytic}
+    return out
+
+
 def run(quick=False):
     cfg = QUICK if quick else {"radii": RADII, "grids": GRIDS, "angles": ANGLES, "gaps": GAPS,
-                               "overlaps": OVERLAPS, "calibration": CALIBRATION_GAPS}
+                               "overlaps": OVERLAPS, "calibration": CALIBRATION_GAPS,
+                               "tangential": TANGENTIAL_GAPS}
+    tang = [tangential(cfg["radii"][0], 100, g) for g in cfg["tangential"]]
     calib = [squeeze(cfg["radii"][0], grid, g) for grid in cfg["grids"] for g in cfg["calibration"]]
     for c in calib:
         print(f"near_contact: squeeze {c['grid']}x{c['grid']} gap {c['gap_h']:g} h: grid resolves "
@@ -123,7 +156,7 @@ def run(quick=False):
                         key, what = ("err_t", "across") if angle == 45.0 else ("err_n", "along")
                         print(f"near_contact: R {radius} {grid}x{grid} {angle:g} deg gap {g:g} h: error of U2-U1 "
                               f"{what} off {C.pct(r['off'][key])}, on {C.pct(r['on'][key])}", flush=True)
-    return {"rows": rows, "calibration": calib}
+    return {"rows": rows, "calibration": calib, "tangential": tang}
 
 
 def gate_row(data, radius=0.05, grid=100, angle=0.0, gap_h=1.0):
@@ -185,6 +218,19 @@ def write(data, outdir, cmd, elapsed):
             C.md_table(["R", "grid", "gap/h", "F fdm", "F ref", "c_n", "G", "beta"],
                        [(f"{c['radius']}", f"{c['grid']}", f"{c['gap_h']:g}", f"{c['f_fdm']:.2f}", f"{c['f_ref']:.2f}",
                          f"{c['c_n']:.2f}", f"{c['G']:.2f}", f"{c['beta']:.2f}") for c in data["calibration"]])]
+    if data.get("tangential"):
+        body += ["### Tangential modes (why they are off by default)",
+                 "Prescribed shear (U_t = +-0.5, surface-speed difference 1) and rotation (omega = 1 for both) "
+                 "in a quiescent box, force / torque on particle 1. The grid already has the whole tangential "
+                 "resistance at 2 h and more than the reference below h, so the analytic delta^(-1/2) modes "
+                 "would be counted twice (`Lubrication(tangential=True)` adds them anyway).",
+                 C.md_table(["R", "grid", "gap/h", "shear F fdm", "F ref", "fdm/ref", "c_t", "rotation T fdm",
+                             "T ref", "fdm/ref", "2 R^2 c_t"],
+                            [(f"{t['radius']}", f"{t['grid']}", f"{t['gap_h']:g}", f"{t['shear']['fdm']:.3f}",
+                              f"{t['shear']['ref']:.3f}", f"{t['shear']['fdm'] / t['shear']['ref']:.3f}",
+                              f"{t['shear']['analytic']:.3f}", f"{t['rotation']['fdm']:.4f}",
+                              f"{t['rotation']['ref']:.4f}", f"{t['rotation']['fdm'] / t['rotation']['ref']:.3f}",
+                              f"{t['rotation']['analytic']:.4f}") for t in data["tangential"]])]
     for radius in radii:
         for angle in angles:
             sel = sorted((r for r in rows if (r["radius"], r["angle"]) == (radius, angle)),

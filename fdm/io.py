@@ -26,7 +26,7 @@ A scene file reads like a figure caption::
     cutoff = 2.0        # optional, in element sizes h (default: fdm.lubrication.cutoff_gap)
     grid_resistance = 5.0   # beta of the default cut-off rule
     min_gap = 0.01      # cap, in reduced radii a*
-    tangential = true
+    tangential = false  # shear/rotation modes (off by default, see fdm.lubrication)
 """
 from __future__ import annotations
 

@@ -80,13 +80,16 @@ class Lubrication:
     min_gap : float
         Cap: gaps below ``min_gap * a*`` (contact, overlap) use the resistance at that gap.
     tangential : bool
-        Include the shear/rotation modes (delta^(-1/2)); False keeps only the squeeze mode.
+        Include the shear/rotation modes (delta^(-1/2)). Off by default: measured on 100x100
+        (prescribed motion, `reports/near_contact.md`), the grid already has the full tangential
+        resistance at 2 h and too much below h (+38% force at 0.25 h), so adding the analytic one
+        double-counts it; the squeeze mode is the one the grid misses.
     """
 
     cutoff: Optional[float] = None
     grid_resistance: float = GRID_RESISTANCE
     min_gap: float = 0.01
-    tangential: bool = True
+    tangential: bool = False
 
     def __post_init__(self):
         for name in ("cutoff", "grid_resistance", "min_gap"):

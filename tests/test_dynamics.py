@@ -364,9 +364,10 @@ def _to_toml(d):
 
 
 def test_case_files_parse():
-    for name in ("suspension_smoke", "suspension_150", "suspension_225"):
+    for name in ("suspension_smoke", "suspension_150", "suspension_225", "suspension_150_lub"):
         c = read_case(os.path.join(ROOT, "cases", f"{name}.toml"))
         assert c.run["name"] == name and all(p.free for p in c.scene.particles)
+        assert (c.scene.lubrication is not None) == name.endswith("_lub")
     with pytest.raises(SceneError, match=r"unknown key\(s\) \['dtt'\] in \[run\]"):
         case_from_dict({"run": {"dtt": 1}})
     with pytest.raises(SceneError, match="needs particles"):

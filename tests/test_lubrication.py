@@ -73,7 +73,7 @@ def _random_pair_blocks(seed=0):
         gap = rng.uniform(0.001, 0.01)
         c1 = rng.uniform(-0.2, 0.2, 2)
         c2 = c1 + (r1 + r2 + gap) * n
-        sc = Scene(domain=Box(nx=100, ny=100), lubrication=True,
+        sc = Scene(domain=Box(nx=100, ny=100), lubrication=Lubrication(tangential=True),
                    particles=(Particle(centre=tuple(c1), radius=r1, free=True),
                               Particle(centre=tuple(c2), radius=r2, free=True)))
         out.append((sc, pairs(sc)))
@@ -119,8 +119,8 @@ def test_correction_vanishes_continuously_at_the_cutoff_and_is_capped_in_overlap
     assert block(0.012, cutoff=1.0)[0, 0] == 0 and block(0.012, cutoff=1.3)[0, 0] > 0
     # contact and overlap: the value at the cap gap, finite
     cap = lub.min_gap * A_STAR
-    assert np.array_equal(block(0.0, tangential=False), block(-0.004, tangential=False))
-    assert np.all(np.isfinite(block(-0.004)))
+    assert np.array_equal(block(0.0), block(-0.004))
+    assert np.all(np.isfinite(block(-0.004, tangential=True)))
     assert block(-0.004, tangential=False)[0, 0] == pytest.approx(
         c_normal(cap, A_STAR, 1.0) - c_normal(dc, A_STAR, 1.0), rel=1e-12)
 
@@ -183,6 +183,14 @@ def test_overlapping_pair_with_correction_solves():
                         lubrication=True), keep_fields=False)
     assert res.residual < 1e-8 and np.all(np.isfinite(res.rigid)) and np.all(np.isfinite(res.bulk_stress))
     assert res.info["n_lubrication_pairs"] == 1
+
+
+def test_tangential_modes_are_off_by_default_and_can_be_switched_on():
+    d = R + 0.002
+    sc = box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, lubrication=True)
+    assert np.linalg.matrix_rank(pairs(sc).blocks[0]) == 1                  # squeeze only
+    sc = box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, lubrication=Lubrication(tangential=True))
+    assert np.linalg.matrix_rank(pairs(sc).blocks[0]) == 3
 
 
 def test_scene_file_switches_it_on_and_rejects_bad_settings():
