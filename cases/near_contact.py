@@ -65,7 +65,9 @@ def one(radius, grid, angle, g):
                                   order=REF["order"])
         row["ref"] = {**_kin(ref.rigid, angle), "pxx": float(ref.particle_stress[0, 0]),
                       "wall": time.perf_counter() - t0}
-    for key, lub in (("off", False), ("on", True)):
+    from fdm.lubrication import Lubrication
+
+    for key, lub in (("off", False), ("on", True), ("series", Lubrication(model="series"))):
         t0 = time.perf_counter()
         res = fdm.solve(scene(radius, grid, angle, gap, lubrication=lub), keep_fields=False)
         wall = time.perf_counter() - t0
@@ -155,7 +157,8 @@ def run(quick=False):
                     if "ref" in r:
                         key, what = ("err_t", "across") if angle == 45.0 else ("err_n", "along")
                         print(f"near_contact: R {radius} {grid}x{grid} {angle:g} deg gap {g:g} h: error of U2-U1 "
-                              f"{what} off {C.pct(r['off'][key])}, on {C.pct(r['on'][key])}", flush=True)
+                              f"{what} off {C.pct(r['off'][key])}, on {C.pct(r['on'][key])}, series {C.pct(r['series'][key])}",
+                              flush=True)
     return {"rows": rows, "calibration": calib, "tangential": tang}
 
 
@@ -190,6 +193,8 @@ def write(data, outdir, cmd, elapsed):
                 ax.plot(gh, [100 * r["off"][key] for r in sel], "--o", color=f"C{k}", mfc="none",
                         label=f"{grid}x{grid} off")
                 ax.plot(gh, [100 * r["on"][key] for r in sel], "-s", color=f"C{k}", label=f"{grid}x{grid} on")
+                ax.plot(gh, [100 * r["series"][key] for r in sel], ":^", color=f"C{k}", ms=4,
+                        label=f"{grid}x{grid} series")
             ax.axhspan(-5, 5, color="0.9")
             ax.axhline(0, color="k", lw=0.8)
             ax.set_xscale("log")
@@ -206,7 +211,8 @@ def write(data, outdir, cmd, elapsed):
     body = [f"Correction settings (`fdm.lubrication.Lubrication()` defaults): cut-off by the rule of "
             f"`fdm.lubrication.cutoff_gap` with beta = {lub.grid_resistance:g}: {cuts}; cap at "
             f"gap {lub.min_gap} a*, tangential modes {'on' if lub.tangential else 'off'}. Reference: bfm "
-            f"P{REF['order']}, h_surface = R/{REF['divisor']}, gap refined to gap/2. 'off' = the paper's method.",
+            f"P{REF['order']}, h_surface = R/{REF['divisor']}, gap refined to gap/2. 'off' = the paper's method; "
+            "'series' = `Lubrication(model='series')` (same beta, range 8 h).",
             "Errors of the relative velocity are divided by |U2 - U1| of the reference (so the 45-degree "
             "pair, which the strain shears rather than separates, is measured across the line of centres), "
             "rotation errors by eps, the particle-stress error by the reference particle xx. The grey band "
@@ -239,11 +245,12 @@ def write(data, outdir, cmd, elapsed):
                 continue
             body.append(f"### R = {radius}, line of centres at {angle:g} degrees")
             body.append(C.md_table(
-                ["grid", "gap/h", "ref U2-U1 along", "ref across", "along off", "along on", "across off",
-                 "across on", "omega off", "omega on", "particle xx off", "particle xx on", "lub. part xx",
-                 "fdm on [s]"],
+                ["grid", "gap/h", "ref U2-U1 along", "ref across", "along off", "along on", "along series",
+                 "across off", "across on", "omega off", "omega on", "particle xx off", "particle xx on",
+                 "lub. part xx", "fdm on [s]"],
                 [(f"{r['grid']}", f"{r['gap_h']:g}", f"{r['ref']['vn']:.5f}", C.sci(r["ref"]["vt"]),
-                  C.pct(r["off"]["err_n"]), C.pct(r["on"]["err_n"]), C.pct(r["off"]["err_t"]),
+                  C.pct(r["off"]["err_n"]), C.pct(r["on"]["err_n"]), C.pct(r["series"]["err_n"]),
+                  C.pct(r["off"]["err_t"]),
                   C.pct(r["on"]["err_t"]), C.sci(r["off"]["err_w"]), C.sci(r["on"]["err_w"]),
                   C.pct(r["off"]["err_p"]), C.pct(r["on"]["err_p"]),
                   "-" if not r["on"]["lub_xx"] else C.sci(r["on"]["lub_xx"]), f"{r['on']['wall']:.2f}")

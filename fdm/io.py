@@ -23,6 +23,7 @@ A scene file reads like a figure caption::
     allow_overlap = false
     [lubrication]       # optional near-contact correction (fdm.lubrication); absent = off
     enabled = true
+    model = "cutoff"    # or "series" (fdm.lubrication.Lubrication)
     cutoff = 2.0        # optional, in element sizes h (default: fdm.lubrication.cutoff_gap)
     grid_resistance = 5.0   # beta of the default cut-off rule
     min_gap = 0.01      # cap, in reduced radii a*
@@ -81,7 +82,7 @@ def scene_from_dict(d):
         for c in random_centres(int(r["n_particles"]), float(r["radius"]), domain.particle_half, seed=int(r.get("seed", 0))):
             parts.append(Particle(centre=tuple(c), radius=float(r["radius"]), nc=r.get("nc"), free=bool(r.get("free", True))))
     lub = dict(d.get("lubrication", {}))
-    _check_keys("lubrication", lub, ("enabled", "cutoff", "grid_resistance", "min_gap", "tangential"))
+    _check_keys("lubrication", lub, ("enabled", "model", "cutoff", "grid_resistance", "min_gap", "tangential"))
     lubrication = None
     if lub.pop("enabled", bool(lub)):
         from .lubrication import Lubrication

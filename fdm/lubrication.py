@@ -40,6 +40,10 @@ with the lever arms d_i = a_i (1 + delta / (a_1 + a_2)) (= a_i to the order of t
 common gap point, so that d_1 + d_2 is the centre distance and a pair moving as one rigid body
 (any translation and rotation) has R q = 0 exactly, not only to O(delta).
 
+Model 'series' (`Lubrication(model='series')`) replaces c(delta) - c(delta_c) of the squeeze mode by
+B(delta) - B(delta_far) with B = c_n^2 / (c_n + beta eta 2 a* / h): the grid's own squeeze
+resistance modelled as the analytic one in series with its ceiling (see `Lubrication`).
+
 Overlap and contact: delta_eff = max(delta, delta_min) with delta_min = `Lubrication.min_gap`
 times a*, so the correction is capped at its value at delta_min (documented cap; the solve stays
 well-posed because R is bounded and semi-definite). Pairs with one fixed particle contribute
@@ -64,6 +68,8 @@ from .scene import pair_gaps
 
 #: the largest squeeze resistance the grid resolves, in units of eta (2 a*) / h (see `cutoff_gap`)
 GRID_RESISTANCE = 5.0
+#: default range (in h) of the 'series' model
+SERIES_RANGE = 8.0
 
 
 @dataclass(frozen=True)
@@ -72,11 +78,20 @@ class Lubrication:
 
     Parameters
     ----------
+    model : {'cutoff', 'series'}
+        'cutoff' (default, the form the issue asks for): c_n(gap) - c_n(delta_c), zero above
+        delta_c. 'series': the grid's resolved squeeze resistance is modelled as the analytic one
+        in series with its ceiling G = beta eta 2 a* / h, so the correction is
+        B(gap) = c_n^2 / (c_n + G) (-> c_n - G at contact, -> c_n^2 / G far away), minus its
+        value at ``cutoff`` (default 8 h) so that it still vanishes continuously. Measured in
+        `reports/near_contact.md`: 'series' has the smaller worst case on fine grids (it also
+        corrects 1.5-4 h, where the grid is already under-resolved on 200x200) but is uniformly
+        3-15% too slow, 'cutoff' is within 5% at gap = h and +-25% elsewhere.
     cutoff : float or None
-        Cut-off gap delta_c in units of the local element size h (the correction is zero for
-        gaps >= cutoff * h). None (default): the rule of `cutoff_gap`.
+        Cut-off gap in units of the local element size h (the correction is zero for gaps
+        >= cutoff * h). None (default): the rule of `cutoff_gap` ('cutoff'), 8 ('series').
     grid_resistance : float
-        beta of the default cut-off rule (ignored when `cutoff` is given).
+        beta, the grid's squeeze-resistance ceiling in units of eta 2 a* / h (`cutoff_gap`).
     min_gap : float
         Cap: gaps below ``min_gap * a*`` (contact, overlap) use the resistance at that gap.
     tangential : bool
@@ -86,12 +101,15 @@ class Lubrication:
         double-counts it; the squeeze mode is the one the grid misses.
     """
 
+    model: str = "cutoff"
     cutoff: Optional[float] = None
     grid_resistance: float = GRID_RESISTANCE
     min_gap: float = 0.01
     tangential: bool = False
 
     def __post_init__(self):
+        if self.model not in ("cutoff", "series"):
+            raise SceneError(f"lubrication model must be 'cutoff' or 'series', got {self.model!r}")
         for name in ("cutoff", "grid_resistance", "min_gap"):
             v = getattr(self, name)
             if v is None and name == "cutoff":
@@ -117,6 +135,8 @@ def cutoff_gap(lub, a_star, h):
     """
     if lub.cutoff is not None:
         return lub.cutoff * np.asarray(h, float)
+    if lub.model == "series":
+        return SERIES_RANGE * np.asarray(h, float)
     two_a = 2.0 * np.asarray(a_star, float)
     return two_a * (1.5 * np.pi * np.asarray(h, float) / (lub.grid_resistance * two_a)) ** (2.0 / 3.0)
 
@@ -172,7 +192,16 @@ def pairs(scene):
     tv = np.stack([-nv[:, 1], nv[:, 0]], axis=1)
     g_eff = np.maximum(g, lub.min_gap * a_star)
     eta = scene.eta
-    cn = np.maximum(c_normal(g_eff, a_star, eta) - c_normal(dc_, a_star, eta), 0.0)
+    if lub.model == "series":
+        ceiling = lub.grid_resistance * eta * 2.0 * a_star / h[close]
+
+        def squeeze(gap):
+            c = c_normal(gap, a_star, eta)
+            return c * c / (c + ceiling)
+    else:
+        def squeeze(gap):
+            return c_normal(gap, a_star, eta)
+    cn = np.maximum(squeeze(g_eff) - squeeze(dc_), 0.0)
     m = iu.size
     z = np.zeros(m)
     dn = np.stack([nv[:, 0], nv[:, 1], z, -nv[:, 0], -nv[:, 1], z], axis=1)

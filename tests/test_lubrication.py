@@ -125,6 +125,27 @@ def test_correction_vanishes_continuously_at_the_cutoff_and_is_capped_in_overlap
         c_normal(cap, A_STAR, 1.0) - c_normal(dc, A_STAR, 1.0), rel=1e-12)
 
 
+def test_series_model_limits_and_continuity():
+    """'series': B = c_n^2 / (c_n + G) minus B at 8 h; B -> c_n - G at contact."""
+    h, G = 0.01, 5.0 * 1.0 * 2 * A_STAR / 0.01
+
+    def entry(gap):
+        d = R + gap / 2
+        pc = pairs(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, lubrication=Lubrication(model="series")))
+        return pc.blocks[0][0, 0] if pc.n_pairs else 0.0
+
+    def B(gap):
+        c = c_normal(gap, A_STAR, 1.0)
+        return c * c / (c + G)
+
+    assert entry(0.003) == pytest.approx(B(0.003) - B(8 * h), rel=1e-12)
+    assert entry(8 * h * (1 + 1e-9)) == 0 and 0 < entry(8 * h * (1 - 1e-6)) < 1e-6
+    cn = c_normal(1e-4, A_STAR, 1.0)
+    assert B(1e-4) == pytest.approx(cn - G, rel=1e-2)
+    with pytest.raises(SceneError):
+        Lubrication(model="spline")
+
+
 def test_far_apart_pairs_are_unchanged():
     """Beyond the cut-off the linear system is the same bit for bit (the solutions then agree to
     round-off only, PARDISO is not bit-reproducible between calls)."""
