@@ -76,6 +76,13 @@ SERIES_RANGE = 8.0
 class Lubrication:
     """Settings of the lubrication correction (a Scene option, off by default).
 
+    Accuracy (`reports/near_contact.md`, free pair against the reference): with the defaults the
+    separation velocity at gap = h is within 1.4% (100x100) and 3.1% (200x200) for R = 0.05;
+    below 0.5 h the corrected pair is 10-25% too slow (the fdm force on a held near-contact pair
+    is itself 7-11% low there). For R = 0.03 it over-corrects by 7-23% on 100x100; at R/h < 2
+    (R = 0.03 on 50x50) the uncorrected grid is already too slow and the correction makes it
+    worse: not advised there.
+
     Parameters
     ----------
     model : {'cutoff', 'series'}
