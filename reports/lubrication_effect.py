@@ -15,9 +15,14 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from fdm.run import read_series  # noqa: E402
+from fdm.statistics import block_se  # noqa: E402
 
 CMD = "python reports/lubrication_effect.py"
 RUNS = (("suspension_150", "paper's method"), ("suspension_150_lub", "with the lubrication correction"))
+
+
+def mean_se(x):
+    return f"{np.mean(x):.4f} +- {block_se(x, min_blocks=8)[0]:.4f}"
 
 
 def summary(s, n, skip):
@@ -30,8 +35,9 @@ def summary(s, n, skip):
         "overlapping pairs per step (max)": f"{int(np.max(s['n_overlap'][sel]))}",
         "smallest gap": f"{np.min(s['min_gap'][sel]):.4f}",
         "median smallest gap per step": f"{np.median(s['min_gap'][sel]):.4f}",
-        f"eta_r mean over steps {skip}-{n - 1}": f"{np.mean(s['eta_r'][late]):.4f}",
-        f"sigma_xx mean over steps {skip}-{n - 1}": f"{np.mean(s['sxx'][late]):.4f}",
+        f"eta_r mean over steps {skip}-{n - 1} (+- blocking SE)": mean_se(s["eta_r"][late]),
+        f"sigma_xx mean over steps {skip}-{n - 1}": mean_se(s["sxx"][late]),
+        f"phi in A mean over steps {skip}-{n - 1}": mean_se(s["phi"][late]),
         "median s/step (runs under different machine load)": f"{np.median(s['t_step'][sel]):.2f}",
     }
 
