@@ -24,11 +24,13 @@ J_n = int ds / (1 + xi^2)^n with s = sqrt(2 a* delta) xi: J_1 = pi, J_2 = pi/2, 
 
 The tangential (shear and rotation) resistance of cylinders grows like delta^(-1/2) (spheres:
 logarithmically); both forms are rigid-motion invariant (a pair translating or rotating as one
-body has Delta = S = 0). Limits checked against the literature for a cylinder next to a plane
-(a_2 -> inf, Jeffrey & Onishi, Q. J. Mech. Appl. Math. 34 (1981) 129): normal force
-3 sqrt(2) pi mu V (a/delta)^(3/2), parallel translation 2 sqrt(2) pi mu U (a/delta)^(1/2),
-rotation torque 2 sqrt(2) pi mu a^2 omega (a/delta)^(1/2). The coefficients are not fitted;
-`tests/test_lubrication.py` checks the squeeze coefficient against the boundary-fitted reference.
+body has Delta = S = 0). For a cylinder next to a plane (a_2 -> inf) they reduce to
+3 sqrt(2) pi mu V (a/delta)^(3/2) (normal), 2 sqrt(2) pi mu U (a/delta)^(1/2) (parallel
+translation) and 2 sqrt(2) pi mu a^2 omega (a/delta)^(1/2) (rotation torque), the classical
+cylinder-wall forms (Jeffrey & Onishi, Q. J. Mech. Appl. Math. 34 (1981) 129; quoted from memory,
+the paper was not available here). The coefficients are not fitted; the independent check is
+the boundary-fitted reference: `tests/test_lubrication.py` checks all three against it (the
+ratio tends to 1 with the order of the next term).
 
 Resistance matrix of a pair over q = (U_1, V_1, omega_1, U_2, V_2, omega_2)::
 
