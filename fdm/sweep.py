@@ -240,13 +240,29 @@ def cmd_sweep(args):
                           + (["--only", args.only] if args.only else []))
     if args.steps:
         sw.n_steps = int(args.steps)
+    all_runs = list(sw.runs)
     if args.only:
         want = set(args.only.split(","))
         unknown = want - {n for n, _ in sw.runs}
         if unknown:
             raise SceneError(f"--only: no run(s) {sorted(unknown)} in sweep {sw.name}; runs: {[n for n, _ in sw.runs]}")
         sw.runs = [(n, c) for n, c in sw.runs if n in want]
-    run_sweep(sw, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
+    results = run_sweep(sw, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
+    if args.only:
+        write_results(sw, merge_results(all_runs, results))
+
+
+def merge_results(all_runs, results):
+    """The summaries of `results` plus those of the sweep's other runs that have steps on disk
+    (not run now), in the sweep's order: `--only` must not drop them from results.csv/report."""
+    by_name = {r["run"]: r for r in results}
+    out = []
+    for name, case_dict in all_runs:
+        if name in by_name:
+            out.append(by_name[name])
+        elif steps_done(case_dict) > 0:
+            out.append(run_point(case_dict, 0))
+    return out
 
 
 def add_commands(sub):

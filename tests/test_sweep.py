@@ -63,3 +63,19 @@ def test_bad_sweep_files(tmp_path):
         read_sweep(str(tmp_path / "nope.toml"))
     with pytest.raises(SceneError, match="duplicate run points"):
         sweep_from_dict({"sweep": {"base": BASE}, "points": [{"n_particles": 3}, {"n_particles": 3}]})
+
+
+def test_only_keeps_the_other_started_runs_in_the_results(tmp_path):
+    """`fdm sweep --only A` must not drop the other runs that have steps on disk from results.csv
+    and the report (it did, and the viscosity-curve report lost two points)."""
+    from fdm.sweep import merge_results, run_point
+
+    sw = _sweep(tmp_path, 2)
+    (n0, c0), (n1, c1) = sw.runs
+    run_case(case_from_dict(copy.deepcopy(c1)), steps=2, progress=False)     # run B exists on disk
+    only_a = run_point(c0, 2)                                                # `--only A`
+    merged = merge_results(sw.runs, [only_a])
+    assert [r["run"] for r in merged] == [n0, n1]
+    assert merged[0] is only_a and merged[1]["ran_steps"] == 0 and merged[1]["steps"] == 2
+    fresh = _sweep(tmp_path / "other", 2)
+    assert [r["run"] for r in merge_results(fresh.runs, [run_point(fresh.runs[0][1], 1)])] == [n0]
