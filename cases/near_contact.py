@@ -85,19 +85,27 @@ def one(radius, grid, angle, g):
     return row
 
 
+def _moving_pair(radius, grid, g, velocity, omega):
+    """A held pair at gap g h in a quiescent box: particle 1 moves with (velocity, omega),
+    particle 2 with (-velocity, omega)."""
+    from fdm.scene import Box, Particle, Scene
+
+    d = radius + 0.5 * g / grid
+    return Scene(domain=Box(nx=grid, ny=grid), eps=0.0,
+                 particles=(Particle(centre=(-d, 0.0), radius=radius, velocity=velocity, omega=omega),
+                            Particle(centre=(d, 0.0), radius=radius, velocity=(-velocity[0], -velocity[1]),
+                                     omega=omega)))
+
+
 def squeeze(radius, grid, g):
     """Prescribed-motion squeeze (closing speed 1, eps = 0): fdm and reference force, and what
     the grid resolves of the squeeze resistance in units of eta 2 a* / h."""
     import bfm_reference
     import fdm
     from fdm.lubrication import c_normal
-    from fdm.scene import Box, Particle, Scene
 
     h = 1.0 / grid
-    d = radius + 0.5 * g * h
-    sc = Scene(domain=Box(nx=grid, ny=grid), eps=0.0,
-               particles=(Particle(centre=(-d, 0.0), radius=radius, velocity=(0.5, 0.0)),
-                          Particle(centre=(d, 0.0), radius=radius, velocity=(-0.5, 0.0))))
+    sc = _moving_pair(radius, grid, g, (0.5, 0.0), 0.0)
     f_fdm = -float(fdm.solve(sc).fields["forces"][0, 0])
     f_ref = -float(bfm_reference.solve(sc, h_surface=radius / REF["divisor"], order=REF["order"])
                    .info["particle_forces"][0][0])
@@ -114,17 +122,13 @@ def tangential(radius, grid, g):
     import bfm_reference
     import fdm
     from fdm.lubrication import c_tangential
-    from fdm.scene import Box, Particle, Scene
 
     h = 1.0 / grid
-    d = radius + 0.5 * g * h
     out = {"radius": radius, "grid": grid, "gap_h": g}
     ct = float(c_tangential(g * h, radius / 2, C.PAPER["eta"]))
     for mode, (v, w), comp, analytic in (("shear", ((0.0, 0.5), 0.0), "force", ct),
                                          ("rotation", ((0.0, 0.0), 1.0), "torque", 2 * radius ** 2 * ct)):
-        sc = Scene(domain=Box(nx=grid, ny=grid), eps=0.0,
-                   particles=(Particle(centre=(-d, 0.0), radius=radius, velocity=v, omega=w),
-                              Particle(centre=(d, 0.0), radius=radius, velocity=(-v[0], -v[1]), omega=w)))
+        sc = _moving_pair(radius, grid, g, v, w)
         rf = fdm.solve(sc)
         lam, pts, own = rf.fields["lam"], rf.fields["points"], rf.fields["owner"]
         rel = pts - sc.centres[own]

@@ -18,12 +18,12 @@ from .errors import SceneError, SolveError
 
 def _table(result):
     rows = [("bulk", result.bulk_stress), ("fluid", result.fluid_stress), ("particle", result.particle_stress),
-            ("lub. part", getattr(result, "lubrication_stress", None))]
+            ("lub. part", result.lubrication_stress)]
     out = [f"{'stress':<10}{'xx':>14}{'yy':>14}{'xy':>14}"]
     for name, s in rows:
         if s is not None:
             out.append(f"{name:<10}{s[0, 0]:>14.7f}{s[1, 1]:>14.7f}{s[0, 1]:>14.2e}")
-    if getattr(result, "lubrication_stress", None) is not None:
+    if result.lubrication_stress is not None:
         out.append(f"lub. part = pair stresslet of the lubrication correction ({result.info['n_lubrication_pairs']} "
                    "pairs), contained in bulk and particle")
     out.append(f"backend {result.backend}, relative residual {result.residual:.2e}, "

@@ -176,25 +176,27 @@ class PairCorrection:
 
 def pairs(scene):
     """Close pairs of `scene` with their correction blocks (empty without the option)."""
-    lub = getattr(scene, "lubrication", None)
+    lub = scene.lubrication
     n = len(scene.particles)
     empty = PairCorrection(np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros((0, 6, 6)))
     if lub is None or n < 2:
         return empty
     c, r, free = scene.centres, scene.radii, scene.free
     gap = pair_gaps(c, r)
-    mid = 0.5 * (c[:, None, :] + c[None, :, :])
     iu, ju = np.triu_indices(n, 1)
-    keep = free[iu] | free[ju]
-    iu, ju = iu[keep], ju[keep]
-    g = gap[iu, ju]
-    h = np.array([scene.domain.h_at(*mid[a, b]) for a, b in zip(iu, ju)]) if iu.size else np.zeros(0)
     a_star = r[iu] * r[ju] / (r[iu] + r[ju])
+    # candidates: the cut-off grows with h, so the largest element size bounds it (this keeps the
+    # per-pair element-size lookup off the n^2 pairs of a suspension step)
+    keep = (free[iu] | free[ju]) & (gap[iu, ju] < cutoff_gap(lub, a_star, scene.domain.h_max))
+    iu, ju, a_star = iu[keep], ju[keep], a_star[keep]
+    g = gap[iu, ju]
+    mid = 0.5 * (c[iu] + c[ju])
+    h = np.array([scene.domain.h_at(*m) for m in mid])
     dc_ = cutoff_gap(lub, a_star, h)
     close = g < dc_
     if not close.any():
         return empty
-    iu, ju, g, dc_, a_star = iu[close], ju[close], g[close], dc_[close], a_star[close]
+    iu, ju, g, dc_, a_star, h = iu[close], ju[close], g[close], dc_[close], a_star[close], h[close]
     a1, a2 = r[iu], r[ju]
     d = c[ju] - c[iu]
     nv = d / np.hypot(d[:, 0], d[:, 1])[:, None]
@@ -202,7 +204,7 @@ def pairs(scene):
     g_eff = np.maximum(g, lub.min_gap * a_star)
     eta = scene.eta
     if lub.model == "series":
-        ceiling = lub.grid_resistance * eta * 2.0 * a_star / h[close]
+        ceiling = lub.grid_resistance * eta * 2.0 * a_star / h
 
         def squeeze(gap):
             c = c_normal(gap, a_star, eta)
@@ -245,9 +247,8 @@ def rigid_block(scene, pc):
     col0 = np.full(len(scene.particles), -1, dtype=np.int64)
     col0[free] = 3 * np.arange(n_free)
     # global index of each of the 6 local unknowns (-1 = fixed particle)
-    idx = np.concatenate([col0[pc.i][:, None] + np.arange(3), col0[pc.j][:, None] + np.arange(3)], axis=1)
-    idx[np.concatenate([np.repeat((col0[pc.i] < 0)[:, None], 3, 1), np.repeat((col0[pc.j] < 0)[:, None], 3, 1)],
-                       axis=1)] = -1
+    first = np.concatenate([np.repeat(col0[pc.i][:, None], 3, 1), np.repeat(col0[pc.j][:, None], 3, 1)], axis=1)
+    idx = np.where(first >= 0, first + np.tile(np.arange(3), 2), -1)
     q = np.array([(*p.velocity, p.omega) for p in scene.particles], dtype=float)
     qloc = np.concatenate([q[pc.i], q[pc.j]], axis=1)
     qloc[idx >= 0] = 0.0                                  # only prescribed (fixed) velocities
@@ -260,13 +261,18 @@ def rigid_block(scene, pc):
     return (rr[sel], cc[sel], pc.blocks[sel]), rhs
 
 
+def _pair_wrench(pc, rigid):
+    """Force and torque -R q of each pair on its two particles, (m, 6)."""
+    q = np.concatenate([rigid[pc.i], rigid[pc.j]], axis=1)
+    return -np.einsum("mab,mb->ma", pc.blocks, q)
+
+
 def pair_forces(scene, pc, rigid):
     """Lubrication force and torque on every particle, (n, 3): F = -R q per pair."""
     out = np.zeros((len(scene.particles), 3))
     if pc.n_pairs == 0:
         return out
-    q = np.concatenate([rigid[pc.i], rigid[pc.j]], axis=1)
-    f = -np.einsum("mab,mb->ma", pc.blocks, q)
+    f = _pair_wrench(pc, rigid)
     np.add.at(out, pc.i, f[:, :3])
     np.add.at(out, pc.j, f[:, 3:])
     return out
@@ -281,7 +287,6 @@ def pair_stresslet(scene, pc, rigid, area):
     lubrication part of the bulk stress, not added again."""
     if pc.n_pairs == 0:
         return np.zeros((2, 2))
-    q = np.concatenate([rigid[pc.i], rigid[pc.j]], axis=1)
-    f = -np.einsum("mab,mb->ma", pc.blocks[:, :3, :], q)[:, :2]
+    f = _pair_wrench(pc, rigid)[:, :2]
     r = scene.centres[pc.j] - scene.centres[pc.i]
     return np.einsum("mi,mj->ij", f, r) / area

@@ -127,6 +127,11 @@ class Box:
         """Element size (max of the two directions) at a point of the particle region."""
         return max(self.lx / self.nx, self.ly / self.ny)
 
+    @property
+    def h_max(self):
+        """Largest `h_at` over the particle region."""
+        return self.h_at(0.0, 0.0)
+
     def region(self, x, y):
         """Region tag of points: 'A' everywhere inside the box."""
         return np.full(np.shape(x), "A", dtype="<U1")
@@ -184,6 +189,11 @@ class ThreeLayer:
         if abs(x) <= ax and abs(y) <= ay:
             return max(self.lxA / self.nxA, self.lyA / self.nyA)
         return max(self.lxB / self.nxB, self.lyB / self.nyB)
+
+    @property
+    def h_max(self):
+        """Largest `h_at` over the particle region (A or B)."""
+        return max(self.lxA / self.nxA, self.lyA / self.nyA, self.lxB / self.nxB, self.lyB / self.nyB)
 
     def region(self, x, y):
         """Region tag ('A', 'B' or 'C') of points (x, y) (arrays)."""

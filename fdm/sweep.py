@@ -179,8 +179,11 @@ def _client(scheduler=None, workers=None):
     return Client(cluster), cluster
 
 
-def run_sweep(sweep, scheduler=None, workers=None, progress=True):
+def run_sweep(sweep, scheduler=None, workers=None, progress=True, all_runs=None):
     """Run every point of `sweep` (finished ones are skipped, unfinished ones resumed).
+
+    `all_runs`: the full run list when `sweep.runs` is a subset (`--only`); results.csv and the
+    report then also list the other runs that have steps on disk (`merge_results`).
 
     Returns the list of per-run summaries (`run_point`), in the sweep's order.
     """
@@ -214,7 +217,7 @@ def run_sweep(sweep, scheduler=None, workers=None, progress=True):
         if cluster is not None:
             cluster.close()
     out = [results[n] for n, _ in todo]
-    write_results(sweep, out)
+    write_results(sweep, out if all_runs is None else merge_results(all_runs, out))
     return out
 
 
@@ -247,9 +250,8 @@ def cmd_sweep(args):
         if unknown:
             raise SceneError(f"--only: no run(s) {sorted(unknown)} in sweep {sw.name}; runs: {[n for n, _ in sw.runs]}")
         sw.runs = [(n, c) for n, c in sw.runs if n in want]
-    results = run_sweep(sw, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
-    if args.only:
-        write_results(sw, merge_results(all_runs, results))
+    run_sweep(sw, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet,
+              all_runs=all_runs if args.only else None)
 
 
 def merge_results(all_runs, results):
