@@ -56,7 +56,8 @@ def trajectory(solver, centres, n_steps, grid=100, **kw):
 
 def compare(centres, n_steps, grid=100, h_surface=R / 10, order=2):
     """Run both solvers; return a dict of trajectories, velocities, differences and costs."""
-    pf, vf, sf = trajectory(lambda s: fdm.solve(s, keep_fields=False), centres, n_steps, grid)
+    solver = fdm.Solver(scene_of(State.initial(centres), grid))
+    pf, vf, sf = trajectory(lambda s: solver.solve(s, keep_fields=False), centres, n_steps, grid)
     pr, vr, sr = trajectory(lambda s: bfm_reference.solve(s, h_surface=h_surface, order=order), centres, n_steps, grid)
     disp = np.linalg.norm(pr[-1] - pr[0], axis=1).max()
     dmax = np.linalg.norm(pf - pr, axis=2).max()
@@ -73,12 +74,13 @@ def step_cost(n, grid=100):
         sc = fdm.scenes.three_layer(n_particles=150, radius=0.03, seed=0)
         hs = 0.003
     else:
-        c = fdm.scenes.random_centres(n, R, (0.5, 0.5), seed=n, min_gap=0.02)
+        c = fdm.scenes.random_centres(n, R, Box(nx=grid, ny=grid).particle_half, seed=n, min_gap=0.02)
         sc = scene_of(State.initial(c), grid)
         hs = R / 10
-    fdm.solve(sc, keep_fields=False)  # fixed blocks assembled once, outside the loop
+    solver = fdm.Solver(sc)  # fixed blocks assembled once, outside the timing
+    solver.solve(sc, keep_fields=False)  # and the fluid ordering
     t0 = time.perf_counter()
-    fdm.solve(sc, keep_fields=False)
+    solver.solve(sc, keep_fields=False)
     tf = time.perf_counter() - t0
     t0 = time.perf_counter()
     ref = bfm_reference.solve(sc, h_surface=hs, order=2)

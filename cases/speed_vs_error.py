@@ -31,16 +31,16 @@ TARGETS = (0.01, 0.001)
 
 
 def fdm_cold(scene, backend=None):
-    """Wall time of a solve without cached fixed blocks, then of a second (warm) solve."""
+    """Wall time of a new `fdm.Solver` and its first solve (fixed blocks assembled), then of
+    a second (warm) solve."""
     import fdm
-    from fdm.assemble import _fixed
 
-    _fixed.cache_clear()
     t0 = time.perf_counter()
-    res = fdm.solve(scene, backend=backend, split=False, keep_fields=False)
+    solver = fdm.Solver(scene, backend=backend)
+    res = solver.solve(scene, split=False, keep_fields=False)
     cold = time.perf_counter() - t0
     t0 = time.perf_counter()
-    fdm.solve(scene, backend=backend, split=False, keep_fields=False)
+    solver.solve(scene, split=False, keep_fields=False)
     return res, cold, time.perf_counter() - t0
 
 

@@ -4,11 +4,28 @@ from . import exact, scenes
 from .errors import SceneError, SolveError
 from .scene import Box, Particle, Scene, ThreeLayer, default_nc
 
-__all__ = ["Box", "Particle", "Scene", "ThreeLayer", "SceneError", "SolveError", "scenes", "exact", "default_nc", "solve"]
+__all__ = ["Box", "Particle", "Scene", "ThreeLayer", "SceneError", "SolveError", "Solver", "scenes", "exact",
+           "default_nc", "solve", "system"]
 
 
 def solve(scene, backend=None, **kw):
-    """Solve one configuration (see `fdm.solver.solve`)."""
+    """Solve one configuration (one-shot form of `fdm.Solver`, see `fdm.solver.solve`)."""
     from .solver import solve as _solve
 
     return _solve(scene, backend=backend, **kw)
+
+
+def __getattr__(name):
+    # `fdm.Solver` (fdm.solver.Solver) is imported on first use: scikit-fem loads only then
+    if name == "Solver":
+        from .solver import Solver
+
+        return Solver
+    raise AttributeError(f"module 'fdm' has no attribute {name!r}")
+
+
+def system(scene, **kw):
+    """The linear system of one configuration as data (`fdm.matrix.system`)."""
+    from .matrix import system as _system
+
+    return _system(scene, **kw)

@@ -10,16 +10,14 @@ as its upper triangle (CSR, every diagonal entry stored)::
     [ .     .    K    B^T]   momentum: 2 eta D(u):D(v) - p div v + <v, lambda> (Eq. 15)
     [ .     .    .    0  ]   continuity (Eq. 16)
 
-The fluid blocks K, B never change on the fixed mesh: `fixed_system` assembles them once per
-(mesh, eta, boundary data) and caches them. Per configuration only the small top block rows
+The fluid blocks K, B never change on the fixed mesh: `fixed_system` assembles them (once per
+(mesh, eta, boundary data); `fdm.solver.Solver` holds the result). Per configuration only the small top block rows
 (collocation + rigid map) are built, and the fixed blocks are appended by concatenating CSR
 arrays (no bmat, no COO round trip of the 8M fixed nonzeros).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
-
 import numpy as np
 import scipy.sparse as sp
 from skfem import Basis, BilinearForm, ElementQuad1, ElementQuad2, ElementVector, LinearForm, asm
@@ -51,6 +49,9 @@ class FixedSystem:
     area: float
     eta: float
     _shifted: dict = field(default_factory=dict)
+    #: derived data computed on first use and kept with the blocks (fluid ordering, region-A
+    #: functionals): whoever holds the FixedSystem holds them
+    derived: dict = field(default_factory=dict)
 
     @property
     def n_fixed(self):
@@ -87,12 +88,18 @@ class _BC:
         return hash(self.key())
 
 
+def fixed_key(scene):
+    """What the fixed blocks depend on: domain (mesh), viscosity, outer boundary data and the
+    pressure pin. Two scenes with equal keys share a `FixedSystem`."""
+    return (scene.domain, float(scene.eta), _BC(scene), scene.pressure_point)
+
+
 def fixed_system(scene):
-    """The cached `FixedSystem` of a scene (assembled on first use)."""
-    return _fixed(scene.domain, float(scene.eta), _BC(scene), scene.pressure_point)
+    """Assemble the `FixedSystem` of a scene (scikit-fem; 5 s on the Table 1 mesh: hold it,
+    e.g. in a `fdm.solver.Solver`, rather than calling this per configuration)."""
+    return _fixed(*fixed_key(scene))
 
 
-@lru_cache(maxsize=4)
 def _fixed(domain, eta, bc, pressure_point):
     grid = fmesh.build(domain)
     m = grid.mesh

@@ -18,6 +18,7 @@ with PARDISO nearly every multiplier pivot is perturbed, see `perturbed_pivots`)
 from __future__ import annotations
 
 import logging
+import os
 import time
 
 import numpy as np
@@ -26,6 +27,15 @@ import scipy.sparse as sp
 from .errors import SceneError, SolveError
 
 log = logging.getLogger(__name__)
+
+#: Bit-reproducible PARDISO (issue 11): MKL's conditional numerical reproducibility mode
+#: (MKL_CBWR=AUTO, read when MKL loads, i.e. at the first PARDISO call) plus a fixed thread
+#: count in iparm 34. Together with the fixed-fluid ordering (`fdm.ordering`) two solves of one
+#: configuration give the same bits, so a resumed run continues exactly. FDM_REPRODUCIBLE=0 or
+#: an MKL_CBWR set by the user turns it off / overrides it.
+REPRODUCIBLE = os.environ.get("FDM_REPRODUCIBLE", "1") != "0"
+if REPRODUCIBLE:
+    os.environ.setdefault("MKL_CBWR", "AUTO")
 
 _REGISTRY = {}
 
@@ -72,20 +82,62 @@ class Pardiso:
     # 1e10) while the first two variants gave 1e-14.
     variants = ({11: 0, 13: 0, 21: 1}, {11: 0, 13: 0, 21: 0}, {11: 1, 13: 1, 21: 1})
 
-    def __init__(self, U, variant=0):
+    #: variants that keep a user ordering (weighted matching permutes the matrix itself)
+    takes_perm = (True, True, False)
+    #: MKL's conditional numerical reproducibility (iparm 34 = number of threads, with MKL_CBWR
+    #: set before MKL loads, `REPRODUCIBLE`): two solves of one matrix are bit-identical
+    cnr = True
+
+    def __init__(self, U, variant=0, perm=None, ordering="metis"):
+        """Analysis + numeric factorization of the upper triangle `U`.
+
+        perm : None, or the elimination order (0-based original index at each position,
+            `fdm.ordering`) passed to PARDISO as a user permutation (iparm 5 = 1);
+        ordering : 'metis' (iparm 2 = 2) or 'amd' (iparm 2 = 0) when no perm is given.
+        """
         from pypardiso import PyPardisoSolver
 
         s = PyPardisoSolver(mtype=-2)
         # internal refinement off (iparm 8 = 0): `solve` refines against the true residual
-        params = {1: 1, 2: 2, 8: 0, 10: 8, 12: 0, 35: 0, **self.variants[variant]}
+        params = {1: 1, 2: {"metis": 2, "amd": 0}[ordering], 8: 0, 10: 8, 12: 0, 35: 0, **self.variants[variant]}
+        self._perm = np.zeros(U.shape[0], dtype=np.int32)
+        if perm is not None and self.takes_perm[variant]:
+            # with the multipliers inserted after their fluid neighbours only a handful of pivots
+            # are perturbed, and a smaller perturbation (1e-10 instead of 1e-8) keeps the
+            # residual at ~1e-15 without refinement (measured: 5.5e-14 with 1e-8 on 40x40)
+            params.update({5: 1, 10: 10})
+            self._perm = np.ascontiguousarray(np.asarray(perm) + 1, dtype=np.int32)
+        if self.cnr and REPRODUCIBLE:
+            params[34] = int(s.libmkl.MKL_Get_Max_Threads())
         for i, v in params.items():
             s.set_iparm(i, v)
         self._s, self._U = s, U
         # 1-based int32 index arrays, converted once (pypardiso converts them on every call)
         self._ia = (U.indptr.astype(np.int32) + 1)
         self._ja = (U.indices.astype(np.int32) + 1)
-        self._call(12, np.zeros(U.shape[0]))
+        t0 = time.perf_counter()
+        self._call(11, np.zeros(U.shape[0]))
+        t1 = time.perf_counter()
+        self._call(22, np.zeros(U.shape[0]))
+        self.stages = {"analysis": t1 - t0, "numeric": time.perf_counter() - t1}
         self.perturbed_pivots = int(s.get_iparm(14))
+
+    @classmethod
+    def analysis_order(cls, U):
+        """METIS elimination order PARDISO's analysis picks for `U` (iparm 5 = 2 returns it):
+        original index (0-based) at each position."""
+        from pypardiso import PyPardisoSolver
+
+        self = cls.__new__(cls)
+        s = PyPardisoSolver(mtype=-2)
+        for i, v in {1: 1, 2: 2, 5: 2, 8: 0, 10: 8, 12: 0, 35: 0, **cls.variants[0]}.items():
+            s.set_iparm(i, v)
+        self._s, self._U, self._perm = s, U, np.zeros(U.shape[0], dtype=np.int32)
+        self._ia, self._ja = U.indptr.astype(np.int32) + 1, U.indices.astype(np.int32) + 1
+        self._call(11, np.zeros(U.shape[0]))
+        order = self._perm.astype(np.int64) - 1
+        self.free()
+        return order
 
     def _call(self, phase, b):
         import ctypes
@@ -100,7 +152,7 @@ class Pardiso:
                        ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(-2)),
                        ctypes.byref(ctypes.c_int32(phase)), ctypes.byref(ctypes.c_int32(U.shape[0])),
                        U.data.ctypes.data_as(f64), self._ia.ctypes.data_as(i32), self._ja.ctypes.data_as(i32),
-                       s.perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(1)), s.iparm.ctypes.data_as(i32),
+                       self._perm.ctypes.data_as(i32), ctypes.byref(ctypes.c_int32(1)), s.iparm.ctypes.data_as(i32),
                        ctypes.byref(ctypes.c_int32(0)), b.ctypes.data_as(f64), x.ctypes.data_as(f64),
                        ctypes.byref(err))
         if err.value != 0:
@@ -181,16 +233,23 @@ def names():
     return [n for n, _ in sorted(_REGISTRY.items(), key=lambda kv: kv[1][0])]
 
 
+_AVAILABLE = {}
+
+
 def available():
-    """Registered backends that can run on this machine, preferred first."""
-    return [n for n in names() if _REGISTRY[n][1].available()]
+    """Registered backends that can run on this machine, preferred first (probed once per
+    process: probing PARDISO and the optional imports costs ~0.2 s)."""
+    for n in names():
+        if n not in _AVAILABLE:
+            _AVAILABLE[n] = bool(_REGISTRY[n][1].available())
+    return [n for n in names() if _AVAILABLE[n]]
 
 
 def check_backend(name):
     """Raise SceneError for unknown or unavailable backend names."""
     if name not in _REGISTRY:
         raise SceneError(f"unknown backend {name!r}; known: {names()}")
-    if not _REGISTRY[name][1].available():
+    if name not in available():
         raise SceneError(f"backend {name!r} is not installed here; available: {available()}")
 
 
@@ -202,22 +261,35 @@ def choose(name=None):
     return _REGISTRY[name][1]
 
 
-def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-13, max_refine=3):
+#: pivoting-variant fallbacks taken in this process (tests/conftest.py prints it at the end)
+FALLBACKS = {"solves": 0, "fallbacks": 0}
+
+
+def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-13, max_refine=3, perm=None, ordering="metis"):
     """Factor and solve A x = b for A given by its upper triangle U.
+
+    perm, ordering : fill-reducing ordering for PARDISO (`Pardiso`); other backends order
+        the matrix themselves and ignore them.
 
     Returns
     -------
     x : ndarray
-    info : dict with 'backend', 'residual', 'refinements', 'factor' and 'solve' seconds
+    info : dict with 'backend', 'residual', 'refinements', 'variant', 'perturbed_pivots' and
+        the seconds of 'analysis', 'numeric' (their sum 'factor') and 'solve'
     """
     cls = choose(backend)
     n_var = len(getattr(cls, "variants", (None,)))
-    t_fac = t_sol = 0.0
+    t = {"analysis": 0.0, "numeric": 0.0, "factor": 0.0, "solve": 0.0}
+    FALLBACKS["solves"] += 1
     for variant in range(n_var):
-        x, res, k, fac, t_f, t_s = _solve_once(cls, U, b, variant, refine_tol, max_refine)
-        t_fac, t_sol = t_fac + t_f, t_sol + t_s
+        x, res, k, fac, t_f, t_s = _solve_once(cls, U, b, variant, refine_tol, max_refine, perm, ordering)
+        t["factor"] += t_f
+        t["solve"] += t_s
+        for st, v in getattr(fac, "stages", {}).items():
+            t[st] += v
         if np.isfinite(res) and res <= rtol:
             break
+        FALLBACKS["fallbacks"] += 1
         log.warning("%s variant %d: residual %.2e, trying the next one", cls.name, variant, res)
     if not np.isfinite(res) or res > rtol:
         raise SolveError(f"{cls.name}: relative residual {res:.3e} above tolerance {rtol:.1e} "
@@ -225,13 +297,13 @@ def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-13, max_refine=3):
                          f"the system is (nearly) singular")
     log.debug("%s: residual %.2e, %d refinement(s)", cls.name, res, k)
     return x, {"backend": cls.name, "residual": float(res), "refinements": k, "variant": variant,
-               "factor": t_fac, "solve": t_sol}
+               "perturbed_pivots": getattr(fac, "perturbed_pivots", None), **t}
 
 
-def _solve_once(cls, U, b, variant, refine_tol, max_refine):
+def _solve_once(cls, U, b, variant, refine_tol, max_refine, perm=None, ordering="metis"):
     t0 = time.perf_counter()
     try:
-        fac = cls(U, variant) if hasattr(cls, "variants") else cls(U)
+        fac = cls(U, variant, perm=perm, ordering=ordering) if hasattr(cls, "variants") else cls(U)
     except Exception as exc:
         raise SolveError(f"{cls.name} factorization failed: {exc}") from exc
     t1 = time.perf_counter()

@@ -1,7 +1,7 @@
 """Command line: ``fdm solve SCENE.toml [--json]``, ``fdm demo``, ``fdm backends``.
 
 Bad input (SceneError) and failed solves (SolveError) print one line and exit with status 2
-and 3, without a traceback.
+and 3, an unusable path of the user's (OSError naming a file) with status 4, without a traceback.
 """
 from __future__ import annotations
 
@@ -14,6 +14,10 @@ import sys
 import numpy as np
 
 from .errors import SceneError, SolveError
+from .validate import cap, show
+
+#: longest error line printed (a message is cut there and put on one line)
+MESSAGE_WIDTH = 1000
 
 
 def _table(result):
@@ -35,11 +39,26 @@ def _table(result):
     return "\n".join(out)
 
 
+def check_output_path(path, what="-o"):
+    """SceneError unless `path` can be written as a file: its folder exists and is writable and
+    it is not a folder itself (checked before a solve, not after)."""
+    folder = os.path.dirname(os.path.abspath(path))
+    name = show(str(path), 200)
+    if os.path.isdir(path):
+        raise SceneError(f"{what} {name} is a directory; give a file name")
+    if not os.path.isdir(folder):
+        raise SceneError(f"{what} {name}: the folder {show(folder, 200)} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
+        raise SceneError(f"{what} {name} is not writable (permission denied)")
+
+
 def cmd_solve(args):
     from . import solve
     from .io import read_scene, write_result
 
     scene = read_scene(args.scene)
+    if args.output:
+        check_output_path(args.output)
     res = solve(scene, backend=args.backend)
     if args.output:
         write_result(res, args.output)
@@ -162,11 +181,16 @@ def main(argv=None):
     try:
         args.fn(args)
     except SceneError as exc:
-        print(f"fdm: invalid input: {exc}", file=sys.stderr)
+        print(f"fdm: invalid input: {cap(exc, MESSAGE_WIDTH)}", file=sys.stderr)
         return 2
     except SolveError as exc:
-        print(f"fdm: solve failed: {exc}", file=sys.stderr)
+        print(f"fdm: solve failed: {cap(exc, MESSAGE_WIDTH)}", file=sys.stderr)
         return 3
+    except OSError as exc:
+        if exc.filename is None:  # not about a path of the user's: a bug or a system failure
+            raise
+        print(f"fdm: cannot use {show(str(exc.filename), 200)}: {exc.strerror or exc}", file=sys.stderr)
+        return 4
     return 0
 
 

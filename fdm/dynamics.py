@@ -2,7 +2,7 @@
 
 One time step::
 
-    state (X^n, theta^n, U^{n-1}) --Scene.with_particles--> fdm.solve --> U^n, omega^n
+    state (X^n, theta^n, U^{n-1}) --Scene.with_particles--> Solver.solve --> U^n, omega^n
         --measure--> time-series row n
         --advance (Eq. 19 Euler / Eq. 20 Adams-Bashforth 2, per particle)--> X^{n+1}
         --relocate (outflow side of B -> random inflow side of B)--> state n+1
@@ -170,6 +170,10 @@ class Dynamics:
     backend : str or None
     repulsion_range, repulsion_stiffness : float
         Range rho and stiffness k of `repulsion`; rho = 0 (default) switches it off.
+    ordering : str
+        PARDISO ordering of the `fdm.solver.Solver` the run holds ('fixed-fluid' default).
+    solver : fdm.solver.Solver or None
+        A solver for the scene's domain / fluid / flow to reuse (built here if None).
     """
 
     scene: object
@@ -178,6 +182,8 @@ class Dynamics:
     backend: str = None
     repulsion_range: float = 0.0
     repulsion_stiffness: float = 1.0
+    ordering: str = "fixed-fluid"
+    solver: object = None
     radii: np.ndarray = field(init=False)
 
     def __post_init__(self):
@@ -189,21 +195,24 @@ class Dynamics:
             raise SceneError("a dynamics run needs free particles (free = true)")
         self.radii = self.scene.radii
         self.scene = self.scene.replace(allow_overlap=True)
+        if self.solver is None:
+            from .solver import Solver
+
+            self.solver = Solver(self.scene, backend=self.backend, ordering=self.ordering)
+        self.solver.check(self.scene)
 
     def scene_at(self, state):
-        """The Scene of configuration `state` (fixed blocks are reused by the solver cache)."""
+        """The Scene of configuration `state` (same domain / fluid / flow: the solver's)."""
         parts = [Particle(centre=tuple(c), radius=p.radius, nc=p.nc, theta=float(th), free=True)
                  for c, th, p in zip(state.centres, state.theta, self.scene.particles)]
         return self.scene.with_particles(parts)
 
     def step(self, state):
         """Solve configuration n, then move to n+1. Returns (new state, fdm Result)."""
-        from .solver import solve
-
         f = None
         if self.repulsion_range > 0:
             f = repulsion(state.centres, self.radii, self.repulsion_range, self.repulsion_stiffness)
-        res = solve(self.scene_at(state), backend=self.backend, keep_fields=True, external_force=f)
+        res = self.solver.solve(self.scene_at(state), keep_fields=True, external_force=f)
         new = advance(state, res.rigid, self.dt)
         relocate(new, self.radii, self.scene.domain.particle_half, self.scene.eps, self.max_draws)
         return new, res

@@ -28,6 +28,11 @@ A scene file reads like a figure caption::
     grid_resistance = 5.0   # beta of the default cut-off rule
     min_gap = 0.01      # cap, in reduced radii a*
     tangential = false  # shear/rotation modes (off by default, see fdm.lubrication)
+
+Every key is type-checked (`fdm.validate`): booleans must be TOML booleans, integers integers,
+numbers finite; unknown keys are refused, and so is a file without a [domain], [[particles]] or
+[random] table (a [domain] alone is a particle-free box). Errors are one-line SceneErrors naming
+the table and key.
 """
 from __future__ import annotations
 
@@ -35,54 +40,56 @@ import json
 import tomllib
 
 from .errors import SceneError
-from .scene import Box, Particle, Scene, ThreeLayer
+from .scene import CORNERS, Box, Particle, Scene, ThreeLayer
 from .scenes import random_centres
+from .validate import cap, check_table, check_tables, check_value, show
 
 _DOMAIN_KEYS = {"box": ("lx", "ly", "nx", "ny"),
                 "three_layer": ("lxA", "lyA", "nxA", "nyA", "lxB", "lyB", "nxB", "nyB", "lxC", "lyC", "nxC", "nyC")}
-_PARTICLE_KEYS = ("centre", "radius", "nc", "theta", "free", "velocity", "omega")
-
-
-def _check_keys(where, given, allowed):
-    bad = set(given) - set(allowed)
-    if bad:
-        raise SceneError(f"unknown key(s) {sorted(bad)} in [{where}]; allowed: {sorted(allowed)}")
+_DOMAIN = {kind: {k: "int>0" if k.startswith("n") else "float>0" for k in keys} for kind, keys in _DOMAIN_KEYS.items()}
+_DOMAIN["box"].update(n="int>0", L="float>0")
+_PARTICLE = {"centre": "vec2", "radius": "float>0", "nc": "int>0", "theta": "float", "free": "bool",
+             "velocity": "vec2", "omega": "float"}
+_RANDOM = {"n_particles": "int>=0", "radius": "float>0", "seed": "int>=0", "free": "bool", "nc": "int>0"}
+_LUBRICATION = {"enabled": "bool", "model": ("cutoff", "series"), "cutoff": "float>0", "grid_resistance": "float>0",
+                "min_gap": "float>0", "tangential": "bool"}
+_TOP = ("domain", "fluid", "flow", "particles", "random", "compute", "lubrication")
 
 
 def scene_from_dict(d):
-    """Build a validated `Scene` from the dict of a scene file."""
-    _check_keys("top level", d, ("domain", "fluid", "flow", "particles", "random", "compute", "lubrication"))
-    dom = dict(d.get("domain", {}))
-    kind = dom.pop("kind", "box")
-    if kind not in _DOMAIN_KEYS:
-        raise SceneError(f"[domain] kind must be one of {sorted(_DOMAIN_KEYS)}, got {kind!r}")
-    if kind == "box" and "n" in dom:
+    """Build a validated `Scene` from the dict of a scene file (every key type-checked,
+    `fdm.validate`); a scene without [domain], [[particles]] or [random] is refused."""
+    from .backends import names
+
+    bad = set(d) - set(_TOP)
+    if bad:
+        raise SceneError(f"unknown key(s) {show(sorted(bad))} in [top level]; allowed: {sorted(_TOP)}")
+    dom = d.get("domain", {})
+    kind = check_value("[domain] kind", dom.get("kind", "box"), tuple(_DOMAIN_KEYS)) if isinstance(dom, dict) else ""
+    dom = check_table("domain", dom, {"kind": "str", **_DOMAIN.get(kind, {})})
+    dom.pop("kind", None)
+    if "n" in dom:
         n = dom.pop("n")
         dom.setdefault("nx", n)
         dom.setdefault("ny", n)
-    if kind == "box" and "L" in dom:
+    if "L" in dom:
         L = dom.pop("L")
         dom.setdefault("lx", L)
         dom.setdefault("ly", L)
-    _check_keys("domain", dom, _DOMAIN_KEYS[kind])
     domain = (Box if kind == "box" else ThreeLayer)(**dom)
-    fluid, flow, comp = d.get("fluid", {}), d.get("flow", {}), d.get("compute", {})
-    _check_keys("fluid", fluid, ("eta",))
-    _check_keys("flow", flow, ("eps", "pressure_corner"))
-    _check_keys("compute", comp, ("split", "backend", "allow_overlap"))
-    parts = []
-    for i, p in enumerate(d.get("particles", [])):
-        _check_keys(f"particles #{i}", p, _PARTICLE_KEYS)
-        if "centre" not in p or "radius" not in p:
-            raise SceneError(f"particle #{i} needs 'centre' and 'radius', got {p}")
-        parts.append(Particle(**p))
+    fluid = check_table("fluid", d.get("fluid", {}), {"eta": "float>0"})
+    flow = check_table("flow", d.get("flow", {}), {"eps": "float", "pressure_corner": tuple(CORNERS)})
+    comp = check_table("compute", d.get("compute", {}), {"split": "bool", "backend": tuple(names()),
+                                                         "allow_overlap": "bool"})
+    parts = [Particle(**p) for p in check_tables("particles", d.get("particles", []), _PARTICLE, ("centre", "radius"))]
     if "random" in d:
-        r = d["random"]
-        _check_keys("random", r, ("n_particles", "radius", "seed", "free", "nc"))
-        for c in random_centres(int(r["n_particles"]), float(r["radius"]), domain.particle_half, seed=int(r.get("seed", 0))):
-            parts.append(Particle(centre=tuple(c), radius=float(r["radius"]), nc=r.get("nc"), free=bool(r.get("free", True))))
-    lub = dict(d.get("lubrication", {}))
-    _check_keys("lubrication", lub, ("enabled", "model", "cutoff", "grid_resistance", "min_gap", "tangential"))
+        r = check_table("random", d["random"], _RANDOM, ("n_particles", "radius"))
+        for c in random_centres(r["n_particles"], r["radius"], domain.particle_half, seed=r.get("seed", 0)):
+            parts.append(Particle(centre=tuple(c), radius=r["radius"], nc=r.get("nc"), free=r.get("free", True)))
+    lub = check_table("lubrication", d.get("lubrication", {}), _LUBRICATION)
+    if not any(k in d for k in ("domain", "particles", "random")):
+        raise SceneError("the scene is empty: it has no [domain], [[particles]] or [random] table "
+                         "(a particle-free box needs at least a [domain] table)")
     lubrication = None
     if lub.pop("enabled", bool(lub)):
         from .lubrication import Lubrication
@@ -91,28 +98,37 @@ def scene_from_dict(d):
     return Scene(domain=domain, particles=tuple(parts), eta=fluid.get("eta", 1.0), eps=flow.get("eps", 0.5),
                  pressure_corner=flow.get("pressure_corner", "bottom-left"),
                  compute=("bulk", "split") if comp.get("split", False) else ("bulk",),
-                 allow_overlap=bool(comp.get("allow_overlap", False)), backend=comp.get("backend"),
+                 allow_overlap=comp.get("allow_overlap", False), backend=comp.get("backend"),
                  lubrication=lubrication)
 
 
 def load_toml(path, what="scene"):
-    """Read a TOML file; a missing or malformed file raises SceneError naming `what`."""
+    """Read a TOML file; a missing, unreadable, non-UTF-8, empty or malformed file raises a
+    one-line SceneError naming `what` and the path."""
+    name = show(str(path), 200)
     try:
         with open(path, "rb") as f:
-            return tomllib.load(f)
+            d = tomllib.load(f)
     except FileNotFoundError:
-        raise SceneError(f"{what} file {str(path)!r} not found") from None
+        raise SceneError(f"{what} file {name} not found") from None
+    except IsADirectoryError:
+        raise SceneError(f"{what} file {name} is a directory, not a TOML file") from None
+    except PermissionError:
+        raise SceneError(f"{what} file {name} is not readable (permission denied)") from None
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"{what} file {name} is not a text (UTF-8) file: byte {exc.start} is invalid") from None
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{what} file {str(path)!r} is not valid TOML: {exc}") from None
+        raise SceneError(f"{what} file {name} is not valid TOML: {cap(str(exc), 200)}") from None
+    except OSError as exc:
+        raise SceneError(f"{what} file {name} cannot be read: {exc.strerror or exc}") from None
+    if not d:
+        raise SceneError(f"{what} file {name} is empty (no tables or keys)")
+    return d
 
 
 def read_scene(path):
     """Read and validate a TOML scene file."""
-    d = load_toml(path, "scene")
-    try:
-        return scene_from_dict(d)
-    except TypeError as exc:  # wrong value types reaching the dataclasses
-        raise SceneError(f"scene file {path!r}: {exc}") from None
+    return scene_from_dict(load_toml(path, "scene"))
 
 
 def write_result(result, path):

@@ -13,7 +13,6 @@ search (which costs ~0.5 ms a point in scikit-fem).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from skfem import MeshQuad
@@ -83,9 +82,8 @@ def _rings(p, t, domain):
     return np.hstack([p, newp]), np.hstack([t, quads])
 
 
-@lru_cache(maxsize=8)
 def build(domain):
-    """Build (once per domain, cached) the fixed mesh of a `Box` or `ThreeLayer`."""
+    """Build the fixed mesh of a `Box` or `ThreeLayer` (once per `fdm.assemble.FixedSystem`)."""
     xs, ys = _tensor_lines(domain)
     base = MeshQuad.init_tensor(xs, ys)
     p, t = base.p, base.t

@@ -14,7 +14,6 @@ all particles inside reduces to Eq. (25): `result.bulk_stress`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from skfem import Basis, LinearForm, asm
@@ -97,9 +96,16 @@ class RegionFunctionals:
     half: tuple
 
 
-@lru_cache(maxsize=4)
 def region_functionals(fs, half):
-    """Assemble (once per `FixedSystem`, cached) the region-A functionals."""
+    """The region-A functionals of a `FixedSystem` (assembled on first use, kept in
+    ``fs.derived``)."""
+    key = ("region_functionals", tuple(half))
+    if key not in fs.derived:
+        fs.derived[key] = _region_functionals(fs, half)
+    return fs.derived[key]
+
+
+def _region_functionals(fs, half):
     elems = np.flatnonzero(fs.grid.region == "A")
     bu = Basis(fs.basis_u.mesh, fs.basis_u.elem, intorder=4, elements=elems)
     bp = bu.with_element(fs.basis_p.elem)

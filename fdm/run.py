@@ -20,12 +20,20 @@ A case file is a scene file (`fdm.io`) plus a ``[run]`` table::
 Relative paths are relative to the current directory. Outputs: ``series.csv`` (one row per
 configuration n, every quantity of `measure`), ``checkpoint.npz`` (`fdm.checkpoint`), VTK
 snapshots ``step_NNNNNN.vtu`` (velocity and pressure at the mesh vertices, region tags), the
-PNG plots and the report (`fdm.suspension_report`). ``--resume`` continues from the last
-checkpoint: rows after it are dropped from the CSV and recomputed, so the trajectory and the
-series are those of an uninterrupted run. "The same" means to round-off: the checkpoint restores
-bit-identical state, but threaded PARDISO is not bitwise reproducible from one call to the next
-(~1e-15), so two uninterrupted runs differ at that level too (and, the dynamics being chaotic,
-such differences grow over thousands of steps; statistics are unaffected).
+PNG plots and the report (`fdm.suspension_report`), ``positions.npz`` (the positions of every
+checkpoint step, `fdm.checkpoint.load_positions`) and ``case.toml`` (the case file the run was
+started with). ``--resume`` continues from the last checkpoint: rows after it are dropped from
+the CSV and recomputed, so the trajectory and the series are those of an uninterrupted run.
+"The same" means to round-off: the checkpoint restores bit-identical state, but threaded
+PARDISO is not bitwise reproducible from one call to the next (~1e-15), so two uninterrupted
+runs differ at that level too (and, the dynamics being chaotic, such differences grow over
+thousands of steps; statistics are unaffected).
+
+A run folder owns its run (issue 14, `fdm.run_folder`): a start over an existing run is refused
+unless ``--overwrite`` (or ``--resume``) is given; ``run.lock`` keeps a second writer out (the
+stale lock of a killed run is reported and taken over); ``--resume`` refuses a case whose
+physics differs from the checkpoint's record (`fdm.checkpoint.verify`) and names what changed;
+a damaged checkpoint or series is a one-line SceneError.
 """
 from __future__ import annotations
 
@@ -41,12 +49,17 @@ from .dynamics import Dynamics, State, overlaps
 from .errors import SceneError
 from .io import scene_from_dict
 from .region import area_fraction, half_A, neighbour_distances, region_stress
+from .run_folder import RunLock, case_toml, existing_run, record_case
 
 log = logging.getLogger(__name__)
 
 RUN_KEYS = {"name": None, "dt": 0.05, "n_steps": 100, "checkpoint_every": 10, "snapshot_every": 0, "seed": 0,
             "output": None, "snapshots": "", "report": "", "max_draws": 1000, "plots": True, "backend": None,
             "repulsion_range": 0.0, "repulsion_stiffness": 1.0}
+#: the kind of each [run] key (`fdm.validate`; every key of RUN_KEYS needs one)
+RUN_SPEC = {"name": "str", "dt": "float>0", "n_steps": "int>0", "checkpoint_every": "int>0", "snapshot_every": "int>=0",
+            "seed": "int>=0", "output": "str", "snapshots": "str", "report": "str", "max_draws": "int>0",
+            "plots": "bool", "backend": "str", "repulsion_range": "float>=0", "repulsion_stiffness": "float>=0"}
 
 COLUMNS = ["step", "t", "strain", "phi", "n_A", "n_int", "n_cint", "n_cext", "sxx", "syy", "sxy", "syx",
            "eps_eff", "eta_r", "p_mean", "d_h", "d_v", "relocations", "clamps", "n_overlap", "min_gap",
@@ -62,23 +75,23 @@ class Case:
 
 
 def case_from_dict(d, path=None):
-    """Build a `Case` from the dict of a case file (scene part by `fdm.io.scene_from_dict`)."""
+    """Build a `Case` from the dict of a case file (scene part by `fdm.io.scene_from_dict`).
+
+    Every [run] key is type-checked (`RUN_SPEC`); dt must not let a particle cross the whole
+    relocation band in one step (`fdm.validate.max_time_step`)."""
+    from .backends import names
+    from .validate import check_table, check_time_step
+
     d = dict(d)
-    run = dict(d.pop("run", {}))
-    bad = set(run) - set(RUN_KEYS)
-    if bad:
-        raise SceneError(f"unknown key(s) {sorted(bad)} in [run]; allowed: {sorted(RUN_KEYS)}")
+    run = check_table("run", d.pop("run", {}), {**{k: RUN_SPEC[k] for k in RUN_KEYS}, "backend": tuple(names())})
     opts = {**RUN_KEYS, **run}
     if opts["name"] is None:
         opts["name"] = os.path.splitext(os.path.basename(path))[0] if path else "run"
     if opts["output"] is None:
         opts["output"] = os.path.join("out", opts["name"])
-    for k in ("n_steps", "checkpoint_every"):
-        if int(opts[k]) < 1:
-            raise SceneError(f"[run] {k} must be a positive integer, got {opts[k]!r}")
-    if float(opts["dt"]) <= 0:
-        raise SceneError(f"[run] dt must be positive, got {opts['dt']!r}")
-    return Case(scene_from_dict(d), opts, path)
+    scene = scene_from_dict(d)
+    check_time_step(opts["dt"], scene)
+    return Case(scene, opts, path)
 
 
 def read_case(path):
@@ -107,7 +120,7 @@ def measure(res, state):
            "eps_eff": rs.eps_eff, "eta_r": rs.eta_r, "p_mean": rs.p_mean, "d_h": dh, "d_v": dv,
            "relocations": state.relocations, "clamps": state.clamps, "n_overlap": nov, "min_gap": gap,
            "n_dropped": res.info.get("n_dropped", 0), "residual": res.residual, "t_ring": tm.get("ring", 0.0),
-           "t_system": tm.get("system", 0.0), "t_factor": tm.get("factor", 0.0), "t_solve": tm.get("solve", 0.0),
+           "t_system": tm.get("system", 0.0), "t_factor": tm.get("ordering", 0.0) + tm.get("analysis", 0.0) + tm.get("numeric", 0.0), "t_solve": tm.get("solve", 0.0),
            "t_bulk": tm.get("bulk_stress", 0.0)}
     row["t_measure"] = time.perf_counter() - t0
     return row
@@ -128,16 +141,35 @@ def read_series(path):
 
 
 def _truncate_series(path, step):
-    """Keep the header and the complete rows with step < `step` (resume after a kill)."""
-    with open(path) as f:
+    """Keep the header and the complete rows with step < `step` (resume after a kill).
+
+    The rows kept must be steps 0 .. step-1; otherwise (missing, empty or short series) a
+    SceneError is raised before the file is touched. The file is rewritten atomically."""
+    if not os.path.isfile(path):
+        raise SceneError(f"time series {path!r} is missing: cannot resume from checkpoint step {step} "
+                         "(restore it or start over with --overwrite)")
+    with open(path, encoding="utf-8", errors="replace") as f:
         lines = f.readlines()
-    n = len(lines[0].split(","))
-    keep = [lines[0]] + [ln for ln in lines[1:] if ln.endswith("\n") and len(ln.split(",")) == n
-                         and int(ln.split(",", 1)[0]) < step]
-    with open(path, "w") as f:
+    if not lines or lines[0].rstrip("\n").split(",") != COLUMNS:
+        what = "empty" if not lines else "without the expected header"
+        raise SceneError(f"time series {path!r} is {what}: cannot resume from checkpoint step {step} "
+                         "(restore it or start over with --overwrite)")
+    n = len(COLUMNS)
+    keep, steps = [lines[0]], []
+    for ln in lines[1:]:
+        head = ln.split(",", 1)[0]
+        if ln.endswith("\n") and len(ln.split(",")) == n and head.isdigit() and int(head) < step:
+            keep.append(ln)
+            steps.append(int(head))
+    if steps != list(range(step)):
+        raise SceneError(f"time series {path!r} has {len(steps)} rows before checkpoint step {step}, expected steps "
+                         f"0..{step - 1}: cannot resume (restore it or start over with --overwrite)")
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
         f.writelines(keep)
-    if len(keep) - 1 != step:
-        raise SceneError(f"time series {path!r} has {len(keep) - 1} rows before checkpoint step {step}")
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
 
 
 def write_vtk(res, path, state=None):
@@ -165,41 +197,102 @@ def _hms(s):
     return f"{s // 3600}h{s % 3600 // 60:02d}m{s % 60:02d}s"
 
 
-def run_case(case, resume=False, steps=None, progress=True, on_step=None):
+def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwrite=False):
     """Run (or resume) a case.
 
     Parameters
     ----------
     case : Case or path
-    resume : continue from ``output/checkpoint.npz``
+    resume : continue from ``output/checkpoint.npz`` (refused if the case's physics differs
+        from the checkpoint's record)
     steps : total number of configurations (overrides ``[run] n_steps``)
     progress : print one progress line per step to stderr
     on_step : callable(step, row) called after each row is written (tests use it to stop a run)
+    overwrite : start over in an output folder that already holds a run; without it (and
+        without `resume`) such a start is refused
 
     Returns
     -------
     (State after the last step, path of the CSV series)
     """
+    if resume and overwrite:
+        raise SceneError("--resume and --overwrite exclude each other: continue the run or start it over")
     if not isinstance(case, Case):
         case = read_case(case)
     o = case.run
     out = o["output"]
-    os.makedirs(out, exist_ok=True)
-    ck, csv = os.path.join(out, "checkpoint.npz"), os.path.join(out, "series.csv")
+    n_total = int(steps if steps is not None else o["n_steps"])
+    if n_total < 0:
+        raise SceneError(f"number of steps must be >= 0, got {n_total}")
     dyn = Dynamics(case.scene, float(o["dt"]), max_draws=int(o["max_draws"]), backend=o["backend"],
                    repulsion_range=float(o["repulsion_range"]), repulsion_stiffness=float(o["repulsion_stiffness"]))
-    n_total = int(steps if steps is not None else o["n_steps"])
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as exc:
+        raise SceneError(f"run folder {out!r} cannot be created ({exc.strerror or exc})") from None
+    with RunLock(out):
+        return _run_locked(case, dyn, resume, overwrite, n_total, progress, on_step)
+
+
+def _case_text(case, physics):
+    """The text of the case file the run was given, if that file still describes this case's
+    physics (a Case built from an edited dict may name a file it no longer matches); else the
+    case written out as TOML (`fdm.run_folder.case_toml`)."""
+    if case.path and os.path.isfile(case.path):
+        try:
+            with open(case.path, encoding="utf-8") as f:
+                text = f.read()
+            src = read_case(case.path)
+            same = checkpoint.physics_hash(checkpoint.physics_record(src.scene, src.run)) == checkpoint.physics_hash(physics)
+            if same:
+                return text
+        except (OSError, UnicodeDecodeError, ValueError) as exc:   # SceneError is a ValueError
+            log.warning("case file %s cannot be re-read (%s): writing the parsed case instead", case.path, exc)
+    return case_toml(case.scene, case.run)
+
+
+def _start(case, resume, overwrite):
+    """The state to start from, after the run folder's checks (`run_case`, lock held)."""
+    o = case.run
+    out = o["output"]
+    ck, csv = os.path.join(out, "checkpoint.npz"), os.path.join(out, "series.csv")
+    n = len(case.scene.particles)
     if resume:
-        state, meta = checkpoint.load(ck)
-        if meta.get("n_particles") != len(case.scene.particles) or meta.get("dt") != dyn.dt:
-            raise SceneError(f"checkpoint {ck!r} does not belong to this case ({meta})")
+        state, info = checkpoint.load_info(ck)
+        checkpoint.verify(ck, state, info, checkpoint.physics_record(case.scene, o))
+        positions = checkpoint.PositionLog.resume(out, n, state.step)
         _truncate_series(csv, state.step)
         log.info("resuming %s at step %d", o["name"], state.step)
-    else:
-        state = State.initial(case.scene.centres, [p.theta for p in case.scene.particles], seed=int(o["seed"]))
-        with open(csv, "w") as f:
-            f.write(",".join(COLUMNS) + "\n")
-    meta = {"name": o["name"], "n_particles": len(case.scene.particles), "dt": dyn.dt, "case": case.path}
+        return state, positions
+    found = existing_run(out)
+    if found and not overwrite:
+        raise SceneError(f"run folder {out!r} already holds a run ({', '.join(found)}): continue it with --resume "
+                         "or start over with --overwrite")
+    if found:
+        log.warning("run folder %s: starting over (overwrite), replacing %s", out, ", ".join(found))
+    for f in ("checkpoint.npz", checkpoint.POSITIONS):
+        if os.path.exists(os.path.join(out, f)):
+            os.remove(os.path.join(out, f))
+    with open(csv, "w") as f:
+        f.write(",".join(COLUMNS) + "\n")
+    state = State.initial(case.scene.centres, [p.theta for p in case.scene.particles], seed=int(o["seed"]))
+    return state, checkpoint.PositionLog(out, n)
+
+
+def _run_locked(case, dyn, resume, overwrite, n_total, progress, on_step):
+    o = case.run
+    out = o["output"]
+    ck, csv = os.path.join(out, "checkpoint.npz"), os.path.join(out, "series.csv")
+    state, positions = _start(case, resume, overwrite)
+    physics = checkpoint.physics_record(case.scene, o)
+    record_case(out, _case_text(case, physics))
+    meta = {"name": o["name"], "n_particles": len(case.scene.particles), "dt": dyn.dt, "case": case.path,
+            "physics": physics, "physics_hash": checkpoint.physics_hash(physics)}
+
+    def save():
+        positions.add(state)        # first: a kill in between leaves a log the resume truncates
+        checkpoint.save(ck, state, meta)
+
     snap = o["snapshots"] if int(o["snapshot_every"]) > 0 else ""
     if snap:
         os.makedirs(snap, exist_ok=True)
@@ -224,8 +317,10 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None):
                 on_step(state.step, row)
             state = new
             if state.step % int(o["checkpoint_every"]) == 0:
-                checkpoint.save(ck, state, meta)
-    checkpoint.save(ck, state, meta)
+                os.fsync(f.fileno())    # the rows before a checkpoint are on disk before it is
+                save()
+        os.fsync(f.fileno())
+    save()
     log.info("%s: %d steps in %.1f s", o["name"], state.step - n0, time.perf_counter() - t_start)
     if o["plots"] or o["report"]:
         from .suspension_report import finish
@@ -235,7 +330,8 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None):
 
 
 def cmd_run(args):
-    state, csv = run_case(args.case, resume=args.resume, steps=args.steps, progress=not args.quiet)
+    state, csv = run_case(args.case, resume=args.resume, steps=args.steps, progress=not args.quiet,
+                          overwrite=args.overwrite)
     print(f"{state.step} steps, {state.relocations} relocations; series in {csv}")
 
 
@@ -244,6 +340,8 @@ def add_commands(sub):
     p = sub.add_parser("run", help="run (or resume) a suspension dynamics case (issue 5)")
     p.add_argument("case", help="case file: a scene TOML with a [run] table")
     p.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint")
+    p.add_argument("--overwrite", action="store_true",
+                   help="start over in an output folder that already holds a run (its series is lost)")
     p.add_argument("--steps", type=int, default=None, help="total number of steps (overrides [run] n_steps)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress line per step")
     p.set_defaults(fn=cmd_run)

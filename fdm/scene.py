@@ -18,7 +18,10 @@ from typing import Callable, Optional, Tuple, Union
 import numpy as np
 
 from .errors import SceneError
+from .validate import boolean, check_size, finite, pair, positive, positive_int, show
 
+#: smallest disk-wall gap of a box, in elements h (`Box.wall_gap`)
+WALL_GAP_ELEMENTS = 1.0
 CORNERS = {"bottom-left": (-1, -1), "bottom-right": (1, -1), "top-left": (-1, 1), "top-right": (1, 1)}
 COMPUTE = {"bulk", "split"}
 
@@ -30,24 +33,6 @@ def pair_gaps(centres, radii):
     gap = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1]) - (r[:, None] + r[None, :])
     np.fill_diagonal(gap, np.inf)
     return gap
-
-
-def _finite(name, value):
-    arr = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise SceneError(f"{name} must be finite, got {value!r}")
-    return arr
-
-
-def _positive(name, value):
-    _finite(name, value)
-    if not value > 0:
-        raise SceneError(f"{name} must be positive, got {value!r}")
-
-
-def _positive_int(name, value):
-    if isinstance(value, bool) or int(value) != value or value < 1:
-        raise SceneError(f"{name} must be a positive integer, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -82,19 +67,14 @@ class Particle:
     omega: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "centre", tuple(float(c) for c in self.centre))
-        object.__setattr__(self, "velocity", tuple(float(c) for c in self.velocity))
-        if len(self.centre) != 2 or len(self.velocity) != 2:
-            raise SceneError(f"particle centre and velocity need 2 components, got {self.centre!r}, {self.velocity!r}")
-        _finite("particle centre", self.centre)
-        _finite("particle velocity", self.velocity)
-        _finite("particle omega", self.omega)
-        _finite("particle theta", self.theta)
-        _positive("particle radius", self.radius)
+        object.__setattr__(self, "centre", pair("particle centre", self.centre))
+        object.__setattr__(self, "velocity", pair("particle velocity", self.velocity))
+        object.__setattr__(self, "free", boolean("particle free", self.free))
+        finite("particle omega", self.omega)
+        finite("particle theta", self.theta)
+        positive("particle radius", self.radius)
         if self.nc is not None:
-            if isinstance(self.nc, bool) or int(self.nc) != self.nc:
-                raise SceneError(f"particle nc must be an integer, got {self.nc!r}")
-            object.__setattr__(self, "nc", int(self.nc))
+            object.__setattr__(self, "nc", positive_int("particle nc", self.nc))
 
 
 @dataclass(frozen=True)
@@ -109,9 +89,9 @@ class Box:
 
     def __post_init__(self):
         for name in ("lx", "ly"):
-            _positive(f"box {name}", getattr(self, name))
+            positive(f"box {name}", getattr(self, name))
         for name in ("nx", "ny"):
-            _positive_int(f"box {name}", getattr(self, name))
+            object.__setattr__(self, name, positive_int(f"box {name}", getattr(self, name)))
 
     @property
     def half(self):
@@ -119,9 +99,21 @@ class Box:
         return (0.5 * self.lx, 0.5 * self.ly)
 
     @property
+    def wall_gap(self):
+        """Smallest gap allowed between a disk and the box wall: `WALL_GAP_ELEMENTS` h.
+
+        A thinner gap holds no element of the fdm grid, so fdm cannot represent the flow in it (a
+        fixed disk touching the wall came out 50 times off the boundary-fitted reference); both
+        solvers refuse it (`Scene`), random placement and relocation keep it. Above it fdm still
+        under-resolves the gap: particle stress xx of a fixed disk R = 0.05 against
+        `bfm_reference` (measured): -28% / -7% / -0.6% at gaps h / 2h / 4h on 50x50, -51% / -21%
+        / -6% on 100x100."""
+        return WALL_GAP_ELEMENTS * self.h_max
+
+    @property
     def particle_half(self):
-        """Half-widths of the rectangle particles may occupy (the whole box)."""
-        return self.half
+        """Half-widths of the rectangle particles may occupy (the box less `wall_gap`)."""
+        return (0.5 * self.lx - self.wall_gap, 0.5 * self.ly - self.wall_gap)
 
     def h_at(self, x, y):
         """Element size (max of the two directions) at a point of the particle region."""
@@ -161,9 +153,9 @@ class ThreeLayer:
 
     def __post_init__(self):
         for name in ("lxA", "lyA", "lxB", "lyB", "lxC", "lyC"):
-            _positive(f"three_layer {name}", getattr(self, name))
+            positive(f"three_layer {name}", getattr(self, name))
         for name in ("nxA", "nyA", "nxB", "nyB", "nxC", "nyC"):
-            _positive_int(f"three_layer {name}", getattr(self, name))
+            object.__setattr__(self, name, positive_int(f"three_layer {name}", getattr(self, name)))
         if self.nxC != self.nyC:
             # The C band is built from concentric rings of trapezoids (Fig. 14), which needs the
             # same number of layers on all four sides.
@@ -288,18 +280,21 @@ class Scene:
                 raise SceneError(f"particles must be Particle objects, got {type(p).__name__}")
         object.__setattr__(self, "particles", parts)
         object.__setattr__(self, "compute", tuple(self.compute))
-        _positive("viscosity eta", self.eta)
-        _finite("elongation rate eps", self.eps)
+        object.__setattr__(self, "allow_overlap", boolean("allow_overlap", self.allow_overlap))
+        positive("viscosity eta", self.eta)
+        finite("elongation rate eps", self.eps)
         if self.pressure_corner not in CORNERS:
-            raise SceneError(f"pressure_corner must be one of {sorted(CORNERS)}, got {self.pressure_corner!r}")
+            raise SceneError(f"pressure_corner must be one of {sorted(CORNERS)}, got {show(self.pressure_corner)}")
         bad = set(self.compute) - COMPUTE
         if bad:
-            raise SceneError(f"unknown compute entries {sorted(bad)}; allowed: {sorted(COMPUTE)}")
+            raise SceneError(f"unknown compute entries {show(sorted(bad))}; allowed: {sorted(COMPUTE)}")
         if self.boundary_velocity is not None and not callable(self.boundary_velocity):
-            raise SceneError(f"boundary_velocity must be callable g(x, y) -> (u, v), got {self.boundary_velocity!r}")
+            raise SceneError(f"boundary_velocity must be callable g(x, y) -> (u, v), got {show(self.boundary_velocity)}")
         if self.backend is not None:
-            from .backends import check_backend
+            from .backends import check_backend, names
 
+            if not isinstance(self.backend, str) or len(self.backend) > 40:
+                raise SceneError(f"backend must be one of {names()} or None, got {show(self.backend)}")
             check_backend(self.backend)
         from .lubrication import Lubrication
 
@@ -309,8 +304,9 @@ class Scene:
         elif lub is False:
             lub = None
         if lub is not None and not isinstance(lub, Lubrication):
-            raise SceneError(f"lubrication must be an fdm.lubrication.Lubrication, True, False or None, got {lub!r}")
+            raise SceneError(f"lubrication must be an fdm.lubrication.Lubrication, True, False or None, got {show(lub)}")
         object.__setattr__(self, "lubrication", lub)
+        check_size(self.domain)
         self._check_particles()
 
     # ------------------------------------------------------------------ validation
@@ -320,15 +316,27 @@ class Scene:
         c = self.centres.tolist()
         c = np.asarray(c)
         r = self.radii
-        hx, hy = self.domain.particle_half
-        where = "the box" if isinstance(self.domain, Box) else "the A+B region"
+        box = isinstance(self.domain, Box)
+        hx, hy = self.domain.half if box else self.domain.particle_half
+        where = "the box" if box else "the A+B region"
         out = (np.abs(c[:, 0]) + r > hx) | (np.abs(c[:, 1]) + r > hy)
         if out.any():
             i = int(np.argmax(out))
             raise SceneError(
                 f"particle {i} (centre {tuple(map(float, c[i]))}, radius {float(r[i])}) is not inside {where} "
-                f"[-{hx}, {hx}] x [-{hy}, {hy}]" + (" (region C must stay particle-free)" if where != "the box" else "")
+                f"[-{hx}, {hx}] x [-{hy}, {hy}]" + ("" if box else " (region C must stay particle-free)")
             )
+        if box:  # the same test as the relocation's `tangent`, so relocated disks pass it
+            bx, by = self.domain.particle_half
+            near = (np.abs(c[:, 0]) + r > bx) | (np.abs(c[:, 1]) + r > by)
+            if near.any():
+                i = int(np.argmax(near))
+                gap = max(min(hx - abs(c[i, 0]), hy - abs(c[i, 1])) - r[i], 0.0)
+                raise SceneError(
+                    f"particle {i} (centre {tuple(map(float, c[i]))}, radius {float(r[i])}) is {gap:.3g} from the box "
+                    f"wall; both solvers need a wall gap of at least {self.domain.wall_gap:.3g} = {WALL_GAP_ELEMENTS:g} h "
+                    f"(the fdm grid cannot represent a thinner gap)"
+                )
         if not self.allow_overlap and len(r) > 1:
             gap = pair_gaps(c, r)
             if (gap < 0).any():

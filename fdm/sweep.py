@@ -37,11 +37,15 @@ import time
 import numpy as np
 
 from .errors import SceneError
+from .validate import check_table, check_tables, show
 
 log = logging.getLogger(__name__)
 
-OVERRIDES = ("n_particles", "radius", "seed", "run_seed", "dt", "nc")
-SWEEP_KEYS = ("name", "base", "output", "report", "n_steps", "workers")
+OVERRIDES = {"n_particles": "int>0", "radius": "float>0", "seed": "int>=0", "run_seed": "int>=0", "dt": "float>0",
+             "nc": "int>0"}
+SWEEP_KEYS = {"name": "str", "base": "str", "output": "str", "report": "str", "n_steps": "int>0", "workers": "int>0"}
+#: seconds to wait for an existing dask scheduler (`--scheduler`) before giving up
+CONNECT_TIMEOUT = 5
 RESULT_COLUMNS = ["run", "n_particles", "radius", "seed", "steps", "discarded", "phi", "phi_se", "eta_r", "eta_r_se",
                   "eps_eff", "eps_eff_se", "sxx", "sxx_se", "syy", "syy_se", "s_per_step", "relocations"]
 
@@ -63,8 +67,6 @@ def _apply(base, point, name, output):
     rnd = d.setdefault("random", {})
     run = d.setdefault("run", {})
     for k, v in point.items():
-        if k not in OVERRIDES:
-            raise SceneError(f"unknown sweep override {k!r}; allowed: {list(OVERRIDES)}")
         if k in ("n_particles", "radius", "seed", "nc"):
             rnd[k] = v
         elif k == "run_seed":
@@ -80,10 +82,7 @@ def _apply(base, point, name, output):
 
 def sweep_from_dict(d, path="<dict>"):
     """Build a `Sweep` from the dict of a sweep file (the base case may be inline as ``case``)."""
-    s = dict(d.get("sweep", {}))
-    bad = set(s) - set(SWEEP_KEYS)
-    if bad:
-        raise SceneError(f"unknown key(s) {sorted(bad)} in [sweep] of {path}; allowed: {list(SWEEP_KEYS)}")
+    s = check_table("sweep", d.get("sweep", {}), SWEEP_KEYS)
     if "case" in d:
         base = d["case"]
     elif "base" in s:
@@ -92,13 +91,17 @@ def sweep_from_dict(d, path="<dict>"):
         base = load_toml(s["base"], f"sweep {path}: base case")
     else:
         raise SceneError(f"sweep {path}: needs [sweep] base = 'case.toml' or an inline [case] table")
+    if not isinstance(base, dict):
+        raise SceneError(f"sweep {path}: [case] must be a table, got {show(base)}")
     name = s.get("name", "sweep")
     output = s.get("output", os.path.join("runs", name))
-    points = [dict(p) for p in d.get("points", [])]
+    points = check_tables("points", d.get("points", []), OVERRIDES)
     if "grid" in d:
         g = d["grid"]
-        keys = list(g)
-        points += [dict(zip(keys, vals)) for vals in itertools.product(*[list(np.atleast_1d(g[k]).tolist()) for k in keys])]
+        if not isinstance(g, dict):
+            raise SceneError(f"[grid] must be a table, got {show(g)}")
+        axes = [[(k, v) for v in (g[k] if isinstance(g[k], list) else [g[k]])] for k in g]
+        points += [check_table("grid", dict(combo), OVERRIDES) for combo in itertools.product(*axes)]
     if not points:
         raise SceneError(f"sweep {path}: no runs (give [grid] or [[points]])")
     runs = []
@@ -108,9 +111,14 @@ def sweep_from_dict(d, path="<dict>"):
     names = [n for n, _ in runs]
     if len(set(names)) != len(names):
         raise SceneError(f"sweep {path}: duplicate run points {sorted(n for n in names if names.count(n) > 1)}")
+    from .run import case_from_dict
+
+    for nm, c in runs:  # refuse a bad run now, not on a worker in the middle of the sweep
+        try:
+            case_from_dict(copy.deepcopy(c))
+        except SceneError as exc:
+            raise SceneError(f"sweep {path}: run {nm}: {exc}") from None
     n_steps = s.get("n_steps", base.get("run", {}).get("n_steps", 100))
-    if int(n_steps) < 1:
-        raise SceneError(f"sweep {path}: n_steps must be positive, got {n_steps!r}")
     return Sweep(name, output, s.get("report", ""), n_steps, s.get("workers"), runs)
 
 
@@ -146,7 +154,9 @@ def run_point(case_dict, n_steps):
     t0 = time.perf_counter()
     ran = 0
     if done < n_steps:
-        run_case(case, resume=done > 0, steps=n_steps, progress=False)
+        # no checkpoint yet: at most a partial series of a first chunk killed before its first
+        # checkpoint, which cannot be resumed, so the point starts over
+        run_case(case, resume=done > 0, overwrite=done == 0, steps=n_steps, progress=False)
         ran = n_steps - done
     cols = read_series(os.path.join(case.run["output"], "series.csv"))
     keys = ["phi", "eta_r", "eps_eff", "sxx", "syy"]
@@ -170,7 +180,20 @@ def _client(scheduler=None, workers=None):
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler), None
+        from distributed.comm import parse_address, parse_host_port
+
+        try:
+            scheme, loc = parse_address(scheduler)
+            if scheme != "inproc":
+                parse_host_port(loc)
+        except (TypeError, ValueError) as exc:
+            raise SceneError(f"--scheduler {show(scheduler)} is not a dask scheduler address like "
+                             f"tcp://host:8786 ({exc})") from None
+        try:
+            return Client(scheduler, timeout=CONNECT_TIMEOUT), None
+        except (OSError, TimeoutError) as exc:
+            raise SceneError(f"cannot reach the dask scheduler {show(scheduler)} within {CONNECT_TIMEOUT} s "
+                             f"({type(exc).__name__}: {exc}); is it running?") from None
     n = int(workers or max(1, (os.cpu_count() or 2) // 2))
     threads = str(max(1, (os.cpu_count() or 2) // n))
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
@@ -191,11 +214,11 @@ def run_sweep(sweep, scheduler=None, workers=None, progress=True, all_runs=None)
 
     todo = [(n, c) for n, c in sweep.runs]
     status = {n: steps_done(c) for n, c in todo}
+    client, cluster = _client(scheduler, workers or sweep.workers)  # a bad scheduler fails before any output
     if progress:
         fin = sum(v >= sweep.n_steps for v in status.values())
         print(f"sweep {sweep.name}: {len(todo)} runs, {fin} finished, "
               f"{sum(0 < v < sweep.n_steps for v in status.values())} to resume", file=sys.stderr, flush=True)
-    client, cluster = _client(scheduler, workers or sweep.workers)
     try:
         futs = {client.submit(run_point, c, sweep.n_steps, key=f"{sweep.name}-{n}", pure=False): n for n, c in todo}
         results, t0 = {}, time.perf_counter()

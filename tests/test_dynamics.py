@@ -165,11 +165,16 @@ def test_overlapping_pair_solves_and_drops_covered_points():
     assert np.abs(r.rigid[:, :2]).max() < 0.5
     r0 = fdm.solve(Scene(domain=SMALL, particles=ps, allow_overlap=True), drop_covered=False)
     assert r0.info["n_dropped"] == 0
-    # a scene without overlaps is unchanged by the treatment
+    # a scene without overlaps is unchanged by the treatment: the same linear system, but two
+    # PARDISO solves of it agree only to round-off (threaded MKL is not bit-reproducible and the
+    # number of refinement steps may differ), so compare to 1e-10 of the stress scale
     ps = (Particle((0.0, 0.0), 0.08, free=True), Particle((0.25, 0.02), 0.08, free=True))
     a = fdm.solve(Scene(domain=SMALL, particles=ps, allow_overlap=True))
     b = fdm.solve(Scene(domain=SMALL, particles=ps), drop_covered=False)
-    assert np.array_equal(a.bulk_stress, b.bulk_stress) and a.info["n_dropped"] == 0
+    assert a.info["n_dropped"] == 0 and a.info["nc"] == b.info["nc"]
+    diff = np.abs(a.bulk_stress - b.bulk_stress).max()
+    assert diff <= 1e-10 * np.abs(b.bulk_stress).max(), diff
+    assert np.allclose(a.rigid, b.rigid, rtol=0, atol=1e-10 * np.abs(b.rigid).max())
 
 
 def test_repulsion_pushes_close_particles_apart():
@@ -306,8 +311,10 @@ def test_sigkill_and_resume(tmp_path):
 
     st, _ = checkpoint.load(str(tmp_path / "k" / "checkpoint.npz"))
     assert st.step % 3 == 0 and st.step >= 3
+    assert (tmp_path / "k" / "run.lock").exists()          # the killed run's lock: stale, taken over
     case = read_case(str(path))
     resumed, _ = run_case(case, resume=True, steps=n, progress=False)
+    assert not (tmp_path / "k" / "run.lock").exists()
     straight, _ = run_case(_case(tmp_path / "s", snapshot_every=0), steps=n, progress=False)
     b = read_series(str(csv))
     a = read_series(str(tmp_path / "s" / "out" / "series.csv"))

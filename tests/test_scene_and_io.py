@@ -98,7 +98,7 @@ def test_cli_bad_input_exits_nonzero_without_traceback(tmp_path):
     bad.write_text('[fluid]\neta = -1\n')
     p = subprocess.run([sys.executable, "-m", "fdm", "solve", str(bad)], capture_output=True, text=True)
     assert p.returncode == 2
-    assert "eta must be positive, got -1" in p.stderr and "Traceback" not in p.stderr
+    assert "[fluid] eta must be a positive number, got -1" in p.stderr and "Traceback" not in p.stderr
 
 
 def test_cli_solve_json(tmp_path):

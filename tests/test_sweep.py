@@ -55,7 +55,7 @@ def test_sweep_runs_skips_finished_and_resumes_interrupted(tmp_path):
 
 
 def test_bad_sweep_files(tmp_path):
-    with pytest.raises(SceneError, match="unknown sweep override 'colour'"):
+    with pytest.raises(SceneError, match=r"unknown key\(s\) \['colour'\] in \[\[points\]\] #0"):
         sweep_from_dict({"sweep": {"base": BASE}, "points": [{"colour": 1}]})
     with pytest.raises(SceneError, match="no runs"):
         sweep_from_dict({"sweep": {"base": BASE}})

@@ -1,0 +1,46 @@
+"""The linear system of one configuration as data (issue 11): the symmetric upper triangle,
+the right-hand side and the unknown layout, for benchmarking other solvers on the real system
+(``fdm matrix SCENE.toml OUT.mtx`` writes it as Matrix Market)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+
+@dataclass
+class SystemData:
+    """Upper triangle `U` (CSR, every diagonal entry stored), right-hand side `b` and the
+    layout: unknowns [0, n_lambda) multipliers (2 per collocation point, x then y), then
+    n_rigid rigid unknowns (U, V, omega per free particle), then n_velocity free Q2 velocity
+    dofs and n_pressure free Q1 pressure dofs (`fdm.assemble`)."""
+
+    U: sp.csr_matrix
+    b: np.ndarray
+    layout: dict
+
+
+def system(scene, solver=None, drop_covered=None):
+    """`SystemData` of `scene` (built with `solver`, a `fdm.Solver`, if given)."""
+    from .solver import Solver
+
+    s = solver or Solver(scene)
+    sysm, _, _ = s.system(scene, drop_covered=drop_covered)
+    fs = s.fixed
+    layout = {"n_lambda": sysm.n_lam, "n_rigid": sysm.n_rigid, "n_velocity": int(fs.u_free.size),
+              "n_pressure": int(fs.p_free.size), "n": int(sysm.U.shape[0]), "symmetry": "upper triangle stored"}
+    return SystemData(U=sysm.U, b=sysm.b, layout=layout)
+
+
+def write_mtx(data, path):
+    """Matrix Market files: `path` (symmetric, upper triangle as given) and `path`.rhs.mtx (b).
+    The layout goes in the header comment."""
+    import scipy.io
+
+    comment = "fdm saddle-point system (Eqs. 15-18); layout " + ", ".join(f"{k}={v}" for k, v in data.layout.items())
+    # Matrix Market's symmetric format stores the lower triangle: write U^T (same matrix)
+    scipy.io.mmwrite(path, data.U.T.tocoo(), comment=comment, symmetry="symmetric")
+    rhs = path[:-4] + ".rhs.mtx" if path.endswith(".mtx") else path + ".rhs.mtx"
+    scipy.io.mmwrite(rhs, data.b.reshape(-1, 1), comment="right-hand side of " + path)
+    return path, rhs
