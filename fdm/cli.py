@@ -65,6 +65,19 @@ def cmd_solve(args):
     print(json.dumps(res.summary(), indent=2) if args.json else _table(res))
 
 
+def cmd_matrix(args):
+    from .io import read_scene
+    from .matrix import system, write_mtx
+
+    scene = read_scene(args.scene)
+    check_output_path(args.output)
+    data = system(scene)
+    mtx, rhs = write_mtx(data, args.output)
+    lay = data.layout
+    print(f"wrote {mtx} ({lay['n']} unknowns, {data.U.nnz} nonzeros in the upper triangle; symmetric) and {rhs}")
+    print("layout: " + ", ".join(f"{k} {lay[k]}" for k in ("n_lambda", "n_rigid", "n_velocity", "n_pressure")))
+
+
 def cmd_backends(args):
     from . import backends
 
@@ -158,6 +171,10 @@ def main(argv=None):
     p.add_argument("--out", default="out")
     p.add_argument("--no-reference", action="store_true", help="skip the boundary-fitted reference solve")
     p.set_defaults(fn=cmd_demo)
+    p = sub.add_parser("matrix", help="write the linear system of a scene as Matrix Market (symmetric) + rhs")
+    p.add_argument("scene")
+    p.add_argument("output", help="OUT.mtx (the right-hand side goes to OUT.rhs.mtx)")
+    p.set_defaults(fn=cmd_matrix)
     p = sub.add_parser("backends", help="list linear solver backends")
     p.set_defaults(fn=cmd_backends)
     # subcommands owned by other modules: `fdm run` (fdm/run.py), `fdm case` / `fdm report` (cases/)

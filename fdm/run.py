@@ -197,7 +197,7 @@ def _hms(s):
     return f"{s // 3600}h{s % 3600 // 60:02d}m{s % 60:02d}s"
 
 
-def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwrite=False):
+def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwrite=False, ordering="fixed-fluid"):
     """Run (or resume) a case.
 
     Parameters
@@ -210,6 +210,8 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
     on_step : callable(step, row) called after each row is written (tests use it to stop a run)
     overwrite : start over in an output folder that already holds a run; without it (and
         without `resume`) such a start is refused
+    ordering : PARDISO ordering of the run's `fdm.solver.Solver` ('fixed-fluid'; the former
+        'metis-each-step' is kept for benchmarks; answers agree to round-off)
 
     Returns
     -------
@@ -225,7 +227,8 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
     if n_total < 0:
         raise SceneError(f"number of steps must be >= 0, got {n_total}")
     dyn = Dynamics(case.scene, float(o["dt"]), max_draws=int(o["max_draws"]), backend=o["backend"],
-                   repulsion_range=float(o["repulsion_range"]), repulsion_stiffness=float(o["repulsion_stiffness"]))
+                   repulsion_range=float(o["repulsion_range"]), repulsion_stiffness=float(o["repulsion_stiffness"]),
+                   ordering=ordering)
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as exc:
@@ -331,7 +334,7 @@ def _run_locked(case, dyn, resume, overwrite, n_total, progress, on_step):
 
 def cmd_run(args):
     state, csv = run_case(args.case, resume=args.resume, steps=args.steps, progress=not args.quiet,
-                          overwrite=args.overwrite)
+                          overwrite=args.overwrite, ordering=args.ordering)
     print(f"{state.step} steps, {state.relocations} relocations; series in {csv}")
 
 
@@ -344,4 +347,6 @@ def add_commands(sub):
                    help="start over in an output folder that already holds a run (its series is lost)")
     p.add_argument("--steps", type=int, default=None, help="total number of steps (overrides [run] n_steps)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress line per step")
+    p.add_argument("--ordering", default="fixed-fluid", choices=["fixed-fluid", "metis-each-step", "amd-each-step"],
+                   help="PARDISO ordering (default fixed-fluid; metis-each-step is the former path, for benchmarks)")
     p.set_defaults(fn=cmd_run)

@@ -17,7 +17,12 @@ run, as an explicit list or a grid (product) over the overrides below::
     seed = [0]
 
 Override keys: ``n_particles``, ``radius``, ``seed`` (initial positions, ``[random]``),
-``run_seed`` (relocation RNG), ``dt``, ``nc``. Each run is resumable from its checkpoint: a
+``run_seed`` (relocation RNG), ``dt``, ``nc``. A point ``case = "cases/x.toml"`` instead takes
+that case file as it is, with its own run folder (a run made outside the sweep, reused, not
+rerun). Early stop (Fig. 23 campaign): with ``[sweep] stop_se = 0.005`` and ``min_steps = 1000``
+a run stops once it has at least min_steps steps and the blocking SE of eta_r is at most
+stop_se eta_r (checked every ``chunk`` steps, default 100); the run folder then holds
+``stopped.json`` and the run counts as finished. Each run is resumable from its checkpoint: a
 restarted sweep skips runs whose checkpoint has reached ``n_steps`` and resumes the others, so
 a sweep can span sessions and machines (commit the run folders: they are small).
 
@@ -42,27 +47,36 @@ from .validate import check_table, check_tables, show
 log = logging.getLogger(__name__)
 
 OVERRIDES = {"n_particles": "int>0", "radius": "float>0", "seed": "int>=0", "run_seed": "int>=0", "dt": "float>0",
-             "nc": "int>0"}
-SWEEP_KEYS = {"name": "str", "base": "str", "output": "str", "report": "str", "n_steps": "int>0", "workers": "int>0"}
+             "nc": "int>0", "case": "str"}
+SWEEP_KEYS = {"name": "str", "base": "str", "output": "str", "report": "str", "n_steps": "int>0", "workers": "int>0",
+              "min_steps": "int>0", "stop_se": "float>0", "chunk": "int>0"}
+STOP_FILE = "stopped.json"
 #: seconds to wait for an existing dask scheduler (`--scheduler`) before giving up
 CONNECT_TIMEOUT = 5
-RESULT_COLUMNS = ["run", "n_particles", "radius", "seed", "steps", "discarded", "phi", "phi_se", "eta_r", "eta_r_se",
-                  "eps_eff", "eps_eff_se", "sxx", "sxx_se", "syy", "syy_se", "s_per_step", "relocations"]
+RESULT_COLUMNS = ["run", "n_particles", "radius", "nc", "seed", "steps", "stopped", "discarded", "phi", "phi_se",
+                  "eta_r", "eta_r_se", "eps_eff", "eps_eff_se", "sxx", "sxx_se", "syy", "syy_se", "sdiff", "sdiff_se",
+                  "d_h", "d_h_se", "d_v", "d_v_se", "overlaps_per_step", "s_per_step", "relocations"]
 
 
 class Sweep:
     """A parsed sweep: name, output folder, report path, steps and the run case dicts."""
 
-    def __init__(self, name, output, report, n_steps, workers, runs):
+    def __init__(self, name, output, report, n_steps, workers, runs, stop=None):
         self.name, self.output, self.report = name, output, report
         self.n_steps, self.workers, self.runs = int(n_steps), workers, runs
+        #: early-stop rule {'min_steps', 'stop_se', 'chunk'} or None (run every point to n_steps)
+        self.stop = stop
 
 
 def _point_name(point):
+    if "case" in point:
+        return None  # named by the case file's [run] name
     return "_".join(f"{k}{point[k]}" for k in OVERRIDES if k in point) or "base"
 
 
 def _apply(base, point, name, output):
+    if "case" in point:
+        return _external(point)
     d = copy.deepcopy(base)
     rnd = d.setdefault("random", {})
     run = d.setdefault("run", {})
@@ -77,6 +91,18 @@ def _apply(base, point, name, output):
         raise SceneError(f"run {name}: the base case needs a [random] table (n_particles, radius) or the sweep must set them")
     run.update({"name": name, "output": os.path.join(output, name), "snapshots": "", "report": "",
                 "plots": False, "snapshot_every": 0})
+    return d
+
+
+def _external(point):
+    """The case dict of a ``case = "file.toml"`` point (its own name and run folder)."""
+    from .io import load_toml
+
+    if len(point) > 1:
+        raise SceneError(f"a sweep point with case = {show(point['case'])} takes no overrides, got {sorted(point)}")
+    d = load_toml(point["case"], "sweep point case")
+    run = d.setdefault("run", {})
+    run.setdefault("name", os.path.splitext(os.path.basename(point["case"]))[0])
     return d
 
 
@@ -107,7 +133,8 @@ def sweep_from_dict(d, path="<dict>"):
     runs = []
     for p in points:
         nm = _point_name(p)
-        runs.append((nm, _apply(base, p, nm, output)))
+        c = _apply(base, p, nm, output)
+        runs.append((nm or c["run"]["name"], c))
     names = [n for n, _ in runs]
     if len(set(names)) != len(names):
         raise SceneError(f"sweep {path}: duplicate run points {sorted(n for n in names if names.count(n) > 1)}")
@@ -115,11 +142,21 @@ def sweep_from_dict(d, path="<dict>"):
 
     for nm, c in runs:  # refuse a bad run now, not on a worker in the middle of the sweep
         try:
-            case_from_dict(copy.deepcopy(c))
+            case_from_dict(_case_dict(c))
         except SceneError as exc:
             raise SceneError(f"sweep {path}: run {nm}: {exc}") from None
     n_steps = s.get("n_steps", base.get("run", {}).get("n_steps", 100))
-    return Sweep(name, output, s.get("report", ""), n_steps, s.get("workers"), runs)
+    stop = None
+    if "stop_se" in s or "min_steps" in s:
+        if not ("stop_se" in s and "min_steps" in s):
+            raise SceneError(f"sweep {path}: the early-stop rule needs both [sweep] stop_se and min_steps")
+        stop = {"stop_se": float(s["stop_se"]), "min_steps": int(s["min_steps"]), "chunk": int(s.get("chunk", 100))}
+    return Sweep(name, output, s.get("report", ""), n_steps, s.get("workers"), runs, stop)
+
+
+def _case_dict(c):
+    """A copy of a run's case dict (the run must not change the sweep's)."""
+    return copy.deepcopy(c)
 
 
 def read_sweep(path):
@@ -134,39 +171,86 @@ def steps_done(case_dict):
     """Steps a run has completed according to its checkpoint (0 if none)."""
     from . import checkpoint
 
-    ck = os.path.join(case_dict["run"]["output"], "checkpoint.npz")
+    ck = os.path.join(_output(case_dict), "checkpoint.npz")
     if not os.path.exists(ck):
         return 0
     state, _ = checkpoint.load(ck)
     return int(state.step)
 
 
-def run_point(case_dict, n_steps):
+def _output(case_dict):
+    from .run import RUN_KEYS
+
+    out = case_dict["run"].get("output", RUN_KEYS["output"])
+    return out if out is not None else os.path.join("out", case_dict["run"]["name"])
+
+
+def stopped(case_dict):
+    """The early-stop record of a run (dict) or None."""
+    import json
+
+    p = os.path.join(_output(case_dict), STOP_FILE)
+    if not os.path.exists(p):
+        return None
+    with open(p) as f:
+        return json.load(f)
+
+
+def finished(case_dict, n_steps):
+    """A run is finished when it reached n_steps or was stopped by the SE rule."""
+    return steps_done(case_dict) >= n_steps or stopped(case_dict) is not None
+
+
+def run_point(case_dict, n_steps, stop=None):
     """Run (or resume, or skip if finished) one sweep point and summarise it.
 
-    A top-level function so that dask can ship it to a worker process.
+    stop : the sweep's early-stop rule (`Sweep.stop`) or None. A top-level function so that
+    dask can ship it to a worker process.
     """
+    import json
+
     from .run import case_from_dict, read_series, run_case
     from .statistics import summarize
 
-    case = case_from_dict(copy.deepcopy(case_dict))
+    case = case_from_dict(_case_dict(case_dict))
     done = steps_done(case_dict)
     t0 = time.perf_counter()
     ran = 0
-    if done < n_steps:
+    csv_path = os.path.join(case.run["output"], "series.csv")
+    while done < n_steps and stopped(case_dict) is None:
+        target = n_steps if stop is None else min(n_steps, max(stop["min_steps"], done + stop["chunk"]))
         # no checkpoint yet: at most a partial series of a first chunk killed before its first
         # checkpoint, which cannot be resumed, so the point starts over
-        run_case(case, resume=done > 0, overwrite=done == 0, steps=n_steps, progress=False)
-        ran = n_steps - done
+        run_case(case, resume=done > 0, overwrite=done == 0, steps=target, progress=False)
+        ran += target - done
+        done = target
+        if stop is not None and done >= stop["min_steps"] and done < n_steps:
+            st, _ = summarize(read_series(csv_path), ["eta_r"], min_blocks=8)
+            rel = st["eta_r"].se / abs(st["eta_r"].mean)
+            if rel <= stop["stop_se"]:
+                with open(os.path.join(case.run["output"], STOP_FILE), "w") as f:
+                    json.dump({"step": done, "eta_r": st["eta_r"].mean, "eta_r_se": st["eta_r"].se,
+                               "rule": stop}, f, indent=2)
+    return summarize_run(case, case_dict, ran=ran, wall=time.perf_counter() - t0)
+
+
+def summarize_run(case, case_dict, ran=0, wall=0.0):
+    """One row of results.csv: means and blocking SEs of a run's series (after MSER)."""
+    from .run import read_series
+    from .statistics import summarize
+
     cols = read_series(os.path.join(case.run["output"], "series.csv"))
-    keys = ["phi", "eta_r", "eps_eff", "sxx", "syy"]
+    cols["sdiff"] = cols["sxx"] - cols["syy"]
+    keys = ["phi", "eta_r", "eps_eff", "sxx", "syy", "sdiff", "d_h", "d_v"]
     stats, disc = summarize(cols, keys, min_blocks=8)
     out = {"run": case.run["name"], "n_particles": len(case.scene.particles),
-           "radius": float(case.scene.particles[0].radius), "seed": case_dict.get("random", {}).get("seed", 0),
-           "steps": int(cols["step"].size), "discarded": int(disc),
-           "s_per_step": float(np.mean(cols["t_step"])) if cols["t_step"].size else float("nan"),
+           "radius": float(case.scene.particles[0].radius), "nc": case.scene.nc_of(0),
+           "seed": case_dict.get("random", {}).get("seed", 0),
+           "steps": int(cols["step"].size), "stopped": stopped(case_dict) is not None, "discarded": int(disc),
+           "overlaps_per_step": float(np.mean(cols["n_overlap"])) if cols["step"].size else float("nan"),
+           "s_per_step": float(np.median(cols["t_step"])) if cols["t_step"].size else float("nan"),
            "relocations": int(cols["relocations"][-1]) if cols["relocations"].size else 0,
-           "ran_steps": ran, "wall": time.perf_counter() - t0}
+           "ran_steps": ran, "wall": wall}
     for k in keys:
         out[k], out[k + "_se"] = stats[k].mean, stats[k].se
     return out
@@ -213,14 +297,14 @@ def run_sweep(sweep, scheduler=None, workers=None, progress=True, all_runs=None)
     from dask.distributed import as_completed
 
     todo = [(n, c) for n, c in sweep.runs]
-    status = {n: steps_done(c) for n, c in todo}
+    status = {n: (sweep.n_steps if finished(c, sweep.n_steps) else steps_done(c)) for n, c in todo}
     client, cluster = _client(scheduler, workers or sweep.workers)  # a bad scheduler fails before any output
     if progress:
         fin = sum(v >= sweep.n_steps for v in status.values())
         print(f"sweep {sweep.name}: {len(todo)} runs, {fin} finished, "
               f"{sum(0 < v < sweep.n_steps for v in status.values())} to resume", file=sys.stderr, flush=True)
     try:
-        futs = {client.submit(run_point, c, sweep.n_steps, key=f"{sweep.name}-{n}", pure=False): n for n, c in todo}
+        futs = {client.submit(run_point, c, sweep.n_steps, sweep.stop, key=f"{sweep.name}-{n}", pure=False): n for n, c in todo}
         results, t0 = {}, time.perf_counter()
         for k, fut in enumerate(as_completed(futs), 1):
             name = futs[fut]
@@ -267,6 +351,12 @@ def cmd_sweep(args):
     if args.steps:
         sw.n_steps = int(args.steps)
     all_runs = list(sw.runs)
+    if args.report_only:
+        sw.command = f".venv/bin/fdm sweep {args.sweep} --report-only"
+        out = merge_results(all_runs, [])
+        path = write_results(sw, out)
+        print(f"{len(out)} runs with steps on disk summarised in {path}" + (f" and {sw.report}" if sw.report else ""))
+        return
     if args.only:
         want = set(args.only.split(","))
         unknown = want - {n for n, _ in sw.runs}
@@ -286,7 +376,9 @@ def merge_results(all_runs, results):
         if name in by_name:
             out.append(by_name[name])
         elif steps_done(case_dict) > 0:
-            out.append(run_point(case_dict, 0))
+            from .run import case_from_dict
+
+            out.append(summarize_run(case_from_dict(_case_dict(case_dict)), case_dict))
     return out
 
 
@@ -297,5 +389,7 @@ def add_commands(sub):
     p.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
     p.add_argument("--steps", type=int, default=None, help="override n_steps")
     p.add_argument("--only", default=None, help="comma-separated run names to run (default: all)")
+    p.add_argument("--report-only", action="store_true",
+                   help="run nothing: summarise the run folders on disk into results.csv and the report")
     p.add_argument("-q", "--quiet", action="store_true")
     p.set_defaults(fn=cmd_sweep)

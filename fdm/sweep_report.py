@@ -1,14 +1,51 @@
-"""Report of a viscosity sweep (Fig. 23): eta_r against the mean area fraction in A, with the
-2D Einstein line 1 + 2 phi and the blocking standard errors of `fdm.statistics`."""
+"""Report of a viscosity sweep (Fig. 23): eta_r against the mean area fraction in A for the
+150- and 225-particle systems (different markers) and the dilute ones, the 2D Einstein line
+1 + 2 phi, Krieger-Dougherty and exponential fits, blocking standard errors (`fdm.statistics`)
+and, where `reports/production_accuracy.json` exists, the systematic error of the fixed grid."""
 from __future__ import annotations
 
+import json
 import os
 
 import numpy as np
 
+SYSTEMATIC = os.path.join("reports", "production_accuracy.json")
+
+
+def kd(phi, phi_m):
+    """Krieger-Dougherty in 2D: (1 - phi/phi_m)^(-2 phi_m) (intrinsic viscosity 2)."""
+    return (1.0 - phi / phi_m) ** (-2.0 * phi_m)
+
+
+def expo(phi, b):
+    """Exponential rise with the Einstein slope at 0: exp(2 phi + b phi^2)."""
+    return np.exp(2.0 * phi + b * phi * phi)
+
+
+def fit(phi, eta, se, model):
+    """Weighted least-squares fit of one parameter; returns (value, standard error) or None."""
+    from scipy.optimize import curve_fit
+
+    if len(phi) < 2:
+        return None
+    p0, bounds = ((0.7,), (np.max(phi) * 1.01, 1.0)) if model is kd else ((3.0,), (-50.0, 200.0))
+    try:
+        p, cov = curve_fit(model, phi, eta, p0=p0, sigma=se, absolute_sigma=True, bounds=bounds)
+    except (RuntimeError, ValueError):
+        return None
+    return float(p[0]), float(np.sqrt(cov[0, 0]))
+
+
+def _groups(results):
+    out = {}
+    for r in results:
+        g = r["n_particles"] if r["n_particles"] in (150, 225) else "dilute"
+        out.setdefault(g, []).append(r)
+    return out
+
 
 def write_report(sweep, results, command=None):
-    """Write ``sweep.report`` (Markdown) and a PNG beside it."""
+    """Write ``sweep.report`` (Markdown) and a PNG beside it; returns the report path."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -17,43 +54,95 @@ def write_report(sweep, results, command=None):
     report = sweep.report
     os.makedirs(os.path.dirname(os.path.abspath(report)), exist_ok=True)
     png = os.path.splitext(report)[0] + ".png"
-    base = sweep.runs[0][1]
-    dom = base.get("domain", {})
-    lA = dom.get("lxA", 1.0)
-    phi = np.array([r["phi"] for r in results])
-    eta = np.array([r["eta_r"] for r in results])
-    pse = np.array([r["phi_se"] for r in results])
-    ese = np.array([r["eta_r_se"] for r in results])
-    fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    ax.errorbar(phi, eta, xerr=pse, yerr=ese, fmt="o", capsize=3, label="fdm runs (mean +- SE)")
-    x = np.linspace(0, max(0.05, np.nanmax(phi) * 1.15 if phi.size else 0.3), 50)
-    ax.plot(x, 1 + 2 * x, "k--", label="Einstein 2D: 1 + 2 phi")
-    ax.set(xlabel="phi (area fraction in A)", ylabel="eta_r", title=f"{sweep.name}")
-    ax.legend()
+    target = getattr(sweep, "target_steps", sweep.n_steps)
+    done = [r for r in results if r["steps"] >= target or r.get("stopped")]
+    sysm = None
+    if os.path.exists(SYSTEMATIC):
+        with open(SYSTEMATIC) as f:
+            sysm = json.load(f).get("eta_r_relative_error")
+    groups = _groups(results)
+    style = {150: ("o", "C0", "150 disks"), 225: ("s", "C1", "225 disks"), "dilute": ("^", "C2", "dilute (20-60 disks)")}
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    for g, rs in groups.items():
+        m, c, lab = style[g]
+        phi = np.array([r["phi"] for r in rs])
+        eta = np.array([r["eta_r"] for r in rs])
+        se = np.array([r["eta_r_se"] for r in rs])
+        fin = np.array([r in done for r in rs])
+        ax.errorbar(phi, eta, yerr=se, fmt="none", ecolor=c, capsize=3)
+        ax.plot(phi[fin], eta[fin], m, color=c, mfc=c if g != 225 else "white", label=lab)
+        if (~fin).any():
+            ax.plot(phi[~fin], eta[~fin], m, color=c, mfc="none", alpha=0.45, label=f"{lab}, PARTIAL")
+        if sysm is not None:
+            ax.errorbar(phi, eta, yerr=abs(sysm) * eta, fmt="none", ecolor="gray", capsize=6, lw=0.6)
+    allp = np.array([r["phi"] for r in results]) if results else np.array([0.3])
+    x = np.linspace(0, max(0.05, float(np.nanmax(allp)) * 1.1), 200)
+    ax.plot(x, 1 + 2 * x, "k--", lw=1, label="Einstein 2D: 1 + 2 phi")
+    use = [r for r in done if np.isfinite(r["eta_r_se"]) and r["eta_r_se"] > 0]
+    phi_u = np.array([r["phi"] for r in use])
+    eta_u = np.array([r["eta_r"] for r in use])
+    se_u = np.array([r["eta_r_se"] for r in use])
+    fits = {"Krieger-Dougherty (1 - phi/phi_m)^(-2 phi_m)": (kd, fit(phi_u, eta_u, se_u, kd)),
+            "exponential exp(2 phi + b phi^2)": (expo, fit(phi_u, eta_u, se_u, expo))}
+    for (name, (f, p)), ls in zip(fits.items(), ("-", ":")):
+        if p is not None:
+            xx = x[x < 0.999 * p[0]] if f is kd else x
+            ax.plot(xx, f(xx, p[0]), "k" + ls, lw=0.9, label=f"{name.split(' ')[0]} fit")
+    ax.set(xlabel="phi (mean area fraction in A)", ylabel="eta_r", title="Fig. 23: relative viscosity")
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    target = getattr(sweep, "target_steps", sweep.n_steps)
-    partial = [r for r in results if r["steps"] < target]
-    cmd = command or f".venv/bin/fdm sweep <sweep.toml> (sweep {sweep.name})"
-    lines = [f"# Viscosity curve: {sweep.name}\n", f"Command: `{cmd}`\n",
-             ("**PARTIAL**: " + ", ".join(f"{r['run']} ({r['steps']}/{target} steps)" for r in partial) + "\n")
-             if partial else f"All {len(results)} runs finished ({target} steps each).\n",
-             "Means after the MSER-detected transient (`discarded` steps); standard errors by blocking "
-             "(correlation-aware). Einstein 2D: eta_r = 1 + 2 phi.\n",
-             "| run | particles | R | A side / R | steps | discarded | phi | eta_r | 1 + 2 phi | (eta_r - 1) / (2 phi) | eps_eff | s/step |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in results:
-        lines.append(f"| {r['run']} | {r['n_particles']} | {r['radius']:g} | {lA / r['radius']:.0f} | {r['steps']} | "
-                     f"{r['discarded']} | {r['phi']:.4f} +- {r['phi_se']:.4f} | {r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | "
-                     f"{1 + 2 * r['phi']:.4f} | {(r['eta_r'] - 1) / (2 * r['phi']):.3f} | {r['eps_eff']:.4f} +- {r['eps_eff_se']:.4f} | {r['s_per_step']:.2f} |")
-    lines += ["", "(eta_r - 1) / (2 phi) -> 1 is the Einstein limit; above it at finite phi come the pair "
-              "interactions (O(phi^2)) and the fdm discretisation error of the particle contribution "
-              "(about +2% for R = 0.03 on h = 0.01 with N_c = 19, reports/nc_convergence.md).",
-              "", f"![eta_r vs phi]({os.path.basename(png)})", "",
-              "Box walls raise a single particle's stresslet (about 3% for R = 0.05 in L = 1); here the "
-              "sample region A is surrounded by the B and C bands, so the walls are "
-              f"{dom.get('lxB', 0.25) + dom.get('lxC', 0.25):g} away from A."]
+
+    cmd = command or f".venv/bin/fdm sweep <sweep.toml> --report-only (sweep {sweep.name})"
+    partial = [r for r in results if r not in done]
+    L = [f"# Viscosity curve (Fig. 23): {sweep.name}\n", f"Regenerate from the committed run folders: `{cmd}`\n"]
+    if partial:
+        L.append("**PARTIAL**: " + ", ".join(f"{r['run']} ({r['steps']}/{target} steps)" for r in partial)
+                 + ". Partial points are drawn hollow and pale and are left out of the fits.\n")
+    else:
+        L.append(f"All {len(results)} runs finished ({target} steps, or stopped by the SE rule).\n")
+    stop = getattr(sweep, "stop", None)
+    L += ["Means after the MSER-detected transient (`discarded` steps); standard errors by blocking "
+          "(correlation-aware). Einstein 2D: eta_r = 1 + 2 phi." +
+          (f" Early stop: a run may end at >= {stop['min_steps']} steps once SE(eta_r) <= "
+           f"{100 * stop['stop_se']:.1f}% of eta_r (column 'stopped')." if stop else ""), "",
+          "Systematic error of the fixed grid: " +
+          (f"{100 * sysm:+.1f}% of eta_r (gray bars, from `{SYSTEMATIC}`)." if sysm is not None else
+           "not yet measured (the production-accuracy case, issue 12, will add it as gray bars); the "
+           "single-disk particle stress at R = 0.03 on h = 0.01 is +1.3% (N_c 20) / +2.0% (N_c 19), "
+           "reports/nc_convergence.md, and one 150-disk configuration is +1.5% against the reference."), "",
+          "| run | disks | R | N_c | steps | stopped | phi | eta_r | (eta_r - 1)/(2 phi) | eps_eff | sxx - syy | d_h | d_v "
+          "| overlaps/step | s/step |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(results, key=lambda r: ({150: 0, 225: 1}.get(r["n_particles"], 2), r["phi"])):
+        L.append(f"| {r['run']} | {r['n_particles']} | {r['radius']:g} | {r.get('nc', '')} | {r['steps']} | "
+                 f"{'yes' if r.get('stopped') else ''} | {r['phi']:.4f} +- {r['phi_se']:.4f} | "
+                 f"{r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | {(r['eta_r'] - 1) / (2 * r['phi']):.3f} | "
+                 f"{r['eps_eff']:.4f} +- {r['eps_eff_se']:.4f} | {r.get('sdiff', float('nan')):.4f} | "
+                 f"{r.get('d_h', float('nan')):.4f} | {r.get('d_v', float('nan')):.4f} | "
+                 f"{r.get('overlaps_per_step', float('nan')):.2f} | {r['s_per_step']:.2f} |")
+    L += ["", "## Fits (finished runs, weighted by 1/SE^2)", ""]
+    for name, (f, p) in fits.items():
+        L.append(f"- {name}: " + (f"{'phi_m' if f is kd else 'b'} = {p[0]:.4f} +- {p[1]:.4f}" if p else
+                                   "not enough finished points"))
+    L += ["", "## 225 against 150", ""]
+    p150 = [r for r in groups.get(150, []) if r in done]
+    p225 = [r for r in groups.get(225, []) if r in done]
+    f150 = fit(np.array([r["phi"] for r in p150]), np.array([r["eta_r"] for r in p150]),
+               np.array([r["eta_r_se"] for r in p150]), kd) if len(p150) >= 2 else None
+    if f150 and p225:
+        for r in p225:
+            z = (r["eta_r"] - kd(r["phi"], f150[0])) / r["eta_r_se"]
+            L.append(f"- {r['run']}: eta_r {r['eta_r']:.4f} against the 150-disk KD fit {kd(r['phi'], f150[0]):.4f} "
+                     f"at phi {r['phi']:.4f}: difference / SE = {z:+.1f}")
+    else:
+        L.append("Not yet decidable: it needs at least two finished 150-disk points and one finished 225-disk point "
+                 f"(now {len(p150)} and {len(p225)}).")
+    L += ["", f"![eta_r vs phi]({os.path.basename(png)})", "",
+          "The paper finds the rise 'exponential' and the 225-disk results matching the 150-disk ones; it "
+          "reports eps_eff = 0.485 at phi = 0.277. Box walls raise a single particle's stresslet (about 3% for "
+          "R = 0.05 in L = 1); here the sample region A is surrounded by the B and C bands."]
     with open(report, "w") as f:
-        f.write("\n".join(lines) + "\n")
+        f.write("\n".join(L) + "\n")
     return report

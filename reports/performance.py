@@ -1,112 +1,111 @@
-"""Per-stage cost of one fdm configuration on the Table 1 three-layer mesh with 150 random
-non-overlapping free disks R = 0.03 (seed 0), PARDISO against the SuperLU fallback in the same
-run. Writes reports/performance.md.
+"""reports/performance.md from the saved benchmark runs (issue 11): the per-configuration stage
+table old path ('metis-each-step': METIS of the whole matrix every solve) against the new one
+('fixed-fluid': the fixed fluid ordering reused, multipliers inserted), the pytest-benchmark
+figures, and the production step of `fdm run` side by side.
 
-Run:  python reports/performance.py [--no-superlu]   (about 3 minutes with SuperLU)
+    .venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines --benchmark-save=solver
+    .venv/bin/python benchmarks/production_step.py
+    .venv/bin/python reports/performance.py
 """
-import argparse
+import glob
+import json
 import os
-import platform
-import sys
-import time
 
-import numpy as np
-
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-import fdm  # noqa: E402
-from fdm import backends  # noqa: E402
-from fdm.assemble import _fixed, build_system, collocation_rows, fixed_system, unpack  # noqa: E402
-from fdm.rigid_ring import ring  # noqa: E402
-from fdm.stress import domain_average, multiplier_moment  # noqa: E402
-
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BASE = os.path.join(ROOT, "benchmarks", "baselines")
+CMD_BENCH = ".venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines --benchmark-save=solver"
+CMD_NOCNR = ("FDM_REPRODUCIBLE=0 .venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines "
+             "--benchmark-save=solver_nocnr")
+CMD_PROD = ".venv/bin/python benchmarks/production_step.py"
 CMD = "python reports/performance.py"
+STAGES = ("ring", "system", "ordering", "analysis", "numeric", "solve", "bulk_stress", "total")
 
 
-def stages(scene, backend):
-    t = {}
-    t0 = time.perf_counter()
-    fs = fixed_system(scene)
-    t["fixed blocks (cached)"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    rg = ring(scene)
-    collocation_rows(fs, rg.points)
-    t["collocation rows"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    sysm = build_system(fs, scene, rg)
-    t["system build (incl. rows)"] = time.perf_counter() - t0
-    x, info = backends.solve(sysm.U, sysm.b, backend=backend)
-    t["factorization"] = info["factor"]
-    t["solve + refinement"] = info["solve"]
-    t0 = time.perf_counter()
-    lam, rig, u, p = unpack(fs, sysm, x)
-    bulk = domain_average(fs, u, p) + multiplier_moment(lam, rg.points) / fs.area
-    t["bulk stress"] = time.perf_counter() - t0
-    return t, info, sysm, bulk
+def latest_benchmark(name="solver"):
+    files = sorted(glob.glob(os.path.join(BASE, "*", f"*_{name}.json")))
+    if not files:
+        return None, None
+    with open(files[-1]) as f:
+        return files[-1], json.load(f)
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--no-superlu", action="store_true")
-    args = ap.parse_args()
-    scene = fdm.scenes.three_layer(n_particles=150, radius=0.03, seed=0)
-    _fixed.cache_clear()
-    t0 = time.perf_counter()
-    fixed_system(scene)
-    t_fixed = time.perf_counter() - t0
-    runs = []
-    for k in range(3):  # three configurations: the particles move a little between them
-        sc = scene.with_particles([fdm.Particle(centre=(p.centre[0] * (1 + 0.002 * k), p.centre[1] * (1 - 0.002 * k)),
-                                                radius=p.radius, free=True) for p in scene.particles])
-        runs.append(stages(sc, "pardiso"))
-    t_p, info_p, sysm, bulk_p = runs[-1]
-    rows = [(k, [r[0][k] for r in runs]) for k in t_p]
-    lines = [f"# Performance of one fdm configuration\n",
-             f"Command: `{CMD}` ({platform.machine()}, {os.cpu_count()} cores, "
-             f"python {platform.python_version()})\n",
-             f"Scene: Table 1 three-layer mesh (A 100x100, B 25, C 7 rings), 150 free disks R = 0.03, seed 0, "
-             f"default N_c = {scene.nc_of(0)}; {sysm.U.shape[0]} unknowns, {sysm.U.nnz} nonzeros in the upper triangle.\n",
-             f"Fixed-block assembly (once per mesh, scikit-fem): **{t_fixed:.2f} s**\n",
-             "| stage (PARDISO, 3 configurations) | run 1 [s] | run 2 [s] | run 3 [s] |", "|---|---|---|---|"]
-    lines += [f"| {k} | " + " | ".join(f"{v:.3f}" for v in vals) + " |" for k, vals in rows]
-    per_cfg = [r[0]["system build (incl. rows)"] + r[0]["solve + refinement"] + r[0]["bulk stress"] for r in runs]
-    fac = [r[0]["factorization"] for r in runs]
-    ratio = np.median(per_cfg) / np.median(fac)
-    lines += ["", f"Per-configuration cost except the factorization (rows + system + solve + bulk stress): "
-              f"median {np.median(per_cfg):.3f} s = **{100 * ratio:.0f}%** of the factorization "
-              f"({np.median(fac):.3f} s); target < 25%.",
-              f"PARDISO residual {info_p['residual']:.1e} (pivoting variant {info_p['variant']}, "
-              f"{info_p['refinements']} refinement step(s)).", ""]
-    print("\n".join(lines))
-    if not args.no_superlu:
-        t_s, info_s, _, bulk_s = stages(runs[-1][2] and sc, "superlu")
-        lines += ["| stage | PARDISO [s] | SuperLU [s] |", "|---|---|---|"]
-        lines += [f"| {k} | {t_p[k]:.3f} | {t_s[k]:.3f} |" for k in t_p]
-        tot_p, tot_s = sum(t_p.values()), sum(t_s.values())
-        lines += [f"| total | {tot_p:.2f} | {tot_s:.2f} |", "",
-                  f"SuperLU / PARDISO: factorization **{t_s['factorization'] / t_p['factorization']:.1f}x**, "
-                  f"total **{tot_s / tot_p:.1f}x**; SuperLU residual {info_s['residual']:.1e}; "
-                  f"bulk stress difference {np.abs(bulk_s - bulk_p).max():.1e}.", ""]
-        print("\n".join(lines[-8:]))
-    series = os.path.join(os.path.dirname(os.path.abspath(__file__)), "suspension_150", "series.csv")
-    if os.path.exists(series):
-        from fdm.run import read_series
-
-        c = read_series(series)
-        keys = ["t_ring", "t_system", "t_factor", "t_solve", "t_bulk", "t_measure", "t_step"]
-        med = {k: float(np.median(c[k])) for k in keys}
-        rest = med["t_step"] - med["t_factor"]
-        lines += ["## Per time step of the production run (`fdm run cases/suspension_150.toml`)", "",
-                  f"Medians over the {c['step'].size} steps in `reports/suspension_150/series.csv` (Table 1 mesh, "
-                  "150 free disks R = 0.03; measured while other jobs shared the 2 cores). Nothing that never "
-                  "changes is rebuilt in the loop (the fixed blocks are cached per mesh).", "",
-                  "| stage | median [s] |", "|---|---|"]
-        lines += [f"| {k[2:]} | {med[k]:.3f} |" for k in keys]
-        lines += ["", f"Everything but the factorization: {rest:.3f} s = **{100 * rest / med['t_factor']:.0f}%** "
-                  "of the factorization (target < 25%).", ""]
-    out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "performance.md")
+    L = ["# Performance of fdm (issue 11): the fixed fluid ordering against METIS every solve\n",
+         f"Regenerate: `{CMD_BENCH}`, then `{CMD_PROD}`, then `{CMD}`. Both paths run in the same process "
+         "(`fdm.Solver(scene, ordering=...)`), so their ratio is meaningful even on a shared machine; "
+         "absolute seconds are not (2 cores, other jobs at low priority).\n"]
+    path, bench = latest_benchmark()
+    if bench:
+        L += [f"## One configuration, held solver (pytest-benchmark, `{os.path.relpath(path, ROOT)}`)\n",
+              f"Machine: {bench['machine_info'].get('machine')} / {bench['machine_info'].get('cpu', {}).get('brand_raw', '?')}, "
+              f"{bench['datetime'][:19]}. Medians of 5 rounds; stage seconds are those of the last round.\n",
+              "| scene | unknowns | ordering | median [s] | min [s] | " + " | ".join(STAGES[:-1]) +
+              " | perturbed pivots |", "|---|---|---|---|---|" + "---|" * (len(STAGES) - 1) + "---|"]
+        by = {}
+        for b in bench["benchmarks"]:
+            e = b["extra_info"]
+            by.setdefault(b["group"], {})[e["ordering"]] = b
+            L.append(f"| {b['group']} | {e.get('n_unknowns', '')} | {e['ordering']} | {b['stats']['median']:.3f} | "
+                     f"{b['stats']['min']:.3f} | " + " | ".join(f"{e.get(k, 0.0):.3f}" for k in STAGES[:-1]) +
+                     f" | {e.get('perturbed_pivots', '')} |")
+        L += ["", "| scene | median new / old | analysis new / old | new total / (new numeric + solve) |", "|---|---|---|---|"]
+        for g, d in by.items():
+            if "fixed-fluid" in d and "metis-each-step" in d:
+                n, o = d["fixed-fluid"], d["metis-each-step"]
+                ne = n["extra_info"]
+                L.append(f"| {g} | **{n['stats']['median'] / o['stats']['median']:.2f}** | "
+                         f"{ne['analysis'] / max(o['extra_info']['analysis'], 1e-12):.2f} | "
+                         f"{ne['total'] / max(ne['numeric'] + ne['solve'], 1e-12):.2f} |")
+        L.append("")
+        path2, nocnr = latest_benchmark("solver_nocnr")
+        if nocnr:
+            L += [f"Cost of bit-reproducibility (MKL CNR mode): `{CMD_NOCNR}` saved `{os.path.relpath(path2, ROOT)}`.", "",
+                  "| scene | ordering | median, CNR on [s] | median, CNR off [s] | on / off |", "|---|---|---|---|---|"]
+            off = {(b["group"], b["extra_info"]["ordering"]): b["stats"]["median"] for b in nocnr["benchmarks"]}
+            for b in bench["benchmarks"]:
+                k = (b["group"], b["extra_info"]["ordering"])
+                if k in off:
+                    L.append(f"| {k[0]} | {k[1]} | {b['stats']['median']:.3f} | {off[k]:.3f} | "
+                             f"{b['stats']['median'] / off[k]:.2f} |")
+            L.append("")
+    prod = os.path.join(BASE, "production_step.json")
+    if os.path.exists(prod):
+        with open(prod) as f:
+            p = json.load(f)
+        L += ["## Production step (`fdm run`, steps 2-10, everything included)\n",
+              f"Command: `{p['command']}` ({p['machine']}).\n",
+              "| case | disks | old median step [s] | new median step [s] | new / old | max rel. diff eta_r | "
+              "max rel. diff sxx (pressure gauge) |", "|---|---|---|---|---|---|---|"]
+        for r in p["runs"]:
+            m = r["median_t_step"]
+            L.append(f"| {r['case']} | {r['n_particles']} | {m['metis-each-step']:.3f} | {m['fixed-fluid']:.3f} | "
+                     f"**{r['ratio']:.2f}** | {r['max_rel_diff']['eta_r']:.1e} | {r['max_rel_diff']['sxx']:.1e} |")
+        L += ["", "Median stages per step [s]:", "", "| disks | ordering | " + " | ".join(
+            k[2:] for k in p["runs"][0]["stages"]["fixed-fluid"]) + " |",
+              "|---|---|" + "---|" * len(p["runs"][0]["stages"]["fixed-fluid"])]
+        for r in p["runs"]:
+            for o, st in r["stages"].items():
+                L.append(f"| {r['n_particles']} | {o} | " + " | ".join(f"{v:.3f}" for v in st.values()) + " |")
+        res = p["resume_suspension_150"]
+        L += ["", f"The committed `reports/suspension_150` checkpoint (step {res['step'] - 1}) resumed one step with "
+              f"both paths: eta_r {res['eta_r']['fixed-fluid']:.10f} (new) vs {res['eta_r']['metis-each-step']:.10f} "
+              f"(old), max relative difference {max(res['max_rel_diff'].values()):.1e} (sxx/syy: the isotropic "
+              "pressure level, pinned at one corner, is the worst-conditioned output; the deviatoric stress, "
+              "eta_r and the rigid velocities agree to ~1e-13).", ""]
+    L += ["## Where the time went and what changed", "",
+          "- Before: PARDISO's analysis (METIS of the whole 246k matrix, iparm 2 = 2) every configuration, "
+          "75-80% of a production step, and 5988 perturbed pivots (the multipliers' zero diagonal).",
+          "- Now (`fdm.ordering`): METIS of the fixed fluid block once per run; each multiplier row is placed "
+          "right after the latest-ordered fluid unknown it touches, rigid unknowns last, and the result is given "
+          "to PARDISO as a user permutation (iparm 5 = 1). Analysis drops to the symbolic factorization; 5 "
+          "perturbed pivots remain, so the pivot perturbation is 1e-10 (iparm 10 = 10) and no refinement step "
+          "is needed (residual ~1e-14).",
+          "- Determinism: MKL's conditional numerical reproducibility (MKL_CBWR=AUTO, iparm 34 = threads) is on "
+          "by default (`FDM_REPRODUCIBLE=0` turns it off); two solves of one configuration are bit-identical "
+          "(`tests/test_solver_object.py`), so a resumed run continues exactly; its cost is the table above.", ""]
+    out = os.path.join(ROOT, "reports", "performance.md")
     with open(out, "w") as f:
-        f.write("\n".join(lines) + "\n")
+        f.write("\n".join(L) + "\n")
     print("wrote", out)
 
 

@@ -24,11 +24,18 @@ def ref():
 
 
 def test_particle_error_definition(ref):
-    """The error measure is zero for the reference itself and the reference fluid part is 1
-    (the imposed strain: 2 eta <D> = 2 eta E exactly), so (bulk - 1)/(ref - 1) - 1 and our
-    (bulk - ref)/particle agree to ~1e-6 (bfm_reference.md: fluid xx 1 +- 1e-7)."""
-    assert C.particle_error(ref["bulk_xx"]) == 0.0
+    """err = (bulk_xx - ref bulk_xx) / ref particle_xx against values known without the code:
+    the reference fluid part is exactly 2 eta eps = 1 (2 eta <D> = 2 eta E by the divergence
+    theorem, <p>_f = 0 by the antisymmetry of p; bfm_reference.md: 1 +- 1e-7), so a bulk stress
+    of 1 (no particle contribution at all) is an error of -100%, and the unbounded Einstein value
+    1 + 4 pi a^2 eta eps / A (exact.stresslet) is 0-6% low (the walls raise the particle part,
+    test_bfm_reference.test_paper_single; measured -3.2%). Dividing by the bulk instead of the
+    particle part, or a sign error, fails both. (x - ref) / p of the reference itself is 0 by
+    construction and says nothing, so it is not asserted."""
     assert abs(ref["fluid_xx"] - 1.0) < 1e-6
+    assert abs(C.particle_error(1.0) + 1.0) < 1e-4      # (fluid - 1) / particle < 1e-6 / 0.016
+    einstein = 4 * np.pi * C.PAPER["radius"] ** 2 * C.PAPER["eta"] * C.PAPER["eps"]
+    assert -0.06 < C.particle_error(1.0 + einstein) < 0.0, C.particle_error(1.0 + einstein)
     b = ref["bulk_xx"] + 0.01 * ref["particle_xx"]
     assert abs(((b - 1) / (ref["bulk_xx"] - 1) - 1) - C.particle_error(b)) < 1e-4
 
@@ -114,17 +121,19 @@ def test_local_fields():
 
 def test_exact_strain():
     """Exact cylinder in strain. bfm P2 on a graded mesh must show its textbook orders (velocity
-    L2 ~ 3, pressure L2 ~ 2; reports/bfm_reference.md measured 2.99 / 1.95): gates 2.5 and 1.6.
-    fdm cannot (the velocity has a gradient jump inside elements): the paper reports no order; we
-    gate that the velocity L2 error decreases with h at an observed order above 1 (measured 1.4
-    on 25..100) and that the bulk deviatoric stress is within 1% of the exact value at 100x100
-    (measured 0.14%)."""
+    L2 ~ 3, pressure L2 ~ 2): measured 2.89 / 1.93 on the quick meshes a/2, a/4 (2.99 / 1.95 on
+    a/4..a/16 in reports/bfm_reference.md), gates 0.3 below: 2.59 and 1.63. fdm cannot (the
+    velocity has a gradient jump inside cut elements, whose error over r > a is O(h) to O(h^1.5),
+    Girault & Glowinski 1995): the paper reports no order; measured 1.16 fitted on 25..100
+    (pairwise 1.63, 0.70), gated at the theoretical first order (measured - 0.3 = 0.86 would be
+    looser). The bulk deviatoric stress is within 1% of the exact value at 100x100 (measured
+    0.64%)."""
     d = exact_strain.run(quick=True)
-    assert d["bfm"]["orders"]["u_l2"][1] > 2.5
-    assert d["bfm"]["orders"]["p_l2"][1] > 1.6
+    assert d["bfm"]["orders"]["u_l2"][1] > 2.89 - 0.3, d["bfm"]["orders"]["u_l2"]
+    assert d["bfm"]["orders"]["p_l2"][1] > 1.93 - 0.3, d["bfm"]["orders"]["p_l2"]
     u = [r["u_l2"] for r in d["fdm"]["rows"]]
     assert all(a > b for a, b in zip(u, u[1:]))
-    assert d["fdm"]["orders"]["u_l2"][1] > 1.0
+    assert d["fdm"]["orders"]["u_l2"][1] > 1.0, d["fdm"]["orders"]["u_l2"]
     assert d["fdm"]["rows"][-1]["bulk_err"] < 0.01
 
 
@@ -191,16 +200,23 @@ def test_hard_cases_quick():
             assert abs(r["err"]) < 0.03, r
 
 
-def test_near_contact_quick(tmp_path):
-    """The gap-sweep case runs end to end and its gate row holds (issue 7)."""
+def test_near_contact_quick(tmp_path, monkeypatch):
+    """The gap-sweep case runs end to end and its gate row holds (issue 7).
+
+    The quick sweep without its far row (gap 4 h: one more reference and three fdm solves on
+    100x100, ~7 s): that a pair beyond the cut-off gets no correction and the same solution is
+    tests/test_lubrication.py::test_far_apart_pairs_are_unchanged."""
     from cases import near_contact
 
+    monkeypatch.setitem(near_contact.QUICK, "gaps", (1.0,))
     data = near_contact.run(quick=True)
     pngs = near_contact.write(data, str(tmp_path), "cmd", 0.0)
     assert (tmp_path / "near_contact.md").exists() and all(os.path.exists(p) for p in pngs)
     g = near_contact.gate_row(data)
     assert g["off"]["err_n"] > 0.3 and abs(g["on"]["err_n"]) < 0.05
-    far = near_contact.gate_row(data, gap_h=4.0)
-    assert far["on"]["pairs"] == 0 and abs(far["on"]["err_n"] - far["off"]["err_n"]) < 1e-8
+    # the measurement the default GRID_RESISTANCE = 5 rests on (reports/near_contact.md: 4.23 at
+    # gap h on 100x100, 4.2-5.8 over 0.5-1 h): if the grid's resolved squeeze resistance drifts
+    # far from it, the default cut-off is no longer justified
+    assert data["calibration"] and 3.0 < data["calibration"][0]["beta"] < 7.0, data["calibration"]
     over = [r for r in data["rows"] if r["gap_h"] < 0]
     assert over and all(r["on"]["finite"] and r["on"]["residual"] < 1e-8 for r in over)

@@ -165,9 +165,10 @@ def test_overlapping_pair_solves_and_drops_covered_points():
     assert np.abs(r.rigid[:, :2]).max() < 0.5
     r0 = fdm.solve(Scene(domain=SMALL, particles=ps, allow_overlap=True), drop_covered=False)
     assert r0.info["n_dropped"] == 0
-    # a scene without overlaps is unchanged by the treatment: the same linear system, but two
-    # PARDISO solves of it agree only to round-off (threaded MKL is not bit-reproducible and the
-    # number of refinement steps may differ), so compare to 1e-10 of the stress scale
+    # a scene without overlaps is unchanged by the treatment: the same linear system. Two PARDISO
+    # solves of it are bit-identical only in MKL's reproducible mode (fdm.backends.REPRODUCIBLE;
+    # FDM_REPRODUCIBLE=0 or a user MKL_CBWR turns it off, and then one solve may take another
+    # number of refinement steps), so the gate is round-off: 1e-10 of the stress scale
     ps = (Particle((0.0, 0.0), 0.08, free=True), Particle((0.25, 0.02), 0.08, free=True))
     a = fdm.solve(Scene(domain=SMALL, particles=ps, allow_overlap=True))
     b = fdm.solve(Scene(domain=SMALL, particles=ps), drop_covered=False)

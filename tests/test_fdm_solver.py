@@ -36,49 +36,71 @@ def _fluid_velocity_error(r, rmin, a, eps):
     return np.sqrt(err.assemble(b, uh=b.interpolate(r.fields["u"])))
 
 
-def test_exact_solution_velocity_converges():
-    """Fixed disk (R = 0.05) with the exact unbounded solution as outer Dirichlet data.
+def _exact_bc_errors(grids, a=0.05, eps=0.5):
+    """Fixed disk (R = a) with the exact unbounded solution as outer Dirichlet data, default
+    N_c: h, fluid velocity L2 error over r > 2a, and the relative error of the deviatoric
+    particle contribution (Eqs. 23, 25) against S/A, S = 4 pi eta a^2 E (A = 1)."""
+    bc = exact.ExactStrainBC(eps=eps, a=a)
+    S = exact.stresslet(eps, a)
+    hs, vel, sts = [], [], []
+    for g in grids:
+        r = fdm.solve(fdm.scenes.paper_single(grid=g, nc=None, radius=a, boundary_velocity=bc))
+        P = r.particle_stress
+        hs.append(1.0 / g)
+        vel.append(_fluid_velocity_error(r, 2 * a, a, eps))
+        sts.append(np.abs(P - 0.5 * np.trace(P) * np.eye(2) - S).max() / S[0, 0])
+    return np.array(hs), np.array(vel), np.array(sts)
+
+
+@pytest.fixture(scope="module")
+def exact_bc_study():
+    """Grids 20, 40, 80 (default N_c 8, 14, 26), shared by the two convergence tests (~5 s)."""
+    return _exact_bc_errors((20, 40, 80))
+
+
+def _order(h, err):
+    return np.polyfit(np.log(h), np.log(err), 1)[0]
+
+
+def test_exact_solution_velocity_converges(exact_bc_study):
+    """Fluid velocity error (r > 2R) on grids 20, 40, 80.
 
     Expected order: the interface is not resolved by the fixed grid, so the extended solution
     has a gradient jump inside cut elements and the L2 velocity error of a fictitious-domain
-    method is O(h) to O(h^1.5) (Girault & Glowinski 1995), not the Q2 optimum h^3. Measured
-    here (grids 20, 40, 80, default N_c 8, 14, 26; r > 2R): 7.5e-4, 1.5e-4, 2.8e-5, fitted
-    order 2.4 (this range is pre-asymptotic and the far-field error follows the stresslet
-    error; with the former odd default N_c the fine pair was at only ~1.3). We assert at
-    least first order and a cap on the finest error.
+    method is O(h) to O(h^1.5) (Girault & Glowinski 1995), not the Q2 optimum h^3. Away from
+    the disk (r > 2R) it is faster: measured 7.5e-4, 1.5e-4, 2.8e-5, fitted order 2.37 (this
+    range is pre-asymptotic and the far-field error follows the stresslet error; on 120x120 the
+    error is 3.9e-5 again, so the fit is not extended there). Gate: the measured order minus
+    0.3, and a cap on the finest error (measured 2.8e-5).
     """
-    a, eps = 0.05, 0.5
-    bc = exact.ExactStrainBC(eps=eps, a=a)
-    hs, errs = [], []
-    for g in (20, 40, 80):
-        r = fdm.solve(fdm.scenes.paper_single(grid=g, nc=None, radius=a, boundary_velocity=bc))
-        hs.append(1.0 / g)
-        errs.append(_fluid_velocity_error(r, 2 * a, a, eps))
-    rate = np.polyfit(np.log(hs), np.log(errs), 1)[0]
-    assert rate > 1.0, f"observed velocity order {rate:.2f}, errors {errs}"
+    h, errs, _ = exact_bc_study
+    rate = _order(h, errs)
+    assert rate > 2.37 - 0.3, f"observed velocity order {rate:.2f} (measured 2.37), errors {errs}"
     assert errs[-1] < 6e-5, errs
 
 
-def test_exact_solution_stresslet_converges():
-    """Deviatoric particle contribution from the multipliers (Eqs. 23, 25) -> S/A, S = 4 pi eta a^2 E.
+def test_exact_solution_stresslet_converges(exact_bc_study):
+    """Deviatoric particle contribution from the multipliers (Eqs. 23, 25) -> S/A.
 
-    Measured relative errors at grids 30, 60, 120 (default N_c 10, 20, 38): 9.2%, 2.8%, 0.37%,
-    fitted order 2.3. Expected ~2: the multipliers represent the traction to O(h) pointwise
-    but the moment of a smooth traction density converges at second order. Asserted: order
-    within 2.0 +- 0.4 (the N_c rounding makes the sequence irregular) and < 0.5% on 120x120.
+    Expected ~2: the multipliers represent the traction to O(h) pointwise but the moment of a
+    smooth traction density converges at second order. Measured relative errors on grids 20,
+    40, 80: 22.9%, 5.8%, 1.14%, fitted order 2.16 (the N_c rounding makes the sequence
+    irregular: 1.99 then 2.34 pairwise). Gate: within 0.3 of the measured order, and the finest
+    error below 1.5%. The slow test repeats it on 30, 60, 120.
     """
-    a, eps = 0.05, 0.5
-    bc = exact.ExactStrainBC(eps=eps, a=a)
-    S = exact.stresslet(eps, a)
-    hs, errs = [], []
-    for g in (30, 60, 120):
-        r = fdm.solve(fdm.scenes.paper_single(grid=g, nc=None, radius=a, boundary_velocity=bc))
-        P = r.particle_stress
-        dev = P - 0.5 * np.trace(P) * np.eye(2)
-        hs.append(1.0 / g)
-        errs.append(np.abs(dev - S / 1.0).max() / S[0, 0])
-    rate = np.polyfit(np.log(hs), np.log(errs), 1)[0]
-    assert abs(rate - 2.0) < 0.4, f"observed stresslet order {rate:.2f}, relative errors {errs}"
+    h, _, errs = exact_bc_study
+    rate = _order(h, errs)
+    assert abs(rate - 2.16) < 0.3, f"observed stresslet order {rate:.2f} (measured 2.16), relative errors {errs}"
+    assert errs[-1] < 0.015, errs
+
+
+@pytest.mark.slow
+def test_exact_solution_stresslet_converges_fine():
+    """As above on grids 30, 60, 120 (default N_c 10, 20, 38; ~13 s): measured 9.2%, 2.8%,
+    0.37%, fitted order 2.31. Gate: within 0.3 of it, and < 0.5% on 120x120."""
+    h, _, errs = _exact_bc_errors((30, 60, 120))
+    rate = _order(h, errs)
+    assert abs(rate - 2.31) < 0.3, f"observed stresslet order {rate:.2f} (measured 2.31), relative errors {errs}"
     assert errs[-1] < 5e-3, errs
 
 

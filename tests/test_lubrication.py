@@ -5,6 +5,8 @@ quiescent fluid), the correction's algebra (symmetry, semi-definiteness, rigid-m
 cut-off continuity, cap) on its own, and the acceptance test of the issue (free pair at gap = h
 on 100x100 within 5% of the reference) end to end.
 """
+import functools
+
 import numpy as np
 import pytest
 
@@ -12,7 +14,7 @@ import bfm_reference
 import fdm
 from fdm.errors import SceneError
 from fdm.io import scene_from_dict
-from fdm.lubrication import Lubrication, c_normal, c_tangential, cutoff_gap, pair_stresslet, pairs
+from fdm.lubrication import Lubrication, c_normal, c_tangential, cutoff_gap, pairs
 from fdm.scene import Box, Particle, Scene
 from fdm.scenes import box
 
@@ -28,12 +30,19 @@ def _moving_pair(gap, v1, w1):
                             Particle(centre=(d, 0.0), radius=R, velocity=(-v1[0], -v1[1]), omega=w1)))
 
 
+@functools.lru_cache(maxsize=None)
+def _reference(gap, v1, w1, order=3):
+    """Reference solve of `_moving_pair` on h_surface = R/10 (cached: the thin-gap check and
+    the squeeze asymptotics share the gap 0.0005 solve)."""
+    return bfm_reference.solve(_moving_pair(gap, v1, w1), h_surface=R / 10, order=order)
+
+
 def test_reference_resolves_a_thin_gap():
-    """The reference refines a gap of 0.02 R to gap/2: its squeeze force changes by less than
-    1e-3 from P3 to P4 on that mesh (measured: 2e-4), so it can check the coefficients."""
-    sc = _moving_pair(0.001, (0.5, 0.0), 0.0)
-    f3 = bfm_reference.solve(sc, h_surface=R / 10, order=3).info["particle_forces"][0][0]
-    f4 = bfm_reference.solve(sc, h_surface=R / 10, order=4).info["particle_forces"][0][0]
+    """The reference refines a gap of 0.01 R (the thinnest of the asymptotic test) to gap/2: its
+    squeeze force changes by less than 1e-3 from P3 to P4 on that mesh (measured 5.7e-5; 2.1e-4
+    at 0.02 R), so it can check the coefficients."""
+    f3 = _reference(0.0005, (0.5, 0.0), 0.0).info["particle_forces"][0][0]
+    f4 = _reference(0.0005, (0.5, 0.0), 0.0, order=4).info["particle_forces"][0][0]
     assert abs(f3 / f4 - 1) < 1e-3, (f3, f4)
 
 
@@ -41,18 +50,20 @@ def test_reference_resolves_a_thin_gap():
 def test_asymptotic_coefficients_match_the_reference(mode):
     """The reference force/torque divided by the analytic coefficient tends to 1 as the gap
     closes, and its distance from 1 shrinks at the order of the next term of the expansion
-    (squeeze: relative O(delta); shear and rotation: relative O(delta^(1/2)))."""
+    (squeeze: relative O(delta); shear and rotation: relative O(delta^(1/2))). Measured orders
+    1.00, 0.47, 0.56; the gate (within 0.25 of the expansion's order) is already about the
+    measured order minus 0.3 or tighter (lower ends 0.75, 0.25, 0.25)."""
     gaps = (0.002, 0.0005)
     ratios = []
     for gap in gaps:
         if mode == "squeeze":       # closing speed 1
-            res = bfm_reference.solve(_moving_pair(gap, (0.5, 0.0), 0.0), h_surface=R / 10, order=3)
+            res = _reference(gap, (0.5, 0.0), 0.0)
             value, coef = -res.info["particle_forces"][0][0], c_normal(gap, A_STAR, 1.0)
         elif mode == "shear":       # tangential surface-speed difference 1, S = 0
-            res = bfm_reference.solve(_moving_pair(gap, (0.0, 0.5), 0.0), h_surface=R / 10, order=3)
+            res = _reference(gap, (0.0, 0.5), 0.0)
             value, coef = -res.info["particle_forces"][0][1], c_tangential(gap, A_STAR, 1.0)
         else:                       # both rotate with omega = 1: Delta = -2 R, torque 2 R^2 c_t
-            res = bfm_reference.solve(_moving_pair(gap, (0.0, 0.0), 1.0), h_surface=R / 10, order=3)
+            res = _reference(gap, (0.0, 0.0), 1.0)
             value, coef = -np.ravel(res.info["particle_torques"])[0], 2 * R * R * c_tangential(gap, A_STAR, 1.0)
         ratios.append(value / coef)
     dev = np.array(ratios) - 1.0
@@ -96,9 +107,36 @@ def test_blocks_are_symmetric_semidefinite_and_rigid_motion_invariant():
             assert np.abs(B @ q).max() < 1e-10 * np.abs(B).max() * np.abs(q).max(), (U, om)
 
 
+# Hand values for an equal pair R = 0.05 (a* = R/2, 2 a* = 0.05) on 100x100 (h = 0.01), eta = 1,
+# from the formulas of the `fdm.lubrication` docstring (re-derived: gap profile
+# delta + s^2/(2 a*), Reynolds flux V s, F = 12 eta V int s^2/h^3 ds = (3 pi/2) eta (2a*/delta)^1.5 V):
+#   c_n(delta) = (3 pi / 2) (0.05 / delta)^(3/2)
+#   default cut-off: c_n(delta_c) = beta eta 2 a* / h = 5 * 5 = 25, so
+#   delta_c = 0.05 (3 pi / 50)^(2/3) = 0.0164375626 (1.64 h)
+C_N_0004 = 208.26013772617        # c_n(0.004) = (3 pi / 2) 12.5^1.5
+C_N_CAP = 13328.648814475         # c_n(0.01 a*) = c_n(2.5e-4) = (3 pi / 2) 200^1.5
+DELTA_C = 0.016437562597676       # delta_c above
+CUT_VALUE = 25.0                  # c_n(delta_c)
+
+
+def test_coefficients_match_hand_values_and_the_wall_limit():
+    assert c_normal(0.004, A_STAR, 1.0) == pytest.approx(C_N_0004, rel=1e-12)
+    assert c_normal(0.004, A_STAR, 3.0) == pytest.approx(3 * C_N_0004, rel=1e-12)    # linear in eta
+    # cylinder next to a plane (a2 -> inf, a* -> a): 3 sqrt(2) pi (a/delta)^(3/2), here a/delta = 50
+    assert c_normal(0.001, R, 1.0) == pytest.approx(3 * 2 ** 0.5 * np.pi * 50 ** 1.5, rel=1e-12)
+    # tangential: pi (2 a*/delta)^(1/2) = pi sqrt(12.5); wall limit of the translation force
+    # 2 c_t = 2 sqrt(2) pi (a/delta)^(1/2)
+    assert c_tangential(0.004, A_STAR, 1.0) == pytest.approx(11.107207345395915, rel=1e-12)
+    assert 2 * c_tangential(0.001, R, 1.0) == pytest.approx(2 * 2 ** 0.5 * np.pi * 50 ** 0.5, rel=1e-12)
+    assert cutoff_gap(Lubrication(), A_STAR, 0.01) == pytest.approx(DELTA_C, rel=1e-12)
+    # the 2/3 power: a grid twice as fine has a cut-off 2^(2/3) h / 2 smaller in units of h
+    assert cutoff_gap(Lubrication(), A_STAR, 0.005) == pytest.approx(DELTA_C / 2 ** (2 / 3), rel=1e-12)
+    assert cutoff_gap(Lubrication(cutoff=2.5), A_STAR, 0.01) == pytest.approx(0.025, rel=1e-12)
+    assert cutoff_gap(Lubrication(model="series"), A_STAR, 0.01) == pytest.approx(0.08, rel=1e-12)
+
+
 def test_correction_vanishes_continuously_at_the_cutoff_and_is_capped_in_overlap():
-    lub = Lubrication()
-    h = 0.01
+    """Squeeze entry of the block = c_n(gap) - c_n(delta_c) below the cut-off, the hand values above."""
 
     def block(gap, **kw):
         d = R + gap / 2
@@ -107,41 +145,37 @@ def test_correction_vanishes_continuously_at_the_cutoff_and_is_capped_in_overlap
         pc = pairs(sc)
         return pc.blocks[0] if pc.n_pairs else np.zeros((6, 6))
 
-    dc = cutoff_gap(lub, A_STAR, h)
-    assert 1.5 * h < dc < 1.8 * h                          # the default rule on 100x100, R = 0.05
-    assert np.all(block(dc * (1 + 1e-9)) == 0)
-    near = np.abs(block(dc * (1 - 1e-6))).max()
-    assert 0 < near < 1e-4 * np.abs(block(0.5 * dc)).max()
-    # squeeze entry = c_n(gap) - c_n(cut-off) below the cut-off
-    gap = 0.004
-    assert block(gap, tangential=False)[0, 0] == pytest.approx(
-        c_normal(gap, A_STAR, 1.0) - c_normal(dc, A_STAR, 1.0), rel=1e-12)
+    assert np.all(block(DELTA_C * (1 + 1e-9)) == 0)
+    near = np.abs(block(DELTA_C * (1 - 1e-6))).max()
+    assert 0 < near < 1e-4 * np.abs(block(0.5 * DELTA_C)).max()
+    # n = e_x: the block is c (e1 - e4)(e1 - e4)^T
+    B = block(0.004, tangential=False)
+    assert B[0, 0] == pytest.approx(C_N_0004 - CUT_VALUE, rel=1e-9)
+    assert B[0, 3] == pytest.approx(-(C_N_0004 - CUT_VALUE), rel=1e-9)
+    assert np.count_nonzero(B) == 4
     assert block(0.012, cutoff=1.0)[0, 0] == 0 and block(0.012, cutoff=1.3)[0, 0] > 0
-    # contact and overlap: the value at the cap gap, finite
-    cap = lub.min_gap * A_STAR
-    assert np.array_equal(block(0.0), block(-0.004))
+    # contact and overlap: the value at the cap gap min_gap a* = 2.5e-4, finite
+    assert np.array_equal(block(0.0), block(-0.004))       # the same capped numbers (no solve involved)
     assert np.all(np.isfinite(block(-0.004, tangential=True)))
-    assert block(-0.004, tangential=False)[0, 0] == pytest.approx(
-        c_normal(cap, A_STAR, 1.0) - c_normal(dc, A_STAR, 1.0), rel=1e-12)
+    assert block(-0.004, tangential=False)[0, 0] == pytest.approx(C_N_CAP - CUT_VALUE, rel=1e-9)
 
 
 def test_series_model_limits_and_continuity():
-    """'series': B = c_n^2 / (c_n + G) minus B at 8 h; B -> c_n - G at contact."""
-    h, G = 0.01, 5.0 * 1.0 * 2 * A_STAR / 0.01
+    """'series': B = c_n^2 / (c_n + G) minus B at 8 h, G = beta eta 2 a* / h = 25; B -> c_n - G at
+    contact. Hand values: c_n(0.003) = (3 pi/2)(50/3)^1.5 = 320.6375, B = 297.4457;
+    c_n(0.08) = (3 pi/2) 0.625^1.5 = 2.32842, B = 0.198385; c_n(3e-4) = (3 pi/2)(500/3)^1.5 =
+    10139.447, B = 10114.508 (= c_n - G + G^2/(c_n + G))."""
 
     def entry(gap):
         d = R + gap / 2
         pc = pairs(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, lubrication=Lubrication(model="series")))
         return pc.blocks[0][0, 0] if pc.n_pairs else 0.0
 
-    def B(gap):
-        c = c_normal(gap, A_STAR, 1.0)
-        return c * c / (c + G)
-
-    assert entry(0.003) == pytest.approx(B(0.003) - B(8 * h), rel=1e-12)
-    assert entry(8 * h * (1 + 1e-9)) == 0 and 0 < entry(8 * h * (1 - 1e-6)) < 1e-6
-    cn = c_normal(1e-4, A_STAR, 1.0)
-    assert B(1e-4) == pytest.approx(cn - G, rel=1e-2)
+    assert entry(0.003) == pytest.approx(297.24732609733, rel=1e-9)
+    assert entry(0.08 * (1 + 1e-9)) == 0 and 0 < entry(0.08 * (1 - 1e-6)) < 1e-6
+    # near contact the series form is the analytic resistance minus the grid's ceiling
+    assert entry(3e-4) == pytest.approx(10114.309794239, rel=1e-9)
+    assert entry(3e-4) == pytest.approx(10139.447 - 25.0 - 0.198385, rel=1e-5)       # G^2/c_n = 6e-6
     with pytest.raises(SceneError):
         Lubrication(model="spline")
 
@@ -194,8 +228,12 @@ def test_lubrication_stress_is_the_pair_stresslet_carried_by_the_multipliers(gat
     assert on.lubrication_stress[0, 0] > 0          # resisting separation raises sigma_xx
     F = on.fields["lubrication_force"]
     assert np.allclose(F[0], -F[1]) and F[0, 0] > 0  # equal and opposite, pulling 1 towards 2
-    again = pair_stresslet(on.scene, pairs(on.scene), on.rigid, A)
-    assert np.array_equal(again, on.lubrication_stress)
+    # by hand: squeeze only, n = e_x, c = c_n(0.01) - c_n(delta_c) = (3 pi/2) 5^1.5 - 25 = 27.68611;
+    # force on 1 = c (U_2 - U_1) e_x, arm X_2 - X_1 = 2 R + h = 0.11, A = 1
+    vsep = on.rigid[1, 0] - on.rigid[0, 0]
+    assert F[0, 0] == pytest.approx(27.68611048280545 * vsep, rel=1e-9)
+    assert on.lubrication_stress[0, 0] == pytest.approx(27.68611048280545 * vsep * 0.11 / A, rel=1e-9)
+    assert np.abs(on.lubrication_stress.ravel()[1:]).max() < 1e-12 * on.lubrication_stress[0, 0]
 
 
 def test_overlapping_pair_with_correction_solves():

@@ -370,6 +370,9 @@ def test_committed_version_1_runs_pass_the_resume_checks(tmp_path, caplog):
         for f in ("checkpoint.npz", "series.csv"):
             shutil.copy(os.path.join(folder, f), copy / f)
         case.run["output"] = str(copy)
+        version = checkpoint.load_info(str(copy / "checkpoint.npz"))[1]["version"]
+        if version != 1:   # a committed run resumed with today's code has its physics record
+            continue
         caplog.clear()
         with caplog.at_level(logging.WARNING, logger="fdm"):
             state, positions = _start(case, resume=True, overwrite=False)
@@ -377,7 +380,7 @@ def test_committed_version_1_runs_pass_the_resume_checks(tmp_path, caplog):
         assert len(read_series(str(copy / "series.csv"))["step"]) == state.step > 0
         assert positions.steps == []
         checked += 1
-    assert checked == 4
+    assert checked >= 4   # suspension_150 and the three dilute points of runs/viscosity_curve
 
 
 # ------------------------------------------------------------------ positions log, case record, fsync
