@@ -19,7 +19,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from fdm.run import read_case, read_series, run_case  # noqa: E402
+from fdm.production.run import read_case, read_series, run_case  # noqa: E402
 
 ORDERINGS = ("metis-each-step", "fixed-fluid")
 COMPARE = ("sxx", "syy", "eta_r", "eps_eff", "phi", "d_h", "d_v")
@@ -29,7 +29,7 @@ def _case(path, n_particles, out):
     case = read_case(os.path.join(ROOT, path))
     if n_particles is not None and n_particles != len(case.scene.particles):
         from fdm.io import load_toml
-        from fdm.run import case_from_dict
+        from fdm.production.run import case_from_dict
 
         d = load_toml(os.path.join(ROOT, path))
         d["random"]["n_particles"] = n_particles
@@ -71,7 +71,7 @@ def resume_committed(tmp):
 
 
 def st_steps(folder):
-    from fdm import checkpoint
+    from fdm.production import checkpoint
 
     state, _ = checkpoint.load(os.path.join(folder, "checkpoint.npz"))
     return int(state.step)

@@ -1,6 +1,6 @@
 """Dynamic cross-check (issue 6): free disks released near each other in planar elongation,
 stepped with the same integrator (Euler then Adams-Bashforth 2, Eqs. 19-20,
-`fdm.dynamics.advance`) by fdm (fixed grid, fixed blocks reused) and by the boundary-fitted
+`fdm.production.dynamics.advance`) by fdm (fixed grid, fixed blocks reused) and by the boundary-fitted
 reference (a new gmsh mesh every step). The paper validated only a static particle.
 
 Parameters (unit box, eps = 0.5, eta = 1, dt = 0.05, R = 0.05, far from the walls):
@@ -22,7 +22,7 @@ import numpy as np
 
 import bfm_reference
 import fdm
-from fdm.dynamics import State, advance
+from fdm.production.dynamics import State, advance
 from fdm.scene import Box, Particle, Scene
 
 # Parameters

@@ -178,10 +178,10 @@ def main(argv=None):
     p = sub.add_parser("backends", help="list linear solver backends")
     p.set_defaults(fn=cmd_backends)
     # subcommands owned by other modules: `fdm run` (fdm/run.py), `fdm case` / `fdm report` (cases/)
-    from .run import add_commands as add_run_commands
+    from .production.run import add_commands as add_run_commands
 
     add_run_commands(sub)
-    from .sweep import add_commands as add_sweep_commands
+    from .production.sweep import add_commands as add_sweep_commands
 
     add_sweep_commands(sub)
     try:

@@ -65,7 +65,7 @@ from typing import Optional
 import numpy as np
 
 from .errors import SceneError
-from .scene import pair_gaps
+from .geometry import pair_gaps
 
 
 #: the largest squeeze resistance the grid resolves, in units of eta (2 a*) / h (see `cutoff_gap`)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene import pair_gaps
+from .geometry import pair_gaps
 
 
 @dataclass(frozen=True)

@@ -18,21 +18,13 @@ from typing import Callable, Optional, Tuple, Union
 import numpy as np
 
 from .errors import SceneError
+from .geometry import pair_gaps  # noqa: F401  (re-exported: fdm.scene.pair_gaps)
 from .validate import boolean, check_size, finite, pair, positive, positive_int, show
 
 #: smallest disk-wall gap of a box, in elements h (`Box.wall_gap`)
 WALL_GAP_ELEMENTS = 1.0
 CORNERS = {"bottom-left": (-1, -1), "bottom-right": (1, -1), "top-left": (-1, 1), "top-right": (1, 1)}
 COMPUTE = {"bulk", "split"}
-
-
-def pair_gaps(centres, radii):
-    """Surface gaps d_ij - R_i - R_j of all pairs, (n, n), +inf on the diagonal."""
-    c = np.asarray(centres, float).reshape(-1, 2)
-    r = np.asarray(radii, float)
-    gap = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1]) - (r[:, None] + r[None, :])
-    np.fill_diagonal(gap, np.inf)
-    return gap
 
 
 @dataclass(frozen=True)
@@ -253,10 +245,14 @@ class Scene:
         Eqs. 23, 24, 26, which needs the interior integrals of p and D).
     allow_overlap : bool
         Accept overlapping particles (needed by dynamics; off by default).
+
+    fdm-only options (the boundary-fitted reference ignores both: it has its own direct
+    solver and resolves the gap flow with its mesh):
+
     backend : str or None
-        Linear solver backend name (see `fdm.backends.available`); None = best available.
+        fdm linear solver backend name (see `fdm.backends.available`); None = best available.
     lubrication : fdm.lubrication.Lubrication, bool or None
-        Short-range lubrication correction for close pairs (issue 7, not in the paper);
+        fdm short-range lubrication correction for close pairs (issue 7, not in the paper);
         True = default settings, None/False = off (the paper's method).
     """
 

@@ -136,7 +136,7 @@ class Solver:
             ``scene.allow_overlap``. The number dropped is ``result.info['n_dropped']``.
         external_force : (n_particles, 3) array or None
             Non-hydrodynamic force and torque (F_x, F_y, T) on each particle (e.g.
-            `fdm.dynamics.repulsion`); it enters the force/torque balance of the free particles.
+            `fdm.production.dynamics.repulsion`); it enters the force/torque balance of the free particles.
 
         Returns
         -------

@@ -14,8 +14,8 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from fdm.run import read_series  # noqa: E402
-from fdm.statistics import block_se  # noqa: E402
+from fdm.production.run import read_series  # noqa: E402
+from fdm.production.statistics import block_se  # noqa: E402
 
 CMD = "python reports/lubrication_effect.py"
 RUNS = (("suspension_150", "paper's method"), ("suspension_150_lub", "with the lubrication correction"))

@@ -170,7 +170,7 @@ def test_time_step_limit_and_the_shipped_cases():
     dt_max, w, b = max_time_step(fdm.ThreeLayer(), 0.5)
     assert np.isclose(dt_max, 0.25 / (0.5 * 0.75)) and w == 0.25 and b == 0.75
     for name in ("suspension_smoke", "suspension_150", "suspension_150_lub", "suspension_225"):
-        case = fdm.run.read_case(os.path.join(ROOT, "cases", f"{name}.toml"))
+        case = fdm.production.run.read_case(os.path.join(ROOT, "cases", f"{name}.toml"))
         assert case.run["dt"] < max_time_step(case.scene.domain, case.scene.eps)[0] / 10
 
 
@@ -193,7 +193,7 @@ def test_wall_touching_disk_refused_by_both_solvers(tmp_path, capsys):
 
 
 def test_lists_of_run_and_spec_keys_agree():
-    from fdm.run import RUN_KEYS, RUN_SPEC
+    from fdm.production.run import RUN_KEYS, RUN_SPEC
 
     assert set(RUN_SPEC) == set(RUN_KEYS)
 
@@ -232,7 +232,7 @@ def test_scheduler_not_an_address(tmp_path, capsys):
 
 
 def test_unreachable_scheduler_fails_fast(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr("fdm.sweep.CONNECT_TIMEOUT", 1)
+    monkeypatch.setattr("fdm.production.sweep.CONNECT_TIMEOUT", 1)
     t0 = time.perf_counter()
     fails(capsys, ["sweep", _sweep(tmp_path, n_particles=4), "--scheduler", "tcp://127.0.0.1:1"],
           "cannot reach the dask scheduler 'tcp://127.0.0.1:1' within 1 s")

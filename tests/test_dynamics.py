@@ -8,10 +8,10 @@ import pytest
 
 import fdm
 from fdm import Particle, Scene, SceneError, ThreeLayer
-from fdm.dynamics import Dynamics, State, advance, integrate, relocate
-from fdm.region import area_fraction, clipped_area, neighbour_distances, region_stress
-from fdm.run import COLUMNS, TIMING, case_from_dict, read_case, read_series, run_case
-from fdm.statistics import block_se, mser_truncation
+from fdm.production.dynamics import Dynamics, State, advance, integrate, relocate
+from fdm.production.region import area_fraction, clipped_area, neighbour_distances, region_stress
+from fdm.production.run import COLUMNS, TIMING, case_from_dict, read_case, read_series, run_case
+from fdm.production.statistics import block_se, mser_truncation
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SMALL = ThreeLayer(nxA=20, nyA=20, nxB=5, nyB=5, nxC=2, nyC=2)
@@ -77,7 +77,7 @@ def test_relocation_to_inflow_side(seed):
 
 
 def test_tangent_position_never_overshoots():
-    from fdm.dynamics import tangent
+    from fdm.production.dynamics import tangent
 
     rng = np.random.default_rng(0)
     b, r = rng.uniform(0.1, 2, 20000), rng.uniform(0.001, 0.09, 20000)
@@ -130,7 +130,7 @@ def test_region_stress_is_eq25_when_A_is_the_whole_domain():
 def test_region_stress_crossing_split_is_exact_and_continuous():
     """A crossing particle's interior integral splits exactly at A's boundary (in + out = whole
     disk), and moving the centre across the boundary changes Eq. (28) by a small jump only."""
-    from fdm.region import _split_integrals
+    from fdm.production.region import _split_integrals
     from fdm.stress import interior_integrals
 
     def scene(x):
@@ -179,7 +179,7 @@ def test_overlapping_pair_solves_and_drops_covered_points():
 
 
 def test_repulsion_pushes_close_particles_apart():
-    from fdm.dynamics import repulsion
+    from fdm.production.dynamics import repulsion
 
     c = np.array([[0.0, 0.0], [0.165, 0.0], [0.5, 0.5]])
     f = repulsion(c, np.full(3, 0.08), 0.01, 2.0)
@@ -308,7 +308,7 @@ def test_sigkill_and_resume(tmp_path):
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
-    from fdm import checkpoint
+    from fdm.production import checkpoint
 
     st, _ = checkpoint.load(str(tmp_path / "k" / "checkpoint.npz"))
     assert st.step % 3 == 0 and st.step >= 3
@@ -325,7 +325,7 @@ def test_sigkill_and_resume(tmp_path):
 
 
 def test_checkpoint_roundtrip_is_bit_identical(tmp_path):
-    from fdm import checkpoint
+    from fdm.production import checkpoint
 
     st = State.initial(np.random.default_rng(5).uniform(-0.5, 0.5, (7, 2)), seed=11)
     st.rng.uniform(size=3)

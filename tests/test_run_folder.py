@@ -19,12 +19,12 @@ import zipfile
 import numpy as np
 import pytest
 
-from fdm import checkpoint
+from fdm.production import checkpoint
 from fdm.cli import main
 from fdm.errors import SceneError
-from fdm.run import _start, case_from_dict, read_case, read_series, run_case
-from fdm.run_folder import LOCK, RunLock
-from fdm.sweep import read_sweep
+from fdm.production.run import _start, case_from_dict, read_case, read_series, run_case
+from fdm.production.run_folder import LOCK, RunLock
+from fdm.production.sweep import read_sweep
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SMALL = {"kind": "three_layer", "nxA": 20, "nyA": 20, "nxB": 5, "nyB": 5, "nxC": 2, "nyC": 2}
@@ -183,7 +183,7 @@ def test_stale_lock_is_reported_and_taken_over(run_dir, tmp_path, caplog):
                for r in caplog.records), caplog.text
     assert not (run_dir / LOCK).exists()
     # a live pid that is not the process that wrote the lock (pid reused: other start time)
-    from fdm.run_folder import _start_ticks
+    from fdm.production.run_folder import _start_ticks
 
     _lock(run_dir, os.getpid(), pid_start=_start_ticks(os.getpid()) - 1)
     caplog.clear()
@@ -433,7 +433,7 @@ def test_checkpoint_is_fsynced_before_the_rename(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "fsync", lambda fd: (calls.append(("fsync", os.path.isdir(f"/proc/self/fd/{fd}"))),
                                                  real_fsync(fd)))
     monkeypatch.setattr(os, "replace", lambda a, b: (calls.append(("replace", None)), real_replace(a, b)))
-    from fdm.dynamics import State
+    from fdm.production.dynamics import State
 
     checkpoint.save(str(tmp_path / "c.npz"), State.initial(np.zeros((2, 2))), {})
     assert calls == [("fsync", False), ("replace", None), ("fsync", True)]

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from fdm.errors import SceneError
-from fdm.run import case_from_dict, read_series, run_case
-from fdm.sweep import read_sweep, run_sweep, sweep_from_dict
+from fdm.production.run import case_from_dict, read_series, run_case
+from fdm.production.sweep import read_sweep, run_sweep, sweep_from_dict
 
 BASE = "cases/suspension_smoke.toml"
 DETERMINISTIC = ["step", "t", "phi", "sxx", "syy", "sxy", "eps_eff", "eta_r", "relocations", "d_h", "d_v"]
@@ -68,7 +68,7 @@ def test_bad_sweep_files(tmp_path):
 def test_only_keeps_the_other_started_runs_in_the_results(tmp_path):
     """`fdm sweep --only A` must not drop the other runs that have steps on disk from results.csv
     and the report (it did, and the viscosity-curve report lost two points)."""
-    from fdm.sweep import merge_results, run_point
+    from fdm.production.sweep import merge_results, run_point
 
     sw = _sweep(tmp_path, 2)
     (n0, c0), (n1, c1) = sw.runs

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 from skfem import Basis, LinearForm, asm
 
-from .quadrature import disk_rule, evaluate
-from .stress import multiplier_moment
+from ..quadrature import disk_rule, evaluate
+from ..stress import multiplier_moment
 
 
 def half_A(domain):

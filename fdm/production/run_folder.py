@@ -21,7 +21,7 @@ import os
 import socket
 import time
 
-from .errors import SceneError
+from ..errors import SceneError
 
 log = logging.getLogger(__name__)
 

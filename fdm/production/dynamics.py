@@ -30,8 +30,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .errors import SceneError
-from .scene import Particle, pair_gaps
+from ..errors import SceneError
+from ..geometry import pair_gaps
+from ..scene import Particle
 
 log = logging.getLogger(__name__)
 
@@ -196,7 +197,7 @@ class Dynamics:
         self.radii = self.scene.radii
         self.scene = self.scene.replace(allow_overlap=True)
         if self.solver is None:
-            from .solver import Solver
+            from ..solver import Solver
 
             self.solver = Solver(self.scene, backend=self.backend, ordering=self.ordering)
         self.solver.check(self.scene)

@@ -41,8 +41,8 @@ import time
 
 import numpy as np
 
-from .errors import SceneError
-from .validate import check_table, check_tables, show
+from ..errors import SceneError
+from ..validate import check_table, check_tables, show
 
 log = logging.getLogger(__name__)
 
@@ -96,7 +96,7 @@ def _apply(base, point, name, output):
 
 def _external(point):
     """The case dict of a ``case = "file.toml"`` point (its own name and run folder)."""
-    from .io import load_toml
+    from ..io import load_toml
 
     if len(point) > 1:
         raise SceneError(f"a sweep point with case = {show(point['case'])} takes no overrides, got {sorted(point)}")
@@ -112,7 +112,7 @@ def sweep_from_dict(d, path="<dict>"):
     if "case" in d:
         base = d["case"]
     elif "base" in s:
-        from .io import load_toml
+        from ..io import load_toml
 
         base = load_toml(s["base"], f"sweep {path}: base case")
     else:
@@ -161,7 +161,7 @@ def _case_dict(c):
 
 def read_sweep(path):
     """Read a TOML sweep file."""
-    from .io import load_toml
+    from ..io import load_toml
 
     d = load_toml(path, "sweep")
     return sweep_from_dict(d, path)

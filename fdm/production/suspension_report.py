@@ -59,7 +59,7 @@ def plot_fields(res, path):
     plt = _plt()
     import matplotlib.tri as mtri
 
-    from .quadrature import evaluate
+    from ..quadrature import evaluate
 
     fs = res.fields["fixed"]
     m = fs.grid.mesh

@@ -18,10 +18,10 @@ A case file is a scene file (`fdm.io`) plus a ``[run]`` table::
     repulsion_stiffness = 1.0
 
 Relative paths are relative to the current directory. Outputs: ``series.csv`` (one row per
-configuration n, every quantity of `measure`), ``checkpoint.npz`` (`fdm.checkpoint`), VTK
+configuration n, every quantity of `measure`), ``checkpoint.npz`` (`fdm.production.checkpoint`), VTK
 snapshots ``step_NNNNNN.vtu`` (velocity and pressure at the mesh vertices, region tags), the
-PNG plots and the report (`fdm.suspension_report`), ``positions.npz`` (the positions of every
-checkpoint step, `fdm.checkpoint.load_positions`) and ``case.toml`` (the case file the run was
+PNG plots and the report (`fdm.production.suspension_report`), ``positions.npz`` (the positions of every
+checkpoint step, `fdm.production.checkpoint.load_positions`) and ``case.toml`` (the case file the run was
 started with). ``--resume`` continues from the last checkpoint: rows after it are dropped from
 the CSV and recomputed, so the trajectory and the series are those of an uninterrupted run.
 "The same" means to round-off: the checkpoint restores bit-identical state, but threaded
@@ -29,10 +29,10 @@ PARDISO is not bitwise reproducible from one call to the next (~1e-15), so two u
 runs differ at that level too (and, the dynamics being chaotic, such differences grow over
 thousands of steps; statistics are unaffected).
 
-A run folder owns its run (issue 14, `fdm.run_folder`): a start over an existing run is refused
+A run folder owns its run (issue 14, `fdm.production.run_folder`): a start over an existing run is refused
 unless ``--overwrite`` (or ``--resume``) is given; ``run.lock`` keeps a second writer out (the
 stale lock of a killed run is reported and taken over); ``--resume`` refuses a case whose
-physics differs from the checkpoint's record (`fdm.checkpoint.verify`) and names what changed;
+physics differs from the checkpoint's record (`fdm.production.checkpoint.verify`) and names what changed;
 a damaged checkpoint or series is a one-line SceneError.
 """
 from __future__ import annotations
@@ -46,8 +46,8 @@ import numpy as np
 
 from . import checkpoint
 from .dynamics import Dynamics, State, overlaps
-from .errors import SceneError
-from .io import scene_from_dict
+from ..errors import SceneError
+from ..io import scene_from_dict
 from .region import area_fraction, half_A, neighbour_distances, region_stress
 from .run_folder import RunLock, case_toml, existing_run, record_case
 
@@ -79,8 +79,8 @@ def case_from_dict(d, path=None):
 
     Every [run] key is type-checked (`RUN_SPEC`); dt must not let a particle cross the whole
     relocation band in one step (`fdm.validate.max_time_step`)."""
-    from .backends import names
-    from .validate import check_table, check_time_step
+    from ..backends import names
+    from ..validate import check_table, check_time_step
 
     d = dict(d)
     run = check_table("run", d.pop("run", {}), {**{k: RUN_SPEC[k] for k in RUN_KEYS}, "backend": tuple(names())})
@@ -96,7 +96,7 @@ def case_from_dict(d, path=None):
 
 def read_case(path):
     """Read a TOML case file."""
-    from .io import load_toml
+    from ..io import load_toml
 
     d = load_toml(path, "case")
     return case_from_dict(d, path)
@@ -240,7 +240,7 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
 def _case_text(case, physics):
     """The text of the case file the run was given, if that file still describes this case's
     physics (a Case built from an edited dict may name a file it no longer matches); else the
-    case written out as TOML (`fdm.run_folder.case_toml`)."""
+    case written out as TOML (`fdm.production.run_folder.case_toml`)."""
     if case.path and os.path.isfile(case.path):
         try:
             with open(case.path, encoding="utf-8") as f:

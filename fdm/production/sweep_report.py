@@ -1,6 +1,6 @@
 """Report of a viscosity sweep (Fig. 23): eta_r against the mean area fraction in A for the
 150- and 225-particle systems (different markers) and the dilute ones, the 2D Einstein line
-1 + 2 phi, Krieger-Dougherty and exponential fits, blocking standard errors (`fdm.statistics`)
+1 + 2 phi, Krieger-Dougherty and exponential fits, blocking standard errors (`fdm.production.statistics`)
 and, where `reports/production_accuracy.json` exists, the systematic error of the fixed grid."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Checkpoints of a dynamics run: the `fdm.dynamics.State` in one small .npz file, the record
+"""Checkpoints of a dynamics run: the `fdm.production.dynamics.State` in one small .npz file, the record
 of the physics it belongs to, and the rolling log of particle positions.
 
 Arrays (centres, theta, AB2 history, Euler flags) are stored as float64/bool, so a resumed
@@ -7,7 +7,7 @@ run starts from bit-identical data; the scalars and the relocation RNG state
 temporary name, fsynced and renamed (and the folder fsynced), so a run killed while writing
 leaves the previous checkpoint.
 
-Version 2 (issue 14) adds, in the meta dict written by `fdm.run.run_case`, the physics record
+Version 2 (issue 14) adds, in the meta dict written by `fdm.production.run.run_case`, the physics record
 of the case (`physics_record`: everything that changes the trajectory, as a flat readable
 dict) and its hash; `verify` compares it with the case of a resume and names what changed.
 Version 1 checkpoints (meta: name, n_particles, dt, case) are still read; `verify` checks what
@@ -17,7 +17,7 @@ they hold and warns that the rest could not be verified.
 (steps (k,), centres (k, n, 2) and theta (k, n) as float32), rewritten atomically each time
 (`save_positions`, `load_positions`).
 
-Imports: numpy, `fdm.dynamics.State`, `fdm.errors`.
+Imports: numpy, `fdm.production.dynamics.State`, `fdm.errors`.
 """
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ import zipfile
 import numpy as np
 
 from .dynamics import State
-from .errors import SceneError
+from ..errors import SceneError
 
 log = logging.getLogger(__name__)
 
