@@ -31,7 +31,7 @@ def test_configuration(benchmark, name, ordering):
     scene, s = _solver(name)
     s.ordering = ordering
     benchmark.group = name
-    benchmark.extra_info["ordering"] = ordering
+    benchmark.extra_info["path"] = ordering
     res = benchmark.pedantic(s.solve, args=(scene,), kwargs={"keep_fields": False}, rounds=5, warmup_rounds=1)
     benchmark.extra_info.update({k: float(v) for k, v in res.timings.items()})
     benchmark.extra_info["perturbed_pivots"] = res.info["perturbed_pivots"]

@@ -44,8 +44,8 @@ def main():
         by = {}
         for b in bench["benchmarks"]:
             e = b["extra_info"]
-            by.setdefault(b["group"], {})[e["ordering"]] = b
-            L.append(f"| {b['group']} | {e.get('n_unknowns', '')} | {e['ordering']} | {b['stats']['median']:.3f} | "
+            by.setdefault(b["group"], {})[b["params"]["ordering"]] = b
+            L.append(f"| {b['group']} | {e.get('n_unknowns', '')} | {b['params']['ordering']} | {b['stats']['median']:.3f} | "
                      f"{b['stats']['min']:.3f} | " + " | ".join(f"{e.get(k, 0.0):.3f}" for k in STAGES[:-1]) +
                      f" | {e.get('perturbed_pivots', '')} |")
         L += ["", "| scene | median new / old | analysis new / old | new total / (new numeric + solve) |", "|---|---|---|---|"]
@@ -61,9 +61,9 @@ def main():
         if nocnr:
             L += [f"Cost of bit-reproducibility (MKL CNR mode): `{CMD_NOCNR}` saved `{os.path.relpath(path2, ROOT)}`.", "",
                   "| scene | ordering | median, CNR on [s] | median, CNR off [s] | on / off |", "|---|---|---|---|---|"]
-            off = {(b["group"], b["extra_info"]["ordering"]): b["stats"]["median"] for b in nocnr["benchmarks"]}
+            off = {(b["group"], b["params"]["ordering"]): b["stats"]["median"] for b in nocnr["benchmarks"]}
             for b in bench["benchmarks"]:
-                k = (b["group"], b["extra_info"]["ordering"])
+                k = (b["group"], b["params"]["ordering"])
                 if k in off:
                     L.append(f"| {k[0]} | {k[1]} | {b['stats']['median']:.3f} | {off[k]:.3f} | "
                              f"{b['stats']['median'] / off[k]:.2f} |")
@@ -87,7 +87,8 @@ def main():
             for o, st in r["stages"].items():
                 L.append(f"| {r['n_particles']} | {o} | " + " | ".join(f"{v:.3f}" for v in st.values()) + " |")
         res = p["resume_suspension_150"]
-        L += ["", f"The committed `reports/suspension_150` checkpoint (step {res['step'] - 1}) resumed one step with "
+        L += ["", f"The committed `reports/suspension_150` run resumed from its last checkpoint for one more step (step "
+              f"{res['step']}) with "
               f"both paths: eta_r {res['eta_r']['fixed-fluid']:.10f} (new) vs {res['eta_r']['metis-each-step']:.10f} "
               f"(old), max relative difference {max(res['max_rel_diff'].values()):.1e} (sxx/syy: the isotropic "
               "pressure level, pinned at one corner, is the worst-conditioned output; the deviatoric stress, "
