@@ -178,22 +178,56 @@ def _factor(mat, inverse):
     raise SolveError(f"no direct solver available (tried {', '.join(names)}): {msg}")
 
 
+@dataclass
+class _Stage:
+    """Data passed from one stage of `solve_fields` to the next (names as in the stages)."""
+
+    values: dict
+
+    def __getattr__(self, k):
+        try:
+            return self.values[k]
+        except KeyError:
+            raise AttributeError(k) from None
+
+
 def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None):
     """Solve `scene` on a boundary-fitted mesh and keep the fields.
 
-    Parameters are those of `solve`. Returns a `Solution`.
-    """
-    import ngsolve as ng
+    Parameters are those of `solve`. Returns a `Solution`. Stages::
 
+        1. mesh      gmsh, isoparametric of `order` (`bfm_reference.mesh`)
+        2. assemble  Taylor-Hood blocks, outer data, rigid modes and traction test fields
+        3. reduce    Dirichlet elimination x = x_D + P y (rigid unknowns of free particles)
+        4. solve     sparse direct solve of the reduced system, residual checked
+        5. post      bulk stress (Eqs. 21-22), variational traction moments, cross-checks
+    """
     order = _check_order(order)
     inverse = _check_inverse(inverse)
     t0 = time.perf_counter()
-    bm = build_mesh(scene, h_surface, h_far, geom_order=order)
-    mesh = bm.mesh
-    t_mesh = time.perf_counter() - t0
+    bm = build_mesh(scene, h_surface, h_far, geom_order=order)                  # 1. mesh
+    timings = {"mesh": time.perf_counter() - t0}
+    t = time.perf_counter()
+    st = _assemble(scene, bm, order)                                            # 2. assemble
+    st.values.update(_reduce(scene, st))                                        # 3. reduce
+    timings["assemble"] = time.perf_counter() - t
+    t = time.perf_counter()
+    y, res, used = _solve_reduced(st.Kr, st.rhs, inverse)                        # 4. solve
+    timings["solve"] = time.perf_counter() - t
+    t = time.perf_counter()
+    out = _post(scene, bm, order, st, y, res, used)                             # 5. post
+    timings["post"] = time.perf_counter() - t
+    timings["total"] = time.perf_counter() - t0
+    out.result.timings = timings
+    log.info("bfm solve: order %d, %d dofs, %s, residual %.1e, %.2fs", order, st.n, used, res, timings["total"])
+    return out
 
-    # ------------------------------------------------------------------ assemble
-    t1 = time.perf_counter()
+
+def _assemble(scene, bm, order):
+    """Stage 2: blocks, outer data x_D, rigid modes and traction test fields of every particle."""
+    import ngsolve as ng
+
+    mesh = bm.mesh
     eta = float(scene.eta)
     V = ng.VectorH1(mesh, order=order)
     Q = ng.H1(mesh, order=order - 1)
@@ -260,6 +294,13 @@ def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None):
     for m in gam:
         fixed[:nu] |= m
     fixed[pin] = True
+    return _Stage(dict(eta=eta, X=X, V=V, Q=Q, K=K, n=n, nu=nu, names=names, gam=gam, xD=xD, flux=flux,
+                       bc_err=bc_err, nrm=nrm, modes=modes, tests=tests, fixed=fixed, nparts=nparts))
+
+
+def _reduce(scene, st):
+    """Stage 3: the map P of the free unknowns (interior dofs, U, V, omega of free particles)."""
+    n, K, xD, gam, modes, fixed = st.n, st.K, st.xD, st.gam, st.modes, st.fixed
     free_idx = np.nonzero(~fixed)[0]
     free_parts = [i for i, prt in enumerate(scene.particles) if prt.free]
     nf = len(free_idx)
@@ -274,10 +315,14 @@ def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None):
     P = sp.csr_matrix((np.concatenate(pval), (np.concatenate(prow), np.concatenate(pcol))), shape=(n, m_red))
     Kr = (P.T @ K @ P).tocoo()
     rhs = -(P.T @ (K @ xD))
-    t_assemble = time.perf_counter() - t1
+    return dict(P=P, Kr=Kr, rhs=rhs, free_parts=free_parts, nf=nf, m_red=m_red)
 
-    # ------------------------------------------------------------------ solve
-    t2 = time.perf_counter()
+
+def _solve_reduced(Kr, rhs, inverse):
+    """Stage 4: direct solve of the reduced system; SolveError above `RESIDUAL_TOL`."""
+    import ngsolve as ng
+
+    m_red = Kr.shape[0]
     M = ng.la.SparseMatrixd.CreateFromCOO(Kr.row.astype(np.int64), Kr.col.astype(np.int64), Kr.data, m_red, m_red)
     Minv, used = _factor(M, inverse)
     bvec = M.CreateColVector()
@@ -288,12 +333,19 @@ def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None):
     Krc = Kr.tocsr()
     bn = np.linalg.norm(rhs)
     res = float(np.linalg.norm(Krc @ y - rhs) / (bn if bn > 0 else 1.0))
-    t_solve = time.perf_counter() - t2
     if not np.all(np.isfinite(y)) or res > RESIDUAL_TOL:
         raise SolveError(f"direct solve with {used!r} failed: relative residual {res:.3e} (tolerance {RESIDUAL_TOL:g})")
 
-    # ------------------------------------------------------------------ post
-    t3 = time.perf_counter()
+    return y, res, used
+
+
+def _post(scene, bm, order, st, y, res, used):
+    """Stage 5: fields, bulk stress, variational and direct traction moments, info."""
+    import ngsolve as ng
+
+    mesh, eta, X, K, nu, nparts = bm.mesh, st.eta, st.X, st.K, st.nu, st.nparts
+    xD, P, nf, free_parts, modes, tests, names, nrm = st.xD, st.P, st.nf, st.free_parts, st.modes, st.tests, st.names, st.nrm
+    n, m_red, bc_err, flux = st.n, st.m_red, st.bc_err, st.flux
     x = xD + P @ y
     gfx = ng.GridFunction(X)
     gfx.vec.FV().NumPy()[:] = x
@@ -329,7 +381,6 @@ def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None):
         F_direct[i] = np.array(ng.Integrate(t, mesh, ng.BND, definedon=reg, order=qo))
     particle = T.sum(axis=0) / A if nparts else np.zeros((2, 2))
     particle_direct = T_direct.sum(axis=0) / A if nparts else np.zeros((2, 2))
-    t_post = time.perf_counter() - t3
 
     E_imp = np.diag([scene.eps, -scene.eps]) if scene.boundary_velocity is None else E_bc
     info = {
@@ -346,12 +397,11 @@ def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None):
         "two_eta_D": 2.0 * eta * meanD,
         "two_eta_D_minus_two_eta_E": float(np.max(np.abs(2.0 * eta * (meanD - E_imp)))),
     }
-    timings = {"mesh": t_mesh, "assemble": t_assemble, "solve": t_solve, "post": t_post,
-               "total": time.perf_counter() - t0}
-    log.info("bfm solve: order %d, %d dofs, %s, residual %.1e, %.2fs", order, n, used, res, timings["total"])
     result = Result(scene=scene, bulk_stress=fluid + particle, fluid_stress=fluid, particle_stress=particle,
-                    rigid=rigid, backend=f"ngsolve-{used}", residual=res, timings=timings, info=info)
+                    rigid=rigid, backend=f"ngsolve-{used}", residual=res, info=info)
     return Solution(result=result, bmesh=bm, u=uh, p=ph, gfx=gfx)
+
+
 
 
 def solve(scene, h_surface=None, h_far=None, order=2, inverse=None):
