@@ -37,6 +37,13 @@ REPRODUCIBLE = os.environ.get("FDM_REPRODUCIBLE", "1") != "0"
 if REPRODUCIBLE:
     os.environ.setdefault("MKL_CBWR", "AUTO")
 
+#: largest accepted relative residual of a solve. Measured (10 disks moving with the flow,
+#: 200x200): the former METIS-every-solve path stopped at 2.7e-12 after 3 refinement steps and
+#: its particle stress was +0.58% off instead of +0.18% (residual 1.2e-14); the production runs
+#: never exceeded 1e-13. So 1e-12, not the 1e-8 used before: above it the next pivoting variant
+#: is tried, then SolveError.
+RTOL = 1e-12
+
 _REGISTRY = {}
 
 
@@ -265,7 +272,7 @@ def choose(name=None):
 FALLBACKS = {"solves": 0, "fallbacks": 0}
 
 
-def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-13, max_refine=3, perm=None, ordering="metis"):
+def solve(U, b, backend=None, rtol=None, refine_tol=1e-13, max_refine=3, perm=None, ordering="metis"):
     """Factor and solve A x = b for A given by its upper triangle U.
 
     perm, ordering : fill-reducing ordering for PARDISO (`Pardiso`); other backends order
@@ -277,6 +284,7 @@ def solve(U, b, backend=None, rtol=1e-8, refine_tol=1e-13, max_refine=3, perm=No
     info : dict with 'backend', 'residual', 'refinements', 'variant', 'perturbed_pivots' and
         the seconds of 'analysis', 'numeric' (their sum 'factor') and 'solve'
     """
+    rtol = RTOL if rtol is None else rtol
     cls = choose(backend)
     n_var = len(getattr(cls, "variants", (None,)))
     t = {"analysis": 0.0, "numeric": 0.0, "factor": 0.0, "solve": 0.0}

@@ -23,6 +23,7 @@ import numpy as np
 
 from . import backends, lubrication
 from .assemble import build_system, fixed_key, fixed_system, unpack
+from .backends import RTOL
 from .errors import SceneError
 from .ordering import ORDERINGS, fluid_positions, insert_multipliers
 from .result import Result
@@ -55,10 +56,11 @@ class Solver:
         (METIS of the whole matrix every solve, the former path) or 'amd-each-step'.
         Other backends order the matrix themselves.
     rtol : float
-        Largest accepted relative residual of the linear solve (else `SolveError`).
+        Largest accepted relative residual of the linear solve (`fdm.backends.RTOL`, 1e-12;
+        above it the next pivoting variant, then `SolveError`).
     """
 
-    def __init__(self, scene, backend=None, ordering="fixed-fluid", rtol=1e-8):
+    def __init__(self, scene, backend=None, ordering="fixed-fluid", rtol=RTOL):
         _scene_type(scene)
         if ordering not in ORDERINGS:
             raise SceneError(f"ordering must be one of {list(ORDERINGS)}, got {ordering!r}")
@@ -258,7 +260,7 @@ def clear_cache():
     _SOLVERS.clear()
 
 
-def solve(scene, backend=None, rtol=1e-8, ordering="fixed-fluid", **kw):
+def solve(scene, backend=None, rtol=RTOL, ordering="fixed-fluid", **kw):
     """One-shot form: ``Solver(scene).solve(scene)``, reusing the solver of the same mesh
     (`solver_for`). Keyword arguments as `Solver.solve`."""
     _scene_type(scene)

@@ -107,3 +107,27 @@ def test_fdm_package_import_loads_no_solver_libraries():
             "'reports') if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+@pytest.mark.slow
+def test_ten_disk_plateau_was_the_linear_solver():
+    """Issue 12 item 5: the 10-disk `speed_vs_error` case (fixed disks moving with the flow) had
+    +0.59% / +0.58% on 100x100 / 200x200. On 200x200 the former METIS-every-solve path stopped
+    at residual 2.7e-12 (1297 perturbed pivots) with +0.58%; AMD and the fixed fluid ordering
+    reach ~1e-14 and +0.18%. With RTOL = 1e-12 every path must now agree (the former one falls
+    back to the next pivoting variant)."""
+    from cases.speed_vs_error import multi_scenes
+
+    base = multi_scenes()[1]["moving with the imposed flow"]
+    sc = base.replace(domain=Box(nx=200, ny=200))
+    s = Solver(sc)
+    out = {}
+    for o in ("fixed-fluid", "amd-each-step", "metis-each-step"):
+        s.ordering = o
+        out[o] = s.solve(sc, split=False, keep_fields=False)
+        assert out[o].residual <= 1e-12
+    particle = 0.232   # particle xx of the converged reference (reports/speed_vs_error.md), a scale only
+    # measured: amd 1e-6, metis (after falling back to variant 2) 1.7e-5 of the particle part;
+    # before RTOL = 1e-12 the metis path was 4e-3 (0.4%) off
+    assert abs(out["amd-each-step"].bulk_stress[0, 0] - out["fixed-fluid"].bulk_stress[0, 0]) < 1e-5 * particle
+    assert abs(out["metis-each-step"].bulk_stress[0, 0] - out["fixed-fluid"].bulk_stress[0, 0]) < 1e-4 * particle
