@@ -156,6 +156,16 @@ def test_neighbour_distances_lattice():
     assert np.isclose(dh, 0.1) and np.isclose(dv, 0.15)
 
 
+def test_neighbour_distance_definitions_by_hand():
+    """One particle in A at the origin; right (0.1, 0.05), left (-0.09, 0), above (0.02, 0.2),
+    below (0, -0.15): the four definitions of issue 13 computed by hand."""
+    c = [(0, 0), (0.1, 0.05), (-0.09, 0), (0.02, 0.2), (0, -0.15)]
+    expect = {"two-sided": (0.09, 0.15), "one-sided": (np.hypot(0.1, 0.05), np.hypot(0.02, 0.2)),
+              "component": (0.09, 0.15), "one-sided component": (0.1, 0.2)}
+    for d, (h, v) in expect.items():
+        assert np.allclose(neighbour_distances(c, (0.01, 0.01), definition=d), (h, v)), d
+
+
 # ------------------------------------------------------------------ contact
 def test_overlapping_pair_solves_and_drops_covered_points():
     ps = (Particle((0.0, 0.0), 0.08, free=True), Particle((0.15, 0.02), 0.08, free=True))

@@ -228,29 +228,45 @@ def region_stress(result, pressure_only=False):
 
 
 # ---------------------------------------------------------------------------- Fig. 21
-def neighbour_distances(centres, half):
+#: definitions of the closest-neighbour distances of Fig. 21 (`neighbour_distances`)
+DISTANCE_DEFINITIONS = ("two-sided", "one-sided", "component", "one-sided component")
+
+
+def neighbour_distances(centres, half, definition="two-sided"):
     """Mean horizontal and vertical closest-neighbour distances (Fig. 21).
 
-    For each particle with its centre in A, the horizontal distance is the centre-to-centre
-    distance to the closest other particle (anywhere in A+B) within +-45 degrees of the x-axis
-    (|dy| <= |dx|, either side); the vertical one uses +-45 degrees about the y-axis. Both are
-    averaged over the particles in A that have such a neighbour.
+    For each particle with its centre in A, the horizontal distance is that to the closest
+    other particle (anywhere in A+B) inside a 90-degree window about the x-axis; the vertical
+    one uses the window about the y-axis. Both are averaged over the particles in A that have
+    such a neighbour. The paper does not define the window exactly, so (issue 13):
+
+    - 'two-sided' (the series' d_h, d_v): window |dy| <= |dx| on either side, centre distance;
+    - 'one-sided': only the neighbours to the right (dx > 0, |dy| <= dx) / above;
+    - 'component': two-sided window, the x (y) component |dx| (|dy|) instead of the centre
+      distance, minimised over the window;
+    - 'one-sided component': both.
 
     Returns
     -------
     (d_h, d_v) : floats (nan when undefined)
     """
+    if definition not in DISTANCE_DEFINITIONS:
+        raise ValueError(f"definition must be one of {DISTANCE_DEFINITIONS}, got {definition!r}")
     c = np.asarray(centres, float).reshape(-1, 2)
     cin = (np.abs(c[:, 0]) < half[0]) & (np.abs(c[:, 1]) < half[1])
     if cin.sum() == 0 or len(c) < 2:
         return float("nan"), float("nan")
     d = c[None, :, :] - c[cin][:, None, :]               # (n_in, n, 2)
     dist = np.hypot(d[..., 0], d[..., 1])
-    dist[dist == 0.0] = np.inf                           # self (and exact coincidence)
+    self_ = dist == 0.0                                  # self (and exact coincidence)
+    one = definition.startswith("one-sided")
+    comp = definition.endswith("component")
     out = []
-    for horiz in (True, False):
-        win = np.abs(d[..., 1]) <= np.abs(d[..., 0]) if horiz else np.abs(d[..., 0]) <= np.abs(d[..., 1])
-        m = np.where(win, dist, np.inf).min(axis=1)
+    for a, b in ((0, 1), (1, 0)):                        # (along, across): horizontal, vertical
+        along, across = d[..., a], d[..., b]
+        win = (np.abs(across) <= along) if one else (np.abs(across) <= np.abs(along))
+        val = np.abs(along) if comp else dist
+        m = np.where(win & ~self_, val, np.inf).min(axis=1)
         m = m[np.isfinite(m)]
         out.append(float(m.mean()) if m.size else float("nan"))
     return out[0], out[1]

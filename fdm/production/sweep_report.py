@@ -70,7 +70,8 @@ def write_report(sweep, results, command=None):
         se = np.array([r["eta_r_se"] for r in rs])
         fin = np.array([r in done for r in rs])
         ax.errorbar(phi, eta, yerr=se, fmt="none", ecolor=c, capsize=3)
-        ax.plot(phi[fin], eta[fin], m, color=c, mfc=c if g != 225 else "white", label=lab)
+        if fin.any():
+            ax.plot(phi[fin], eta[fin], m, color=c, mfc=c if g != 225 else "white", label=lab)
         if (~fin).any():
             ax.plot(phi[~fin], eta[~fin], m, color=c, mfc="none", alpha=0.45, label=f"{lab}, PARTIAL")
         if sysm is not None:

@@ -1,0 +1,96 @@
+"""Closest-neighbour distances of Fig. 21 under four definitions (issue 13), from the particle
+positions a run folder stores at every checkpoint (`positions.npz`), so the paper's 0.111 /
+0.106 (horizontal / vertical) can be bracketed.
+
+suspension_150 finished before positions were stored: `--continue-150 N` continues it for N
+steps from its final checkpoint into runs/suspension_150_positions (checkpoint every 2 steps,
+the committed run is not touched); the statistics of that stationary continuation stand for it.
+
+    .venv/bin/python reports/neighbour_distances.py [--continue-150 100]
+"""
+import argparse
+import os
+import shutil
+import sys
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from fdm.production.checkpoint import load_positions  # noqa: E402
+from fdm.production.region import DISTANCE_DEFINITIONS, half_A, neighbour_distances  # noqa: E402
+from fdm.production.statistics import block_se  # noqa: E402
+
+CMD = ".venv/bin/python reports/neighbour_distances.py"
+RUNS = {"suspension_150 (continuation)": ("cases/suspension_150.toml", "runs/suspension_150_positions"),
+        "suspension_225": ("cases/suspension_225.toml", "reports/suspension_225")}
+PAPER = (0.111, 0.106)
+MIN_STEP = 100     # skip the start-up (strain 2.5) where positions exist from the start
+
+
+def continue_150(n_steps):
+    from fdm.production.run import read_case, run_case
+
+    out = os.path.join(ROOT, RUNS["suspension_150 (continuation)"][1])
+    if not os.path.exists(os.path.join(out, "checkpoint.npz")):
+        os.makedirs(out, exist_ok=True)
+        for f in ("checkpoint.npz", "series.csv"):
+            shutil.copy(os.path.join(ROOT, "reports", "suspension_150", f), out)
+    case = read_case(os.path.join(ROOT, "cases", "suspension_150.toml"))
+    case.run.update({"output": out, "snapshots": "", "snapshot_every": 0, "report": "", "plots": False,
+                     "checkpoint_every": 2, "name": "suspension_150_positions"})
+    from fdm.production import checkpoint
+
+    state, _ = checkpoint.load(os.path.join(out, "checkpoint.npz"))
+    run_case(case, resume=True, steps=max(state.step, 2000 + n_steps), progress=True)
+
+
+def table():
+    from fdm.production.run import read_case
+
+    L = ["# Closest-neighbour distances under four definitions (Fig. 21, issue 13)\n",
+         f"Command: `{CMD}` (positions of every checkpoint in the run folders). Mean over the stored "
+         "configurations (steps >= 100 for runs that store positions from the start) of the per-configuration "
+         "mean over particles with centre in A; +- the blocking standard error over configurations. "
+         f"Paper: horizontal {PAPER[0]}, vertical {PAPER[1]}.\n",
+         "Definitions (`fdm.production.region.neighbour_distances`): 'two-sided' = closest centre within "
+         "+-45 degrees of the axis on either side (the series' d_h, d_v); 'one-sided' = only to the right / above; "
+         "'component' = the x (y) component |dx| (|dy|) instead of the centre distance; "
+         "'one-sided component' = both.\n",
+         "| run | configurations | steps | definition | horizontal | vertical | h / v |", "|---|---|---|---|---|---|---|"]
+    for name, (case_file, folder) in RUNS.items():
+        path = os.path.join(ROOT, folder)
+        if not os.path.exists(os.path.join(path, "positions.npz")):
+            L.append(f"| {name} | 0 | - | (no positions.npz yet) | | | |")
+            continue
+        pos = load_positions(path)
+        steps = np.asarray(pos["steps"])
+        keep = steps >= (MIN_STEP if steps.min() < MIN_STEP else steps.min())
+        half = half_A(read_case(os.path.join(ROOT, case_file)).scene.domain)
+        for d in DISTANCE_DEFINITIONS:
+            vals = np.array([neighbour_distances(c, half, definition=d) for c in np.asarray(pos["centres"], float)[keep]])
+            se = [block_se(vals[:, k], min_blocks=4)[0] for k in range(2)]
+            m = vals.mean(axis=0)
+            L.append(f"| {name} | {keep.sum()} | {steps[keep].min()}-{steps[keep].max()} | {d} | {m[0]:.4f} +- {se[0]:.4f} | "
+                     f"{m[1]:.4f} +- {se[1]:.4f} | {m[0] / m[1]:.3f} |")
+    L += ["", f"The paper's ratio h / v is {PAPER[0] / PAPER[1]:.3f}."]
+    out = os.path.join(ROOT, "reports", "neighbour_distances.md")
+    with open(out, "w") as f:
+        f.write("\n".join(L) + "\n")
+    print("\n".join(L))
+    print("wrote", out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--continue-150", type=int, default=0, metavar="N",
+                    help="first continue suspension_150 for N steps into runs/suspension_150_positions")
+    args = ap.parse_args()
+    if args.continue_150:
+        continue_150(args.continue_150)
+    table()
+
+
+if __name__ == "__main__":
+    main()
