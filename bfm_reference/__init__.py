@@ -7,7 +7,9 @@ isoparametric mesh, and returns the Batchelor bulk stress, Eqs. (21)-(22), in a
 
 Public API
 ----------
-solve(scene, h_surface=None, h_far=None, order=2, inverse=None) -> Result
+solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None, estimate=True) -> Result
+    (info['error_estimate']: relative difference of the particle stress to one order higher;
+    order=None raises the order until it is below tol, default 1e-5)
 solve_fields(...) -> Solution (Result plus the mesh and the u, p fields)
 exact_errors(solution, eps, a, eta) -> dict of L2 errors against `fdm.exact`
 converged_paper_reference(...) -> Result of the Section 5 test on the converged mesh

@@ -404,8 +404,25 @@ def _post(scene, bm, order, st, y, res, used):
 
 
 
-def solve(scene, h_surface=None, h_far=None, order=2, inverse=None):
-    """Boundary-fitted reference solution of `scene` (fluid = outer rectangle minus the disks).
+#: default accuracy of `solve` without an explicit order: relative error estimate of the particle
+#: stress (measured on the paper test at h_surface = R/10: P2 2.7e-4, P3 2.3e-6, P4 < 2e-7)
+DEFAULT_TOL = 1e-5
+#: highest velocity order `solve` raises to when a `tol` is not met
+MAX_ORDER = 6
+
+
+def error_estimate(coarse, fine):
+    """Relative difference of two results (the particle stress if there are particles, else the
+    bulk stress): max |entry difference| / max |entry| of the finer one."""
+    a, b = ((coarse.particle_stress, fine.particle_stress) if len(fine.scene.particles)
+            else (coarse.bulk_stress, fine.bulk_stress))
+    scale = float(np.abs(b).max()) or 1.0
+    return float(np.abs(a - b).max() / scale)
+
+
+def solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None, estimate=True):
+    """Boundary-fitted reference solution of `scene` (fluid = outer rectangle minus the disks),
+    with an error estimate.
 
     Parameters
     ----------
@@ -417,22 +434,61 @@ def solve(scene, h_surface=None, h_far=None, order=2, inverse=None):
         Element size on the particle surfaces (default R_i / 10).
     h_far : float or None
         Element size far from the particles (default min(Lx, Ly) / 20).
-    order : int
+    order : int or None
         Velocity order k of the P_k-P_(k-1) Taylor-Hood pair (>= 2); also the geometry order.
+        None: adaptive, starting at 2 and raised until the error estimate is below `tol`
+        (default `DEFAULT_TOL`).
     inverse : str or None
         NGSolve direct solver ('pardiso', 'umfpack'); None tries pardiso then umfpack.
+    tol : float or None
+        Raise the order (from `order`, or 2) until the estimate is below `tol`, at most to
+        `MAX_ORDER`; the result is the highest order solved and ``info['tol_met']`` says
+        whether the estimate got below `tol`.
+    estimate : bool
+        With an explicit `order` and no `tol`: also solve order + 1 for the estimate (False:
+        skip it, ``info['error_estimate']`` is None; for callers with their own level study).
+
+    The error estimate (``info['error_estimate']``, `error_estimate`) is the relative difference
+    of the particle stress to one order higher on the same mesh (cheaper than one level finer:
+    ~2.2 times the unknowns instead of 4). In adaptive mode the returned result is the higher of
+    the last two orders, so the estimate bounds its error conservatively.
 
     Returns
     -------
     fdm.result.Result
         Stresses per Eqs. (21)-(22) and the conventions of `fdm.result`; ``rigid`` holds U, V,
-        omega; ``info`` the mesh data, the direct traction cross-check and <D> checks.
+        omega; ``info`` the mesh data, the error estimate, the direct traction cross-check and
+        <D> checks.
 
     Raises
     ------
     SceneError
-        Bad sizes, order < 2, a refused/unavailable solver, or a gmsh failure.
+        Bad sizes, order < 2, a bad tol, a refused/unavailable solver, or a gmsh failure.
     SolveError
         No direct solver works or the residual exceeds `RESIDUAL_TOL`.
     """
-    return solve_fields(scene, h_surface=h_surface, h_far=h_far, order=order, inverse=inverse).result
+    def one(k):
+        return solve_fields(scene, h_surface=h_surface, h_far=h_far, order=k, inverse=inverse).result
+
+    if tol is not None and not (isinstance(tol, (int, float)) and not isinstance(tol, bool) and 0 < tol < 1):
+        raise SceneError(f"tol must be a number in (0, 1), got {tol!r}")
+    if order is not None and tol is None:
+        res = one(_check_order(order))
+        if estimate:
+            res.info["error_estimate"] = error_estimate(res, one(res.info["order"] + 1))
+            res.info["error_estimate_of"] = f"P{res.info['order']} against P{res.info['order'] + 1}, same mesh"
+        else:
+            res.info["error_estimate"] = None
+        return res
+    tol = DEFAULT_TOL if tol is None else float(tol)
+    k = _check_order(order if order is not None else 2)
+    coarse, fine = one(k), one(k + 1)
+    est = error_estimate(coarse, fine)
+    while est > tol and fine.info["order"] < MAX_ORDER:
+        coarse, fine = fine, one(fine.info["order"] + 1)
+        est = error_estimate(coarse, fine)
+    fine.info.update({"error_estimate": est, "tol": tol, "tol_met": est <= tol,
+                      "error_estimate_of": f"P{fine.info['order']} bounded by its difference to P{coarse.info['order']}"})
+    if est > tol:
+        log.warning("bfm solve: error estimate %.2e above tol %.1e at the highest order P%d", est, tol, MAX_ORDER)
+    return fine

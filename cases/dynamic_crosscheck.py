@@ -58,7 +58,7 @@ def compare(centres, n_steps, grid=100, h_surface=R / 10, order=2):
     """Run both solvers; return a dict of trajectories, velocities, differences and costs."""
     solver = fdm.Solver(scene_of(State.initial(centres), grid))
     pf, vf, sf = trajectory(lambda s: solver.solve(s, keep_fields=False), centres, n_steps, grid)
-    pr, vr, sr = trajectory(lambda s: bfm_reference.solve(s, h_surface=h_surface, order=order), centres, n_steps, grid)
+    pr, vr, sr = trajectory(lambda s: bfm_reference.solve(s, h_surface=h_surface, order=order, estimate=False), centres, n_steps, grid)
     disp = np.linalg.norm(pr[-1] - pr[0], axis=1).max()
     dmax = np.linalg.norm(pf - pr, axis=2).max()
     sep_f = np.linalg.norm(pf[:, 0] - pf[:, 1], axis=1)
@@ -83,7 +83,7 @@ def step_cost(n, grid=100):
     solver.solve(sc, keep_fields=False)
     tf = time.perf_counter() - t0
     t0 = time.perf_counter()
-    ref = bfm_reference.solve(sc, h_surface=hs, order=2)
+    ref = bfm_reference.solve(sc, h_surface=hs, order=2, estimate=False)
     tr = time.perf_counter() - t0
     return tf, tr, ref.timings.get("mesh", float("nan"))
 

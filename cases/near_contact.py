@@ -62,7 +62,7 @@ def one(radius, grid, angle, g):
     if gap > 0:
         t0 = time.perf_counter()
         ref = bfm_reference.solve(scene(radius, grid, angle, gap), h_surface=radius / REF["divisor"],
-                                  order=REF["order"])
+                                  order=REF["order"], estimate=False)  # level checked by the P3/P4 gate
         row["ref"] = {**_kin(ref.rigid, angle), "pxx": float(ref.particle_stress[0, 0]),
                       "wall": time.perf_counter() - t0}
     from fdm.lubrication import Lubrication
@@ -107,7 +107,7 @@ def squeeze(radius, grid, g):
     h = 1.0 / grid
     sc = _moving_pair(radius, grid, g, (0.5, 0.0), 0.0)
     f_fdm = -float(fdm.solve(sc).fields["forces"][0, 0])
-    f_ref = -float(bfm_reference.solve(sc, h_surface=radius / REF["divisor"], order=REF["order"])
+    f_ref = -float(bfm_reference.solve(sc, h_surface=radius / REF["divisor"], order=REF["order"], estimate=False)
                    .info["particle_forces"][0][0])
     a_star = radius / 2
     cn = float(c_normal(g * h, a_star, C.PAPER["eta"]))
@@ -132,7 +132,7 @@ def tangential(radius, grid, g):
         rf = fdm.solve(sc)
         lam, pts, own = rf.fields["lam"], rf.fields["points"], rf.fields["owner"]
         rel = pts - sc.centres[own]
-        ref = bfm_reference.solve(sc, h_surface=radius / REF["divisor"], order=REF["order"])
+        ref = bfm_reference.solve(sc, h_surface=radius / REF["divisor"], order=REF["order"], estimate=False)
         if comp == "force":
             f_fdm, f_ref = -float(rf.fields["forces"][0, 1]), -float(ref.info["particle_forces"][0][1])
         else:

@@ -48,7 +48,7 @@ def bfm_timed(scene, order, div):
     import bfm_reference
 
     t0 = time.perf_counter()
-    res = bfm_reference.solve(scene, h_surface=R / div, h_far=10 * R / div, order=order)
+    res = bfm_reference.solve(scene, h_surface=R / div, h_far=10 * R / div, order=order, estimate=False)
     return res, time.perf_counter() - t0
 
 

@@ -148,7 +148,8 @@ def cmd_demo(args):
         pr = ref.particle_stress[0, 0]
         err = (res.bulk_stress[0, 0] - ref.bulk_stress[0, 0]) / pr
         print(f"boundary-fitted reference (NGSolve P4, {tr:.1f} s): bulk xx {ref.bulk_stress[0, 0]:.7f}, "
-              f"fluid xx {ref.fluid_stress[0, 0]:.7f}, particle xx {pr:.7f}")
+              f"fluid xx {ref.fluid_stress[0, 0]:.7f}, particle xx {pr:.7f} (estimated relative error "
+              f"{ref.info['error_estimate']:.1e}: difference to P5)")
         print(f"fdm bulk xx error relative to the particle contribution: {100 * err:+.2f}% "
               f"(fdm {res.timings['total']:.1f} s); see reports/nc_convergence.md for N_c and grids")
     print(f"wrote {path} and {os.path.join(args.out, 'paper_single.json')}")

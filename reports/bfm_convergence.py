@@ -46,7 +46,7 @@ def run_paper(levels):
     for order, divs in levels.items():
         for d in divs:
             hs = R / d
-            res = bfm_reference.solve(scene, h_surface=hs, h_far=FAR_OVER_SURFACE * hs, order=order)
+            res = bfm_reference.solve(scene, h_surface=hs, h_far=FAR_OVER_SURFACE * hs, order=order, estimate=False)
             rows.append((order, d, hs, res))
             print(f"P{order} R/{d}: ndof {res.info['ndof']}, particle_xx {res.particle_stress[0, 0]:.10f}, "
                   f"total {res.timings['total']:.2f}s", flush=True)

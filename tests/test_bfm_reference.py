@@ -319,7 +319,7 @@ def test_converged_paper_reference(paper):
     ref = bfm_reference.converged_paper_reference()
     np.testing.assert_allclose(ref.particle_stress, paper.particle_stress, atol=1e-5)
     R = 0.05
-    other = bfm_reference.solve(paper_single(), h_surface=R / 16, h_far=10 * R / 16, order=3)
+    other = bfm_reference.solve(paper_single(), h_surface=R / 16, h_far=10 * R / 16, order=3, estimate=False)
     assert abs(ref.particle_stress[0, 0] - other.particle_stress[0, 0]) < 2e-7 * abs(other.particle_stress[0, 0])
     assert ref.info["order"] == 4
 
@@ -327,3 +327,27 @@ def test_converged_paper_reference(paper):
 def test_scene_validation_still_applies():
     with pytest.raises(SceneError):
         Scene(domain=Box(), particles=(Particle(centre=(0.48, 0.0), radius=0.05),))
+
+
+# ------------------------------------------------------------------ error estimate and tol (issue 12)
+def test_error_estimate_matches_the_true_error(paper):
+    """P2 at R/10: its estimate (difference to P3 on the same mesh) against its true error
+    (against the converged P4 R/8 reference, another mesh and order): measured 2.67e-4 vs
+    2.70e-4."""
+    true = abs(paper.particle_stress[0, 0] / bfm_reference.converged_paper_reference().particle_stress[0, 0] - 1)
+    est = paper.info["error_estimate"]
+    assert 0.5 * true < est < 2.0 * true, (est, true)
+    assert bfm_reference.solve(paper_single(), order=2, estimate=False).info["error_estimate"] is None
+
+
+def test_default_meets_its_tolerance_on_the_paper_test():
+    """Default (adaptive, tol 1e-5): P2 -> P3 -> P4 on the paper test; the returned P4 result's
+    true error against the converged reference is below the tolerance as well."""
+    res = bfm_reference.solve(paper_single())
+    assert res.info["tol_met"] and res.info["error_estimate"] <= bfm_reference.solver.DEFAULT_TOL
+    ref = bfm_reference.converged_paper_reference().particle_stress[0, 0]
+    assert abs(res.particle_stress[0, 0] / ref - 1) < bfm_reference.solver.DEFAULT_TOL
+    assert res.info["order"] == 4   # measured: P2 vs P3 2.7e-4, P3 vs P4 2.4e-6
+    for bad in (0, -1e-3, 2.0, "small", True):
+        with pytest.raises(SceneError, match="tol"):
+            bfm_reference.solve(paper_single(), tol=bad)

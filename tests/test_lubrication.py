@@ -34,7 +34,7 @@ def _moving_pair(gap, v1, w1):
 def _reference(gap, v1, w1, order=3):
     """Reference solve of `_moving_pair` on h_surface = R/10 (cached: the thin-gap check and
     the squeeze asymptotics share the gap 0.0005 solve)."""
-    return bfm_reference.solve(_moving_pair(gap, v1, w1), h_surface=R / 10, order=order)
+    return bfm_reference.solve(_moving_pair(gap, v1, w1), h_surface=R / 10, order=order, estimate=False)
 
 
 def test_reference_resolves_a_thin_gap():
@@ -204,7 +204,7 @@ def test_far_apart_pairs_are_unchanged():
 def gate():
     """Free pair R = 0.05 at gap = h on 100x100 (the issue's acceptance test)."""
     d = R + 0.005
-    ref = bfm_reference.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100), h_surface=R / 10, order=3)
+    ref = bfm_reference.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100), h_surface=R / 10, order=3, estimate=False)
     off = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",)), keep_fields=False)
     on = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",), lubrication=True))
     vsep = [r.rigid[1, 0] - r.rigid[0, 0] for r in (ref, off, on)]
