@@ -79,3 +79,52 @@ def test_only_keeps_the_other_started_runs_in_the_results(tmp_path):
     assert merged[0] is only_a and merged[1]["ran_steps"] == 0 and merged[1]["steps"] == 2
     fresh = _sweep(tmp_path / "other", 2)
     assert [r["run"] for r in merge_results(fresh.runs, [run_point(fresh.runs[0][1], 1)])] == [n0]
+
+
+def _one_point(tmp_path, **sweep):
+    with open(BASE, "rb") as f:
+        base = tomllib.load(f)
+    d = {"sweep": {"name": "stop", "output": str(tmp_path / "runs"), "n_steps": 8, **sweep}, "case": base,
+         "points": [{"n_particles": 4, "radius": 0.08}]}
+    return sweep_from_dict(d)
+
+
+def test_early_stop_rule_stops_at_min_steps_only_when_the_se_is_small(tmp_path):
+    """Fig. 23 campaign rule: stop at >= min_steps once SE(eta_r) <= stop_se eta_r, checked every
+    chunk steps; a stopped run counts as finished and is not run again."""
+    import json
+
+    from fdm.production.sweep import finished, run_point, stopped
+
+    loose = _one_point(tmp_path / "a", min_steps=4, stop_se=0.5, chunk=2)      # any SE passes
+    (_, case), = loose.runs
+    r = run_point(case, loose.n_steps, loose.stop)
+    assert r["steps"] == 4 and r["stopped"] and finished(case, loose.n_steps)
+    rec = stopped(case)
+    assert rec["step"] == 4 and rec["eta_r_se"] <= 0.5 * rec["eta_r"]
+    with open(os.path.join(case["run"]["output"], "stopped.json")) as f:
+        assert json.load(f)["rule"]["min_steps"] == 4
+    assert run_point(case, loose.n_steps, loose.stop)["ran_steps"] == 0
+
+    strict = _one_point(tmp_path / "b", min_steps=4, stop_se=1e-12, chunk=2)   # never small enough
+    (_, case), = strict.runs
+    r = run_point(case, strict.n_steps, strict.stop)
+    assert r["steps"] == 8 and not r["stopped"] and stopped(case) is None
+    with pytest.raises(SceneError, match="needs both"):
+        _one_point(tmp_path / "c", min_steps=4)
+
+
+def test_case_point_reuses_a_run_folder_as_it_is(tmp_path):
+    """A `case = "file.toml"` point takes that case (its name and output folder), no overrides."""
+    with open(BASE, "rb") as f:
+        base = tomllib.load(f)
+    case_file = tmp_path / "mine.toml"
+    text = open(BASE).read().replace('output = "out/suspension_smoke"', f'output = "{tmp_path / "mine_out"}"')
+    case_file.write_text(text)
+    sw = sweep_from_dict({"sweep": {"name": "c", "output": str(tmp_path / "runs"), "n_steps": 2}, "case": base,
+                          "points": [{"case": str(case_file)}, {"n_particles": 4, "radius": 0.08}]})
+    (n0, c0), (n1, c1) = sw.runs
+    assert n0 == "suspension_smoke" and c0["run"]["output"] == str(tmp_path / "mine_out")
+    assert c1["run"]["output"] == os.path.join(str(tmp_path / "runs"), n1)
+    with pytest.raises(SceneError, match="takes no overrides"):
+        sweep_from_dict({"sweep": {"n_steps": 2}, "case": base, "points": [{"case": str(case_file), "dt": 0.01}]})
