@@ -1,0 +1,149 @@
+"""Concentrated dynamic cross-check (issue 12 item 3): 30 free disks R = 0.03 released in the
+unit box on 100x100, stepped with the same integrator (Euler then AB2, Eqs. 19-20) by fdm
+without and with the lubrication correction and by the boundary-fitted reference remeshed every
+step (it resolves the gaps, so its disks never overlap). It asks whether fdm's frequent
+overlaps (1985 of 2000 steps of suspension_150) are a discretisation artefact, and which fdm
+setting follows the reference.
+
+Parameters (a figure caption): unit box, eps = 0.5, eta = 1, 30 disks R = 0.03 at seeded random
+non-overlapping positions in |x| <= 0.25, |y| <= 0.42 (area fraction 0.20 there, 0.085 in the
+box; the compression along y brings them together), dt = 0.01 for 100 steps (strain 0.5, so no
+disk reaches a wall); fdm 100x100 with default N_c; reference P2-P1, h_surface = R/10.
+eta_r = (B_xx - B_yy) / (4 eta eps) of the whole box (bulk stress, Eq. 25 / Eq. 21).
+
+    .venv/bin/python -m cases.concentrated_crosscheck [--steps N]    (100 steps: ~30 min here)
+Writes reports/concentrated_crosscheck.md, .png and .npz (trajectories, for re-plotting).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+import bfm_reference
+import fdm
+from fdm.errors import SceneError
+from fdm.production.dynamics import State, advance, overlaps
+from fdm.scene import Box, Particle, Scene
+
+EPS, ETA, DT, R, N, SEED = 0.5, 1.0, 0.01, 0.03, 30, 2
+HALF0 = (0.25, 0.42)
+GRID, REF_DIV, REF_ORDER = 100, 10, 2
+CMD = ".venv/bin/python -m cases.concentrated_crosscheck"
+
+
+def centres():
+    return fdm.scenes.random_centres(N, R, HALF0, seed=SEED)
+
+
+def scene_of(state, lubrication=False):
+    parts = tuple(Particle(centre=tuple(c), radius=R, theta=float(th), free=True)
+                  for c, th in zip(state.centres, state.theta))
+    return Scene(domain=Box(nx=GRID, ny=GRID), particles=parts, eta=ETA, eps=EPS, allow_overlap=True,
+                 lubrication=lubrication)
+
+
+def run(name, solve, n_steps, lubrication=False):
+    """Trajectory of one solver: dict of positions (k+1, N, 2), eta_r (k,), overlaps, seconds."""
+    state = State.initial(centres())
+    pos, eta, nov, gap, sec = [state.centres.copy()], [], [], [], []
+    for k in range(n_steps):
+        n_o, g = overlaps(state.centres, np.full(N, R))
+        nov.append(n_o)
+        gap.append(g)
+        t0 = time.perf_counter()
+        try:
+            res = solve(scene_of(state, lubrication))
+        except SceneError as exc:   # e.g. a gap the reference cannot mesh: stop this trajectory, say so
+            print(f"{name}: stopped at step {k}: {exc}", file=sys.stderr, flush=True)
+            break
+        sec.append(time.perf_counter() - t0)
+        b = res.bulk_stress
+        eta.append((b[0, 0] - b[1, 1]) / (4 * ETA * EPS))
+        state = advance(state, res.rigid, DT)
+        pos.append(state.centres.copy())
+        print(f"{name}: step {k + 1}/{n_steps} eta_r {eta[-1]:.4f} overlaps {n_o} min gap {g:+.4f} "
+              f"{sec[-1]:.2f} s", file=sys.stderr, flush=True)
+    return {"pos": np.array(pos), "eta": np.array(eta), "n_overlap": np.array(nov[:len(eta)]),
+            "min_gap": np.array(gap[:len(eta)]), "sec": np.array(sec)}
+
+
+def compare(n_steps):
+    solver = fdm.Solver(scene_of(State.initial(centres())))
+    lub_solver = fdm.Solver(scene_of(State.initial(centres()), lubrication=True))
+    out = {"ref": run("reference", lambda s: bfm_reference.solve(s, h_surface=R / REF_DIV, order=REF_ORDER,
+                                                                  estimate=False), n_steps),
+           "fdm": run("fdm", lambda s: solver.solve(s, keep_fields=False), n_steps),
+           "fdm_lub": run("fdm + lubrication", lambda s: lub_solver.solve(s, keep_fields=False), n_steps,
+                          lubrication=True)}
+    return out
+
+
+def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    base = os.path.splitext(path)[0]
+    np.savez_compressed(base + ".npz", **{f"{k}_{q}": v[q] for k, v in out.items() for q in v})
+    ref = out["ref"]
+    k = min(len(v["eta"]) for v in out.values())
+    strain = EPS * DT * np.arange(k + 1)
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
+    rows = []
+    for key, label, st in (("fdm", "fdm (the paper's method)", "-"), ("fdm_lub", "fdm + lubrication", "--")):
+        d = np.linalg.norm(out[key]["pos"][:k + 1] - ref["pos"][:k + 1], axis=2)   # (k+1, N)
+        ax[0].plot(strain, d.max(axis=1) / R, st, label=f"{label}: max")
+        ax[0].plot(strain, np.median(d, axis=1) / R, st, lw=0.8, label=f"{label}: median")
+        rows.append((label, d))
+    ax[0].set(xlabel="strain", ylabel="|x_fdm - x_ref| / R", title="trajectory divergence", yscale="log")
+    ax[0].legend(fontsize=7)
+    for key, label in (("ref", "reference"), ("fdm", "fdm"), ("fdm_lub", "fdm + lubrication")):
+        ax[1].plot(strain[:-1], out[key]["eta"][:k], label=label)
+        ax[2].plot(strain[:-1], out[key]["min_gap"][:k] / (1.0 / GRID), label=label)
+    ax[1].set(xlabel="strain", ylabel="eta_r of the box", title="eta_r")
+    ax[2].axhline(0, color="k", lw=0.5)
+    ax[2].set(xlabel="strain", ylabel="min gap / h", title="closest pair (negative: overlap)")
+    for a in ax[1:]:
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(base + ".png", dpi=110)
+    plt.close(fig)
+    L = ["# Concentrated dynamic cross-check (issue 12 item 3)\n", f"Command: `{CMD} --steps {n_steps}`\n",
+         __doc__.split("\n\n")[1].replace("\n", " ") + "\n",
+         f"Steps compared: {k} (strain {EPS * DT * k:.2f}).\n",
+         "| solver | steps with an overlap | overlapping pairs per step (max) | deepest overlap / R | min gap / h "
+         "| eta_r mean +- std | eta_r vs reference | s / step |", "|---|---|---|---|---|---|---|---|"]
+    for key, label in (("ref", "reference (remeshed)"), ("fdm", "fdm"), ("fdm_lub", "fdm + lubrication")):
+        v = out[key]
+        e = v["eta"][:k]
+        L.append(f"| {label} | {int((v['n_overlap'][:k] > 0).sum())} | {v['n_overlap'][:k].mean():.2f} "
+                 f"({v['n_overlap'][:k].max()}) | {min(0.0, v['min_gap'][:k].min()) / R:.3f} | "
+                 f"{v['min_gap'][:k].min() * GRID:.3f} | {e.mean():.4f} +- {e.std():.4f} | "
+                 f"{100 * (e.mean() / ref['eta'][:k].mean() - 1):+.2f}% | {v['sec'].mean():.2f} |")
+    mid = k // 2
+    L += ["", f"| fdm setting | trajectory difference / R at the end: max / median | at strain {EPS * DT * mid:.2f}: "
+          "max / median |", "|---|---|---|"]
+    for label, d in rows:
+        L.append(f"| {label} | {d[-1].max() / R:.3f} / {np.median(d[-1]) / R:.3f} | "
+                 f"{d[mid].max() / R:.3f} / {np.median(d[mid]) / R:.3f} |")
+    L += ["", f"![divergence, eta_r, closest pair]({os.path.basename(base)}.png)"]
+    with open(path, "w") as f:
+        f.write("\n".join(L) + "\n")
+    return path
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=100)
+    args = ap.parse_args(argv)
+    out = compare(args.steps)
+    print("wrote", report(out, args.steps))
+
+
+if __name__ == "__main__":
+    main()
