@@ -187,13 +187,18 @@ class Dynamics:
     solver: object = None
     radii: np.ndarray = field(init=False)
 
-    def __post_init__(self):
-        if not self.dt > 0:
-            raise SceneError(f"time step dt must be positive, got {self.dt!r}")
-        if not self.scene.particles:
+    @staticmethod
+    def check(scene, dt):
+        """The cheap checks of a run (before any assembly): dt > 0, free particles."""
+        if not dt > 0:
+            raise SceneError(f"time step dt must be positive, got {dt!r}")
+        if not scene.particles:
             raise SceneError("a dynamics run needs particles")
-        if not self.scene.free.all():
+        if not scene.free.all():
             raise SceneError("a dynamics run needs free particles (free = true)")
+
+    def __post_init__(self):
+        self.check(self.scene, self.dt)
         self.radii = self.scene.radii
         self.scene = self.scene.replace(allow_overlap=True)
         if self.solver is None:

@@ -226,15 +226,18 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
     n_total = int(steps if steps is not None else o["n_steps"])
     if n_total < 0:
         raise SceneError(f"number of steps must be >= 0, got {n_total}")
-    dyn = Dynamics(case.scene, float(o["dt"]), max_draws=int(o["max_draws"]), backend=o["backend"],
-                   repulsion_range=float(o["repulsion_range"]), repulsion_stiffness=float(o["repulsion_stiffness"]),
-                   ordering=ordering)
+    Dynamics.check(case.scene, float(o["dt"]))
+
+    def dynamics():   # built after the run folder's checks: a refused start costs no assembly
+        return Dynamics(case.scene, float(o["dt"]), max_draws=int(o["max_draws"]), backend=o["backend"],
+                        repulsion_range=float(o["repulsion_range"]),
+                        repulsion_stiffness=float(o["repulsion_stiffness"]), ordering=ordering)
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as exc:
         raise SceneError(f"run folder {out!r} cannot be created ({exc.strerror or exc})") from None
     with RunLock(out):
-        return _run_locked(case, dyn, resume, overwrite, n_total, progress, on_step)
+        return _run_locked(case, dynamics, resume, overwrite, n_total, progress, on_step)
 
 
 def _case_text(case, physics):
@@ -282,11 +285,12 @@ def _start(case, resume, overwrite):
     return state, checkpoint.PositionLog(out, n)
 
 
-def _run_locked(case, dyn, resume, overwrite, n_total, progress, on_step):
+def _run_locked(case, dynamics, resume, overwrite, n_total, progress, on_step):
     o = case.run
     out = o["output"]
     ck, csv = os.path.join(out, "checkpoint.npz"), os.path.join(out, "series.csv")
     state, positions = _start(case, resume, overwrite)
+    dyn = dynamics()
     physics = checkpoint.physics_record(case.scene, o)
     record_case(out, _case_text(case, physics))
     meta = {"name": o["name"], "n_particles": len(case.scene.particles), "dt": dyn.dt, "case": case.path,
