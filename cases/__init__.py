@@ -16,10 +16,12 @@ import time
 #: report order of `fdm report`
 CASES = ("nc_convergence", "rotation_invariance", "stress_split", "local_fields", "exact_strain",
          "speed_vs_error", "hard_cases", "near_contact")
+#: cases of hours, run on their own (`fdm case NAME`, resumable), not by `fdm report`
+LONG = ("production_accuracy",)
 
 
 def load(name):
-    if name not in CASES:
+    if name not in CASES + LONG:
         raise KeyError(f"unknown case {name!r}; known: {', '.join(CASES)}")
     return importlib.import_module(f"{__name__}.{name}")
 
@@ -54,7 +56,7 @@ def _cmd_report(args):
 def add_commands(sub):
     """Register the case subcommands on the `fdm` CLI (argparse subparsers)."""
     p = sub.add_parser("case", help="run one validation case of Section 5 and write reports/<case>.md")
-    p.add_argument("name", choices=CASES)
+    p.add_argument("name", choices=CASES + LONG)
     p.add_argument("--quick", action="store_true", help="small sweep (the regression gates' size), to out/cases/")
     p.add_argument("--out", default=None, help="output folder (default reports/, or out/cases/ with --quick)")
     p.set_defaults(fn=_cmd_case)

@@ -220,3 +220,20 @@ def test_near_contact_quick(tmp_path, monkeypatch):
     assert data["calibration"] and 3.0 < data["calibration"][0]["beta"] < 7.0, data["calibration"]
     over = [r for r in data["rows"] if r["gap_h"] < 0]
     assert over and all(r["on"]["finite"] and r["on"]["residual"] < 1e-8 for r in over)
+
+
+def test_production_configuration_gate():
+    """Issue 12: fdm against the reference (P2 R/10) on one production configuration (the
+    20-disk dilute run's last checkpoint, Table 1 mesh, R = 0.03 on h = 0.01, N_c 19), computed
+    here. Measured: particle part of the deviatoric bulk stress +2.83% (the single disk at this
+    R/h and N_c is +2.0%, reports/nc_convergence.md), rigid velocities 0.04% median / 0.10% max;
+    the correction changes nothing at these gaps (all > 2 h)."""
+    from cases.production_accuracy import errors, run
+
+    d = run(quick=True)["configs"][0]
+    e = errors(d, ref="ref_P2")
+    off, lub = e["fdm_h_off"], e["fdm_h_lub"]
+    assert 0.015 < off["particle_dev"] < 0.04, off["particle_dev"]
+    assert abs(off["bulk_dev"]) < 2e-3
+    assert np.median(off["du"]) < 2e-3 and max(off["du"]) < 5e-3
+    assert abs(lub["particle_dev"] - off["particle_dev"]) < 1e-6

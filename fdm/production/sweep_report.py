@@ -59,7 +59,7 @@ def write_report(sweep, results, command=None):
     sysm = None
     if os.path.exists(SYSTEMATIC):
         with open(SYSTEMATIC) as f:
-            sysm = json.load(f).get("eta_r_relative_error")
+            sysm = json.load(f).get("particle_relative_error")
     groups = _groups(results)
     style = {150: ("o", "C0", "150 disks"), 225: ("s", "C1", "225 disks"), "dilute": ("^", "C2", "dilute (20-60 disks)")}
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
@@ -75,7 +75,7 @@ def write_report(sweep, results, command=None):
         if (~fin).any():
             ax.plot(phi[~fin], eta[~fin], m, color=c, mfc="none", alpha=0.45, label=f"{lab}, PARTIAL")
         if sysm is not None:
-            ax.errorbar(phi, eta, yerr=abs(sysm) * eta, fmt="none", ecolor="gray", capsize=6, lw=0.6)
+            ax.errorbar(phi, eta, yerr=abs(sysm) * (eta - 1), fmt="none", ecolor="gray", capsize=6, lw=0.6)
     allp = np.array([r["phi"] for r in results]) if results else np.array([0.3])
     x = np.linspace(0, max(0.05, float(np.nanmax(allp)) * 1.1), 200)
     ax.plot(x, 1 + 2 * x, "k--", lw=1, label="Einstein 2D: 1 + 2 phi")
@@ -109,7 +109,8 @@ def write_report(sweep, results, command=None):
           (f" Early stop: a run may end at >= {stop['min_steps']} steps once SE(eta_r) <= "
            f"{100 * stop['stop_se']:.1f}% of eta_r (column 'stopped')." if stop else ""), "",
           "Systematic error of the fixed grid: " +
-          (f"{100 * sysm:+.1f}% of eta_r (gray bars, from `{SYSTEMATIC}`)." if sysm is not None else
+          (f"{100 * sysm:+.1f}% of the particle contribution eta_r - 1 (gray bars, from `{SYSTEMATIC}`, "
+           "fdm against the reference on production configurations)." if sysm is not None else
            "not yet measured (the production-accuracy case, issue 12, will add it as gray bars); the "
            "single-disk particle stress at R = 0.03 on h = 0.01 is +1.3% (N_c 20) / +2.0% (N_c 19), "
            "reports/nc_convergence.md, and one 150-disk configuration is +1.5% against the reference."), "",

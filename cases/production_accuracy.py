@@ -1,0 +1,260 @@
+"""Validation where the production runs live (issue 12): configurations taken from the
+production runs (Table 1 mesh, R = 0.03 on h = 0.01, many gaps below h), solved by fdm at the
+production h and at h/2, without and with the lubrication correction, and by the
+boundary-fitted reference at P2 and P3 (h_surface = R/10; P3 is the reference, P2 - P3 its
+error estimate).
+
+Configurations (a figure caption): 4 from the continuation of suspension_150 (phi ~ 0.20,
+runs/suspension_150_positions), 5 from suspension_225 (phi ~ 0.30, its positions log), 3 from
+the dilute runs (phi 0.03-0.09, their checkpoints). Production runs overlap (fdm tolerates it,
+a boundary-fitted mesh cannot): overlapping or touching pairs are pushed apart along their line
+of centres to a gap of 0.1 h (`separate`, the number moved is reported). Quantities: the
+particle part of the deviatoric bulk stress (P_xx - P_yy)/2 and the deviatoric bulk stress of
+the whole domain (Eqs. 21-25; its relative error is that of a whole-domain eta_r), rigid
+velocity and omega errors per particle binned by the particle's smallest gap / h. Region-A
+(Eq. 28) stresses are not compared: the reference has no region integrals yet.
+
+Each configuration's result is kept in runs/production_accuracy/<name>.json, so the case
+resumes where it stopped (about 7 minutes per 150-disk configuration here).
+
+    .venv/bin/fdm case production_accuracy [--quick]
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import numpy as np
+
+from fdm.geometry import pair_gaps
+
+R, H = 0.03, 0.01
+MIN_GAP = 0.1 * H
+STORE = os.path.join("runs", "production_accuracy")
+BINS = ((0.0, 0.25), (0.25, 1.0), (1.0, 2.0), (2.0, np.inf))
+FINE = {"nxA": 200, "nyA": 200, "nxB": 50, "nyB": 50, "nxC": 14, "nyC": 14}
+REF_ORDERS = (2, 3)
+
+
+def sources():
+    """(name, centres, nc at production h) of the configurations, interleaved over phi so a
+    partial run covers all three concentrations."""
+    from fdm.production.checkpoint import load, load_positions
+
+    out = {"150": [], "225": [], "dilute": []}
+    p150 = load_positions("runs/suspension_150_positions")
+    for s in (2010, 2040, 2070, 2100):
+        k = int(np.flatnonzero(p150["steps"] == s)[0])
+        out["150"].append((f"s150_step{s}", p150["centres"][k].astype(float), 19))
+    p225 = load_positions("reports/suspension_225")
+    for s in (200, 300, 400, 500, 600):
+        hit = np.flatnonzero(p225["steps"] == s)
+        if hit.size:
+            out["225"].append((f"s225_step{s}", p225["centres"][int(hit[0])].astype(float), None))
+    for n in (60, 40, 20):
+        st, _ = load(f"runs/viscosity_curve/n_particles{n}_radius0.03/checkpoint.npz")
+        out["dilute"].append((f"n{n}_step{st.step}", st.centres.copy(), 19))
+    order = []
+    for k in range(max(len(v) for v in out.values())):
+        for g in ("150", "225", "dilute"):
+            if k < len(out[g]):
+                order.append(out[g][k])
+    return order
+
+
+def separate(centres, radius=R, min_gap=MIN_GAP, max_iter=200):
+    """Push pairs closer than `min_gap` apart along their line of centres (vectorised sweeps
+    over all such pairs); returns (new centres, number of particles moved)."""
+    c = np.array(centres, float)
+    r = np.full(len(c), radius)
+    moved = np.zeros(len(c), bool)
+    for _ in range(max_iter):
+        g = pair_gaps(c, r)
+        i, j = np.nonzero(np.triu(g < min_gap, 1))
+        if not i.size:
+            return c, int(moved.sum())
+        d = c[j] - c[i]
+        n = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+        push = 0.5 * (min_gap - g[i, j] + 1e-9)[:, None] * n
+        np.add.at(c, i, -push)
+        np.add.at(c, j, push)
+        moved[i] = moved[j] = True
+    raise RuntimeError(f"could not separate the disks to a gap of {min_gap} in {max_iter} sweeps")
+
+
+def scene(centres, nc=None, fine=False, lubrication=False, split=True):
+    from fdm.scene import Particle, Scene, ThreeLayer
+
+    dom = ThreeLayer(**FINE) if fine else ThreeLayer()
+    return Scene(domain=dom, particles=tuple(Particle(centre=tuple(x), radius=R, nc=nc, free=True) for x in centres),
+                 eps=0.5, eta=1.0, compute=("bulk", "split") if split else ("bulk",), allow_overlap=True,
+                 lubrication=lubrication)
+
+
+def _dev(s):
+    return 0.5 * float(s[0, 0] - s[1, 1])
+
+
+def _summary(res):
+    return {"particle_dev": _dev(res.particle_stress), "bulk_dev": _dev(res.bulk_stress),
+            "rigid": np.asarray(res.rigid).tolist(), "seconds": float(res.timings.get("total", 0.0))}
+
+
+def one(name, centres, nc, solvers, orders=REF_ORDERS, fine=True):
+    """All solves of one configuration (dict, JSON-ready)."""
+    import bfm_reference
+
+    c, moved = separate(centres)
+    out = {"name": name, "n": len(c), "moved": moved, "centres": c.tolist(), "nc": nc}
+    for o in orders:
+        t0 = time.perf_counter()
+        r = bfm_reference.solve(scene(c), h_surface=R / 10, order=o, estimate=False)
+        out[f"ref_P{o}"] = {**_summary(r), "seconds": time.perf_counter() - t0, "ndof": r.info["ndof"]}
+    for lev in (("h", "h/2") if fine else ("h",)):
+        for lub in (False, True):
+            sc = scene(c, nc=nc if lev == "h" else None, fine=lev == "h/2", lubrication=lub)
+            key = lev
+            if key not in solvers:
+                import fdm
+
+                solvers[key] = fdm.Solver(sc)
+            t0 = time.perf_counter()
+            r = solvers[key].solve(sc, keep_fields=False)
+            out[f"fdm_{lev}_{'lub' if lub else 'off'}"] = {**_summary(r), "seconds": time.perf_counter() - t0}
+    g = pair_gaps(c, np.full(len(c), R))
+    out["gap_over_h"] = (g.min(axis=1) / H).tolist()
+    return out
+
+
+def run(quick=False):
+    """Solve every configuration not yet in `STORE` (quick: the first dilute one, P2 only, fdm
+    at h only, not stored)."""
+    srcs = sources()
+    if quick:
+        name, c, nc = [s for s in srcs if s[0].startswith("n20")][0]
+        return {"configs": [one(name, c, nc, {}, orders=(2,), fine=False)], "quick": True}
+    os.makedirs(STORE, exist_ok=True)
+    solvers, done = {}, []
+    for name, c, nc in srcs:
+        path = os.path.join(STORE, f"{name}.json")
+        if not os.path.exists(path):
+            t0 = time.perf_counter()
+            d = one(name, c, nc, solvers)
+            with open(path + ".tmp", "w") as f:
+                json.dump(d, f)
+            os.replace(path + ".tmp", path)
+            print(f"production_accuracy: {name} in {time.perf_counter() - t0:.0f} s", flush=True)
+        with open(path) as f:
+            done.append(json.load(f))
+    return {"configs": done, "quick": False, "total": len(srcs)}
+
+
+def errors(d, ref="ref_P3"):
+    """Per-configuration errors against the reference `ref` (dict)."""
+    if ref not in d:
+        ref = "ref_P2"
+    rr = np.array(d[ref]["rigid"])
+    scale = np.abs(rr[:, :2]).max()
+    gaps = np.array(d["gap_over_h"])
+    out = {"ref": ref, "particle_dev": d[ref]["particle_dev"], "bulk_dev": d[ref]["bulk_dev"]}
+    if "ref_P2" in d and ref != "ref_P2":
+        out["ref_est"] = abs(d["ref_P2"]["particle_dev"] / d[ref]["particle_dev"] - 1)
+    for k in [k for k in d if k.startswith("fdm_")]:
+        f = d[k]
+        fr = np.array(f["rigid"])
+        du = np.hypot(*(fr[:, :2] - rr[:, :2]).T) / scale
+        dw = np.abs(fr[:, 2] - rr[:, 2])
+        out[k] = {"particle_dev": f["particle_dev"] / d[ref]["particle_dev"] - 1,
+                  "bulk_dev": f["bulk_dev"] / d[ref]["bulk_dev"] - 1,
+                  "du": du.tolist(), "dw": dw.tolist(),
+                  "bins": [{"n": int(m.sum()), "du_med": float(np.median(du[m])) if m.any() else float("nan"),
+                            "du_max": float(du[m].max()) if m.any() else float("nan"),
+                            "dw_med": float(np.median(dw[m])) if m.any() else float("nan"),
+                            "dw_max": float(dw[m].max()) if m.any() else float("nan")}
+                           for m in [(gaps >= lo) & (gaps < hi) for lo, hi in BINS]]}
+    return out
+
+
+def write(data, outdir, cmd, elapsed):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cfgs = data["configs"]
+    E = [errors(d) for d in cfgs]
+    keys = [k for k in E[0] if k.startswith("fdm_")] if E else []
+    png = os.path.join(outdir, "production_accuracy.png")
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
+    for k, m in zip(keys, "o^sv"):
+        g = np.concatenate([np.array(d["gap_over_h"]) for d in cfgs])
+        ax[0].loglog(np.maximum(g, 1e-2), np.maximum(np.concatenate([e[k]["du"] for e in E]), 1e-6), m, ms=2.5,
+                     alpha=0.6, label=k[4:])
+        ax[1].loglog(np.maximum(g, 1e-2), np.maximum(np.concatenate([e[k]["dw"] for e in E]), 1e-7), m, ms=2.5,
+                     alpha=0.6, label=k[4:])
+    ax[0].set(xlabel="smallest gap / h", ylabel="|U_fdm - U_ref| / max |U_ref|", title="rigid velocity error")
+    ax[1].set(xlabel="smallest gap / h", ylabel="|omega_fdm - omega_ref|", title="rotation rate error")
+    for a in ax:
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    total = data.get("total", len(cfgs))
+    L = ["# Production accuracy: fdm against the boundary-fitted reference on production configurations\n",
+         f"Command: `{cmd}` ({elapsed:.0f} s this call; finished configurations are read back from `{STORE}`)\n",
+         ("**PARTIAL**: " + f"{len(cfgs)} of {total} configurations done.\n") if len(cfgs) < total else
+         f"All {total} configurations done.\n",
+         __doc__.split("\n\n")[1].replace("\n", " ") + "\n",
+         "## Particle part of the deviatoric bulk stress, (fdm - ref) / ref\n",
+         "| configuration | disks | moved apart | ref (P_xx - P_yy)/2 | ref error estimate (P2 vs P3) | " +
+         " | ".join(k[4:] for k in keys) + " | bulk deviatoric, h off | bulk deviatoric, h lub |",
+         "|---|---|---|---|---|" + "---|" * len(keys) + "---|---|"]
+    for d, e in zip(cfgs, E):
+        L.append(f"| {d['name']} | {d['n']} | {d['moved']} | {e['particle_dev']:.5f} | {e.get('ref_est', float('nan')):.1e} | "
+                 + " | ".join(f"{100 * e[k]['particle_dev']:+.2f}%" for k in keys)
+                 + f" | {100 * e.get('fdm_h_off', {}).get('bulk_dev', np.nan):+.2f}% | "
+                   f"{100 * e.get('fdm_h_lub', {}).get('bulk_dev', np.nan):+.2f}% |")
+    agg = {}
+    if E:
+        L += ["", "| setting | particle part: mean | std | min | max | whole-domain bulk deviatoric (= eta_r): mean | std |",
+              "|---|---|---|---|---|---|---|"]
+        for k in keys:
+            p = np.array([e[k]["particle_dev"] for e in E])
+            b = np.array([e[k]["bulk_dev"] for e in E])
+            agg[k] = {"particle_mean": float(p.mean()), "particle_std": float(p.std()), "bulk_mean": float(b.mean()),
+                      "bulk_std": float(b.std())}
+            L.append(f"| {k[4:]} | {100 * p.mean():+.2f}% | {100 * p.std():.2f}% | {100 * p.min():+.2f}% | "
+                     f"{100 * p.max():+.2f}% | {100 * b.mean():+.2f}% | {100 * b.std():.2f}% |")
+        if "fdm_h/2_off" in keys:
+            ph = np.array([abs(e["fdm_h_off"]["particle_dev"]) for e in E])
+            p2 = np.array([abs(e["fdm_h/2_off"]["particle_dev"]) for e in E])
+            with np.errstate(divide="ignore"):
+                order = np.log2(ph / p2)
+            L += ["", f"Observed order in h of the particle part (h -> h/2, no correction): median "
+                  f"{np.median(order):.2f} (per configuration {', '.join(f'{o:.2f}' for o in order)})."]
+        L += ["", "## Rigid-velocity and omega errors by the particle's smallest gap\n",
+              "| setting | gap / h | particles | velocity error median / max | omega error median / max |",
+              "|---|---|---|---|---|"]
+        for k in keys:
+            for b, (lo, hi) in enumerate(BINS):
+                n = sum(e[k]["bins"][b]["n"] for e in E)
+                du = np.concatenate([np.array(e[k]["du"])[(np.array(d["gap_over_h"]) >= lo) & (np.array(d["gap_over_h"]) < hi)]
+                                     for d, e in zip(cfgs, E)])
+                dw = np.concatenate([np.array(e[k]["dw"])[(np.array(d["gap_over_h"]) >= lo) & (np.array(d["gap_over_h"]) < hi)]
+                                     for d, e in zip(cfgs, E)])
+                if n:
+                    L.append(f"| {k[4:]} | {lo:g}-{hi:g} | {n} | {100 * np.median(du):.2f}% / {100 * du.max():.2f}% | "
+                             f"{np.median(dw):.1e} / {dw.max():.1e} |")
+    L += ["", "![errors vs gap](production_accuracy.png)"]
+    with open(os.path.join(outdir, "production_accuracy.md"), "w") as f:
+        f.write("\n".join(L) + "\n")
+    if not data.get("quick") and "fdm_h_off" in agg:
+        with open(os.path.join(outdir, "production_accuracy.json"), "w") as f:
+            json.dump({"configurations": len(cfgs), "of": total, "settings": agg,
+                       "particle_relative_error": agg["fdm_h_off"]["particle_mean"],
+                       "particle_relative_error_std": agg["fdm_h_off"]["particle_std"],
+                       "note": "particle part of the deviatoric bulk stress at the production h, no correction, "
+                               "against the reference P3 R/10; the systematic error of eta_r is about this "
+                               "times (eta_r - 1), the particle contribution"}, f, indent=2)
+    return [png]
