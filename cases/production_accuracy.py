@@ -258,3 +258,33 @@ def write(data, outdir, cmd, elapsed):
                                "against the reference P3 R/10; the systematic error of eta_r is about this "
                                "times (eta_r - 1), the particle contribution"}, f, indent=2)
     return [png]
+
+
+def stored():
+    """The configurations already solved (read back from `STORE`), in the case's order."""
+    out = []
+    for name, _, _ in sources():
+        path = os.path.join(STORE, f"{name}.json")
+        if os.path.exists(path):
+            with open(path) as f:
+                out.append(json.load(f))
+    return {"configs": out, "quick": False, "total": len(sources())}
+
+
+def main(argv=None):
+    """`python -m cases.production_accuracy --report-only`: the report from the stored
+    configurations without solving (a partial run's report)."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--report-only", action="store_true")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    data = stored() if args.report_only else run()
+    cmd = ".venv/bin/python -m cases.production_accuracy --report-only" if args.report_only else \
+        ".venv/bin/fdm case production_accuracy"
+    print("wrote", write(data, "reports", cmd, time.perf_counter() - t0))
+
+
+if __name__ == "__main__":
+    main()
