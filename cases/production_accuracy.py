@@ -63,10 +63,13 @@ def sources():
     return order
 
 
-def separate(centres, radius=R, min_gap=MIN_GAP, max_iter=200):
+def separate(centres, radius=R, min_gap=MIN_GAP, max_iter=200, half=(0.75, 0.75)):
     """Push pairs closer than `min_gap` apart along their line of centres (vectorised sweeps
-    over all such pairs); returns (new centres, number of particles moved)."""
-    c = np.array(centres, float)
+    over all such pairs), keeping every disk inside the A+B square `half` (the positions logs are
+    float32: a disk tangent to a side can sit an ulp outside); returns (new centres, number of
+    particles moved)."""
+    lim = np.asarray(half, float) - radius
+    c = np.clip(np.array(centres, float), -lim, lim)
     r = np.full(len(c), radius)
     moved = np.zeros(len(c), bool)
     for _ in range(max_iter):
@@ -79,6 +82,7 @@ def separate(centres, radius=R, min_gap=MIN_GAP, max_iter=200):
         push = 0.5 * (min_gap - g[i, j] + 1e-9)[:, None] * n
         np.add.at(c, i, -push)
         np.add.at(c, j, push)
+        c = np.clip(c, -lim, lim)
         moved[i] = moved[j] = True
     raise RuntimeError(f"could not separate the disks to a gap of {min_gap} in {max_iter} sweeps")
 
@@ -106,7 +110,8 @@ def one(name, centres, nc, solvers, orders=REF_ORDERS, fine=True):
     import bfm_reference
 
     c, moved = separate(centres)
-    out = {"name": name, "n": len(c), "moved": moved, "centres": c.tolist(), "nc": nc}
+    out = {"name": name, "n": len(c), "moved": moved, "max_shift_over_h": float(np.abs(c - centres).max() / H),
+           "centres": c.tolist(), "nc": nc}
     for o in orders:
         t0 = time.perf_counter()
         r = bfm_reference.solve(scene(c), h_surface=R / 10, order=o, estimate=False)
@@ -207,11 +212,11 @@ def write(data, outdir, cmd, elapsed):
          f"All {total} configurations done.\n",
          __doc__.split("\n\n")[1].replace("\n", " ") + "\n",
          "## Particle part of the deviatoric bulk stress, (fdm - ref) / ref\n",
-         "| configuration | disks | moved apart | ref (P_xx - P_yy)/2 | ref error estimate (P2 vs P3) | " +
+         "| configuration | disks | moved apart (largest shift / h) | ref (P_xx - P_yy)/2 | ref error estimate (P2 vs P3) | " +
          " | ".join(k[4:] for k in keys) + " | bulk deviatoric, h off | bulk deviatoric, h lub |",
          "|---|---|---|---|---|" + "---|" * len(keys) + "---|---|"]
     for d, e in zip(cfgs, E):
-        L.append(f"| {d['name']} | {d['n']} | {d['moved']} | {e['particle_dev']:.5f} | {e.get('ref_est', float('nan')):.1e} | "
+        L.append(f"| {d['name']} | {d['n']} | {d['moved']} ({d.get('max_shift_over_h', 0.0):.2f}) | {e['particle_dev']:.5f} | {e.get('ref_est', float('nan')):.1e} | "
                  + " | ".join(f"{100 * e[k]['particle_dev']:+.2f}%" for k in keys)
                  + f" | {100 * e.get('fdm_h_off', {}).get('bulk_dev', np.nan):+.2f}% | "
                    f"{100 * e.get('fdm_h_lub', {}).get('bulk_dev', np.nan):+.2f}% |")
