@@ -237,3 +237,18 @@ def test_production_configuration_gate():
     assert abs(off["bulk_dev"]) < 2e-3
     assert np.median(off["du"]) < 2e-3 and max(off["du"]) < 5e-3
     assert abs(lub["particle_dev"] - off["particle_dev"]) < 1e-6
+
+
+def test_separate_pushes_overlaps_apart_inside_the_region():
+    """Overlapping production pairs are pushed apart along their line of centres to the minimum
+    gap, staying inside A+B; separated disks are not touched."""
+    from cases.production_accuracy import MIN_GAP, R, separate
+    from fdm.geometry import pair_gaps
+
+    c = np.array([[0.0, 0.0], [0.05, 0.0], [0.0, 0.055], [0.4, 0.4], [0.0, 0.72 + 1e-8]])
+    s, moved = separate(c)
+    g = pair_gaps(s, np.full(len(s), R))
+    assert g.min() >= MIN_GAP - 1e-12 and moved == 3
+    assert np.array_equal(s[3], c[3]) and abs(s[4, 1]) <= 0.75 - R
+    # the pushed pair 0-1 moved apart along x only, symmetrically
+    assert abs(s[0, 1] - c[0, 1]) < 0.02 and s[1, 0] - s[0, 0] >= 2 * R + MIN_GAP - 1e-12
