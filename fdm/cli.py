@@ -178,7 +178,7 @@ def main(argv=None):
     p.set_defaults(fn=cmd_matrix)
     p = sub.add_parser("backends", help="list linear solver backends")
     p.set_defaults(fn=cmd_backends)
-    # subcommands owned by other modules: `fdm run` (fdm/run.py), `fdm case` / `fdm report` (cases/)
+    # subcommands owned by other modules: `fdm run` (fdm/production/run.py), `fdm case` / `fdm report` (cases/)
     from .production.run import add_commands as add_run_commands
 
     add_run_commands(sub)
