@@ -236,7 +236,7 @@ class Scene:
         Elongation rate of the imposed flow u = eps x, v = -eps y on the outer boundary (Eq. 5).
     boundary_velocity : callable or None
         Arbitrary Dirichlet data g(x, y) -> (u, v) on the outer boundary (vectorised); None
-        means Eq. (5). Must be hashable (the fixed blocks are cached per boundary data).
+        means Eq. (5). Must be hashable (`fdm.Solver` and the one-shot `fdm.solve` key the fixed blocks by it).
     pressure_corner : str
         Outer corner where p = 0 ('bottom-left' as the paper, 'bottom-right', 'top-left',
         'top-right').
