@@ -216,13 +216,14 @@ def write(data, outdir, cmd, elapsed):
          " | ".join(k[4:] for k in keys) + " | bulk deviatoric, h off | bulk deviatoric, h lub |",
          "|---|---|---|---|---|" + "---|" * len(keys) + "---|---|"]
     for d, e in zip(cfgs, E):
-        L.append(f"| {d['name']} | {d['n']} | {d['moved']} ({d.get('max_shift_over_h', 0.0):.2f}) | {e['particle_dev']:.5f} | {e.get('ref_est', float('nan')):.1e} | "
+        L.append(f"| {d['name']} | {d['n']} | {d['moved']} ({d.get('max_shift_over_h', 0.0):.2f}) | "
+                 f"{e['particle_dev']:.5f} | {e.get('ref_est', float('nan')):.1e} | "
                  + " | ".join(f"{100 * e[k]['particle_dev']:+.2f}%" for k in keys)
                  + f" | {100 * e.get('fdm_h_off', {}).get('bulk_dev', np.nan):+.2f}% | "
                    f"{100 * e.get('fdm_h_lub', {}).get('bulk_dev', np.nan):+.2f}% |")
     agg = {}
     if E:
-        L += ["", "| setting | particle part: mean | std | min | max | whole-domain bulk deviatoric (= eta_r): mean | std |",
+        L += ["", "| setting | particle part: mean | std | min | max | whole-domain bulk deviatoric (a whole-domain eta_r): mean | std |",
               "|---|---|---|---|---|---|---|"]
         for k in keys:
             p = np.array([e[k]["particle_dev"] for e in E])
