@@ -128,3 +128,33 @@ def test_case_point_reuses_a_run_folder_as_it_is(tmp_path):
     assert c1["run"]["output"] == os.path.join(str(tmp_path / "runs"), n1)
     with pytest.raises(SceneError, match="takes no overrides"):
         sweep_from_dict({"sweep": {"n_steps": 2}, "case": base, "points": [{"case": str(case_file), "dt": 0.01}]})
+
+
+def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp_path):
+    """Krieger-Dougherty and exponential fits on synthetic points of known parameters; the
+    225-vs-150 verdict and PARTIAL marking of the report."""
+    from types import SimpleNamespace
+
+    from fdm.production import sweep_report as SR
+
+    phi = np.array([0.08, 0.13, 0.19, 0.26, 0.33])
+    se = np.full(phi.size, 0.005)
+    p, dp = SR.fit(phi, SR.kd(phi, 0.62), se, SR.kd)
+    assert abs(p - 0.62) < 1e-4 and dp < 0.05
+    b, db = SR.fit(phi, SR.expo(phi, 7.0), se, SR.expo)
+    assert abs(b - 7.0) < 1e-3
+
+    def row(n, ph, steps):
+        return {"run": f"n{n}_phi{ph}", "n_particles": n, "radius": 0.03, "nc": 20, "steps": steps, "stopped": False,
+                "discarded": 10, "phi": ph, "phi_se": 0.001, "eta_r": float(SR.kd(ph, 0.62)), "eta_r_se": 0.005,
+                "eps_eff": 0.49, "eps_eff_se": 0.001, "sdiff": 3.0, "d_h": 0.1, "d_v": 0.09,
+                "overlaps_per_step": 1.0, "s_per_step": 2.0}
+    results = [row(150, x, 2000) for x in phi[:4]] + [row(225, 0.3, 2000), row(225, 0.2, 500), row(20, 0.03, 2000)]
+    sw = SimpleNamespace(report=str(tmp_path / "vc.md"), n_steps=2000, target_steps=2000, name="t", stop=None)
+    SR.write_report(sw, results)
+    text = (tmp_path / "vc.md").read_text()
+    assert "**PARTIAL**: n225_phi0.2 (500/2000 steps)" in text
+    import re
+
+    assert re.search(r"n225_phi0.3: .*difference / SE = [+-]0\.0\b", text)   # on the 150-disk curve
+    assert (tmp_path / "vc.png").exists()
