@@ -17,7 +17,7 @@ import time
 CASES = ("nc_convergence", "rotation_invariance", "stress_split", "local_fields", "exact_strain",
          "speed_vs_error", "hard_cases", "near_contact")
 #: cases of hours, run on their own (`fdm case NAME`, resumable), not by `fdm report`
-LONG = ("production_accuracy",)
+LONG = ("production_accuracy", "near_contact_table")
 
 
 def load(name):

@@ -34,6 +34,14 @@ TANGENTIAL_GAPS = (2.0, 1.0, 0.5, 0.25)   # prescribed shear / rotation on 100x1
 QUICK = {"radii": (0.05,), "grids": (100,), "angles": (0.0,), "gaps": (4.0, 1.0), "overlaps": (-0.25,),
          "calibration": (1.0,), "tangential": ()}
 REF = {"order": 3, "divisor": 10}
+#: the issue-15 targets: |error| of the relative velocity over gaps 4 h - 0.1 h, per R/h
+TARGETS = {3.0: 0.05, 5.0: 0.05, 10.0: 0.05, 1.5: 0.10}
+
+
+def SETTINGS(Lubrication):
+    """The fdm settings compared: the paper's method, the three correction models."""
+    return (("off", False), ("on", True), ("series", Lubrication(model="series")),
+            ("table", Lubrication(model="table")))
 
 
 def scene(radius, grid, angle, gap, lubrication=False):
@@ -67,7 +75,7 @@ def one(radius, grid, angle, g):
                       "wall": time.perf_counter() - t0}
     from fdm.lubrication import Lubrication
 
-    for key, lub in (("off", False), ("on", True), ("series", Lubrication(model="series"))):
+    for key, lub in SETTINGS(Lubrication):
         t0 = time.perf_counter()
         res = fdm.solve(scene(radius, grid, angle, gap, lubrication=lub), keep_fields=False)
         wall = time.perf_counter() - t0
@@ -161,9 +169,32 @@ def run(quick=False):
                     if "ref" in r:
                         key, what = ("err_t", "across") if angle == 45.0 else ("err_n", "along")
                         print(f"near_contact: R {radius} {grid}x{grid} {angle:g} deg gap {g:g} h: error of U2-U1 "
-                              f"{what} off {C.pct(r['off'][key])}, on {C.pct(r['on'][key])}, series {C.pct(r['series'][key])}",
+                              f"{what} off {C.pct(r['off'][key])}, on {C.pct(r['on'][key])}, series "
+                              f"{C.pct(r['series'][key])}, table {C.pct(r['table'][key])}",
                               flush=True)
     return {"rows": rows, "calibration": calib, "tangential": tang}
+
+
+def summary(rows):
+    """Worst |error| of U2-U1 (along at 0 and 90 degrees, across at 45) over the gaps, per
+    (R/h, angle) and setting, against the issue-15 target of that R/h."""
+    out = []
+    for r_h in sorted({r["radius"] * r["grid"] for r in rows}):
+        for angle in ANGLES:
+            sel = [r for r in rows if abs(r["radius"] * r["grid"] - r_h) < 1e-9 and r["angle"] == angle]
+            if not sel:
+                continue
+            key = "err_t" if angle == 45.0 else "err_n"
+            worst = {k: max(abs(r[k][key]) for r in sel) for k in ("off", "on", "series", "table")}
+            target = TARGETS.get(round(r_h, 6))
+            if target is not None and angle == 45.0:
+                target = 0.10
+            ok = "-" if target is None else ("yes" if worst["table"] <= target else "no")
+            out.append((f"{r_h:g}", f"{sel[0]['radius']} on {sel[0]['grid']}x{sel[0]['grid']}", f"{angle:g}",
+                        "along" if key == "err_n" else "across", *(f"{100 * worst[k]:.1f}%" for k in worst),
+                        "-" if target is None else f"{100 * target:g}%", ok))
+    return C.md_table(["R/h", "R on grid", "angle", "U2-U1", "off", "on (cutoff)", "series", "table", "target",
+                       "table meets it"], out)
 
 
 def gate_row(data, radius=0.05, grid=100, angle=0.0, gap_h=1.0):
@@ -197,8 +228,8 @@ def write(data, outdir, cmd, elapsed):
                 ax.plot(gh, [100 * r["off"][key] for r in sel], "--o", color=f"C{k}", mfc="none",
                         label=f"{grid}x{grid} off")
                 ax.plot(gh, [100 * r["on"][key] for r in sel], "-s", color=f"C{k}", label=f"{grid}x{grid} on")
-                ax.plot(gh, [100 * r["series"][key] for r in sel], ":^", color=f"C{k}", ms=4,
-                        label=f"{grid}x{grid} series")
+                ax.plot(gh, [100 * r["table"][key] for r in sel], "-.D", color=f"C{k}", ms=4,
+                        label=f"{grid}x{grid} table")
             ax.axhspan(-5, 5, color="0.9")
             ax.axhline(0, color="k", lw=0.8)
             ax.set_xscale("log")
@@ -216,7 +247,13 @@ def write(data, outdir, cmd, elapsed):
             f"`fdm.lubrication.cutoff_gap` with beta = {lub.grid_resistance:g}: {cuts}; cap at "
             f"gap {lub.min_gap} a*, tangential modes {'on' if lub.tangential else 'off'}. Reference: bfm "
             f"P{REF['order']}, h_surface = R/{REF['divisor']}, gap refined to gap/2. 'off' = the paper's method; "
-            "'series' = `Lubrication(model='series')` (same beta, range 8 h).",
+            "'series' = `Lubrication(model='series')` (same beta, range 8 h); 'table' = "
+            "`Lubrication(model='table')` (issue 15: analytic minus the grid-resolved squeeze resistance "
+            "of `fdm/data/near_contact_table.json`, plus the missing drive; the table is measured on "
+            "100x100 over four grid alignments, two of which, 0 and 45 degrees with the pair centred on "
+            "a node, are the 100x100 rows below: the 50x50 and 200x200 rows test its transfer in R/h).",
+            "### Worst error over gaps 4 h - 0.1 h (the issue-15 targets)",
+            summary(rows),
             "Errors of the relative velocity are divided by |U2 - U1| of the reference (so the 45-degree "
             "pair, which the strain shears rather than separates, is measured across the line of centres), "
             "rotation errors by eps, the particle-stress error by the reference particle xx. The grey band "
@@ -250,10 +287,12 @@ def write(data, outdir, cmd, elapsed):
             body.append(f"### R = {radius}, line of centres at {angle:g} degrees")
             body.append(C.md_table(
                 ["grid", "gap/h", "ref U2-U1 along", "ref across", "along off", "along on", "along series",
+                 "along table", "across table",
                  "across off", "across on", "omega off", "omega on", "particle xx off", "particle xx on",
                  "lub. part xx", "fdm on [s]"],
                 [(f"{r['grid']}", f"{r['gap_h']:g}", f"{r['ref']['vn']:.5f}", C.sci(r["ref"]["vt"]),
                   C.pct(r["off"]["err_n"]), C.pct(r["on"]["err_n"]), C.pct(r["series"]["err_n"]),
+                  C.pct(r["table"]["err_n"]), C.pct(r["table"]["err_t"]),
                   C.pct(r["off"]["err_t"]),
                   C.pct(r["on"]["err_t"]), C.sci(r["off"]["err_w"]), C.sci(r["on"]["err_w"]),
                   C.pct(r["off"]["err_p"]), C.pct(r["on"]["err_p"]),

@@ -116,20 +116,39 @@ def one(name, centres, nc, solvers, orders=REF_ORDERS, fine=True):
         t0 = time.perf_counter()
         r = bfm_reference.solve(scene(c), h_surface=R / 10, order=o, estimate=False)
         out[f"ref_P{o}"] = {**_summary(r), "seconds": time.perf_counter() - t0, "ndof": r.info["ndof"]}
-    for lev in (("h", "h/2") if fine else ("h",)):
-        for lub in (False, True):
-            sc = scene(c, nc=nc if lev == "h" else None, fine=lev == "h/2", lubrication=lub)
-            key = lev
-            if key not in solvers:
-                import fdm
-
-                solvers[key] = fdm.Solver(sc)
-            t0 = time.perf_counter()
-            r = solvers[key].solve(sc, keep_fields=False)
-            out[f"fdm_{lev}_{'lub' if lub else 'off'}"] = {**_summary(r), "seconds": time.perf_counter() - t0}
+    for lev, name_, lub in [s_ for s_ in SETTINGS if fine or s_[0] == "h"]:
+        out[f"fdm_{lev}_{name_}"] = fdm_solve(c, nc, lev, lub, solvers)
     g = pair_gaps(c, np.full(len(c), R))
     out["gap_over_h"] = (g.min(axis=1) / H).tolist()
     return out
+
+
+def fdm_solve(c, nc, lev, lub, solvers):
+    """One fdm solve of a configuration at level 'h' or 'h/2' with correction `lub` (a
+    Lubrication, a bool, or a function making one: the table is read only when it is used)."""
+    if callable(lub):
+        lub = lub()
+    sc = scene(c, nc=nc if lev == "h" else None, fine=lev == "h/2", lubrication=lub)
+    if lev not in solvers:
+        import fdm
+
+        solvers[lev] = fdm.Solver(sc)
+    t0 = time.perf_counter()
+    r = solvers[lev].solve(sc, keep_fields=False)
+    return {**_summary(r), "seconds": time.perf_counter() - t0}
+
+
+def _table():
+    from fdm.lubrication import Lubrication
+
+    return Lubrication(model="table")
+
+
+#: (level, name, lubrication) of the fdm solves per configuration: 'lub' is the default cut-off
+#: correction, 'table' the measured-grid-resistance model of issue 15 (added later: configurations
+#: stored without it get it on the next run)
+SETTINGS = (("h", "off", False), ("h", "lub", True), ("h/2", "off", False), ("h/2", "lub", True),
+            ("h", "table", _table))
 
 
 def run(quick=False):
@@ -151,7 +170,19 @@ def run(quick=False):
             os.replace(path + ".tmp", path)
             print(f"production_accuracy: {name} in {time.perf_counter() - t0:.0f} s", flush=True)
         with open(path) as f:
-            done.append(json.load(f))
+            d = json.load(f)
+        missing = [s_ for s_ in SETTINGS if f"fdm_{s_[0]}_{s_[1]}" not in d]
+        if missing:
+            t0 = time.perf_counter()
+            c_ = np.array(d["centres"])
+            for lev, name_, lub in missing:
+                d[f"fdm_{lev}_{name_}"] = fdm_solve(c_, nc, lev, lub, solvers)
+            with open(path + ".tmp", "w") as f:
+                json.dump(d, f)
+            os.replace(path + ".tmp", path)
+            print(f"production_accuracy: {name} + {', '.join(f'{a}_{b}' for a, b, _ in missing)} in "
+                  f"{time.perf_counter() - t0:.0f} s", flush=True)
+        done.append(d)
     return {"configs": done, "quick": False, "total": len(srcs)}
 
 

@@ -23,11 +23,12 @@ A scene file reads like a figure caption::
     allow_overlap = false
     [lubrication]       # optional near-contact correction (fdm.lubrication); absent = off
     enabled = true
-    model = "cutoff"    # or "series" (fdm.lubrication.Lubrication)
+    model = "cutoff"    # or "series", "table" (fdm.lubrication.Lubrication)
     cutoff = 2.0        # optional, in element sizes h (default: fdm.lubrication.cutoff_gap)
     grid_resistance = 5.0   # beta of the default cut-off rule
     min_gap = 0.01      # cap, in reduced radii a*
     tangential = false  # shear/rotation modes (off by default, see fdm.lubrication)
+    drive = true        # model "table": add the drive the grid misses (needs the flow of Eq. 5)
 
 Every key is type-checked (`fdm.validate`): booleans must be TOML booleans, integers integers,
 numbers finite; unknown keys are refused, and so is a file without a [domain], [[particles]] or
@@ -51,8 +52,8 @@ _DOMAIN["box"].update(n="int>0", L="float>0")
 _PARTICLE = {"centre": "vec2", "radius": "float>0", "nc": "int>0", "theta": "float", "free": "bool",
              "velocity": "vec2", "omega": "float"}
 _RANDOM = {"n_particles": "int>=0", "radius": "float>0", "seed": "int>=0", "free": "bool", "nc": "int>0"}
-_LUBRICATION = {"enabled": "bool", "model": ("cutoff", "series"), "cutoff": "float>0", "grid_resistance": "float>0",
-                "min_gap": "float>0", "tangential": "bool"}
+_LUBRICATION = {"enabled": "bool", "model": ("cutoff", "series", "table"), "cutoff": "float>0",
+                "grid_resistance": "float>0", "min_gap": "float>0", "tangential": "bool", "drive": "bool"}
 _TOP = ("domain", "fluid", "flow", "particles", "random", "compute", "lubrication")
 
 

@@ -46,6 +46,24 @@ Model 'series' (`Lubrication(model='series')`) replaces c(delta) - c(delta_c) of
 B(delta) - B(delta_far) with B = c_n^2 / (c_n + beta eta 2 a* / h): the grid's own squeeze
 resistance modelled as the analytic one in series with its ceiling (see `Lubrication`).
 
+Model 'table' (`Lubrication(model='table')`, issue 15) subtracts what the grid resolves as
+measured instead of a constant: G(gap/h, R/h), the grid-resolved squeeze resistance of a pair
+(c_n - (F_ref - F_fdm) of a prescribed squeeze against the boundary-fitted reference), is read
+from the package table `fdm/data/near_contact_table.json` (made by `cases/near_contact_table.py`,
+mean over four grid alignments), and the squeeze correction is c_n(gap) - G eta 2 a* / h, zero
+beyond the table's largest gap and tapered smoothly to zero over its last interval. Optionally
+(`drive=True`, the default) it also adds the driving force the grid misses on a close pair in
+the imposed elongation, T(gap/h, R/h) eta R (n . E . n) along the line of centres (T from held
+pairs in the same table; E the imposed rate of Eq. 5: in a suspension the local rate differs).
+Because the grid's own resistance at sub-element gaps depends on where the nodes and ring points
+fall (up to a factor 4 between alignments of one pair at 0.1 h), the 'table' model also retracts
+the collocation points from close neighbours (`fdm.rigid_ring.retract_points`, band width
+`GridTable.retract` h): the grid then resolves every gap below that width like one of about that
+width, the same within a few per cent in any alignment, and the table (measured with the same
+retraction) restores the squeeze, shear (Delta) and roll (S) resistance the rings no longer
+give: c - G for each, G the tabulated grid part. Below the smallest tabulated gap the entries
+are held; R/h outside the table is refused when the scene is built.
+
 Overlap and contact: delta_eff = max(delta, delta_min) with delta_min = `Lubrication.min_gap`
 times a*, so the correction is capped at its value at delta_min (documented cap; the solve stays
 well-posed because R is bounded and semi-definite). Pairs with one fixed particle contribute
@@ -59,7 +77,9 @@ computes it separately, (1/A) sum over pairs r_ij F_ij, reported as ``result.lub
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+import os
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
@@ -72,6 +92,11 @@ from .geometry import pair_gaps
 GRID_RESISTANCE = 5.0
 #: default range (in h) of the 'series' model
 SERIES_RANGE = 8.0
+#: the grid's measured near-contact resistance (model 'table'; cases/near_contact_table.py)
+TABLE_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "near_contact_table.json")
+MODELS = ("cutoff", "series", "table", "grid")
+#: default band width (in h) of the ring retraction of models 'table' and 'grid'
+RETRACT = 3.0
 
 
 @dataclass(frozen=True)
@@ -87,7 +112,7 @@ class Lubrication:
 
     Parameters
     ----------
-    model : {'cutoff', 'series'}
+    model : {'cutoff', 'series', 'table', 'grid'}
         'cutoff' (default, the form the issue asks for): c_n(gap) - c_n(delta_c), zero above
         delta_c. 'series': the grid's resolved squeeze resistance is modelled as the analytic one
         in series with its ceiling G = beta eta 2 a* / h, so the correction is
@@ -95,7 +120,10 @@ class Lubrication:
         value at ``cutoff`` (default 8 h) so that it still vanishes continuously. Measured in
         `reports/near_contact.md`: 'series' has the smaller worst case on fine grids (it also
         corrects 1.5-4 h, where the grid is already under-resolved on 200x200) but is uniformly
-        3-15% too slow, 'cutoff' is within 5% at gap = h and +-25% elsewhere.
+        3-15% too slow, 'cutoff' is within 5% at gap = h and +-25% elsewhere. 'table': analytic
+        minus the grid-resolved squeeze resistance as measured (`GridTable`, module docstring),
+        on rings retracted from close neighbours (`fdm.rigid_ring.retract_points`). 'grid': the
+        retracted rings alone, no added force (what the table is measured on).
     cutoff : float or None
         Cut-off gap in units of the local element size h (the correction is zero for gaps
         >= cutoff * h). None (default): the rule of `cutoff_gap` ('cutoff'), 8 ('series').
@@ -108,6 +136,12 @@ class Lubrication:
         (prescribed motion, `reports/near_contact.md`), the grid already has the full tangential
         resistance at 2 h and too much below h (+38% force at 0.25 h), so adding the analytic one
         double-counts it; the squeeze mode is the one the grid misses.
+    drive : bool
+        Model 'table' only: also add the driving force the grid misses on a close pair in the
+        imposed elongation (needs the flow of Eq. 5, not a custom boundary velocity).
+    retract : float or None
+        Models 'table' and 'grid': band width w (in h) of the ring retraction. None: the width
+        the table was measured with ('table'), `RETRACT` ('grid').
     """
 
     model: str = "cutoff"
@@ -115,19 +149,106 @@ class Lubrication:
     grid_resistance: float = GRID_RESISTANCE
     min_gap: float = 0.01
     tangential: bool = False
+    drive: bool = True
+    retract: Optional[float] = None
+
+    @property
+    def ring_retraction(self):
+        """Band width (in h) of the ring retraction, or None (the paper's rings)."""
+        if self.model == "table":
+            return GridTable.load().retract if self.retract is None else float(self.retract)
+        if self.model == "grid":
+            return RETRACT if self.retract is None else float(self.retract)
+        return None
 
     def __post_init__(self):
-        if self.model not in ("cutoff", "series"):
-            raise SceneError(f"lubrication model must be 'cutoff' or 'series', got {self.model!r}")
-        for name in ("cutoff", "grid_resistance", "min_gap"):
+        if self.model not in MODELS:
+            raise SceneError(f"lubrication model must be one of {MODELS}, got {self.model!r}")
+        for name in ("cutoff", "grid_resistance", "min_gap", "retract"):
             v = getattr(self, name)
-            if v is None and name == "cutoff":
+            if v is None and name in ("cutoff", "retract"):
                 continue
             if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
                     or not np.isfinite(v) or v <= 0:
                 raise SceneError(f"lubrication {name} must be a finite positive number, got {v!r}")
-        if not isinstance(self.tangential, (bool, np.bool_)):
-            raise SceneError(f"lubrication tangential must be true or false, got {self.tangential!r}")
+        for name in ("tangential", "drive"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise SceneError(f"lubrication {name} must be true or false, got {getattr(self, name)!r}")
+
+
+class GridTable:
+    """The measured grid resistance of `TABLE_PATH` on its (R/h, gap/h) grid, interpolated
+    bilinearly in (R/h, log gap/h). Below the smallest tabulated gap every entry is held (with
+    the rings retracted the grid sees any gap below the band width as one of about that width,
+    so what it resolves no longer changes: reports/near_contact_table.md); beyond the largest
+    the correction is zero, reached smoothly over the last gap interval."""
+
+    _loaded = None
+    KEYS = ("G", "T", "Gs", "Gr")
+
+    def __init__(self, path=TABLE_PATH):
+        with open(path) as fh:
+            d = json.load(fh)
+        self.r_over_h = np.asarray(d["r_over_h"], float)
+        self.gap_over_h = np.asarray(d["gap_over_h"], float)
+        self.values = {k: np.asarray(d[k], float) for k in self.KEYS}
+        self.retract = float(d["retract"])
+        if not all(np.all(np.isfinite(v)) for v in self.values.values()):
+            raise SceneError(f"{path}: the near-contact table has missing entries; regenerate it with "
+                             f"{d.get('command', 'fdm case near_contact_table')}")
+
+    @classmethod
+    def load(cls):
+        if cls._loaded is None:
+            cls._loaded = cls()
+        return cls._loaded
+
+    @property
+    def max_gap(self):
+        return float(self.gap_over_h[-1])
+
+    def check(self, r_over_h, what="a particle"):
+        r_over_h = np.asarray(r_over_h, float)
+        lo, hi = self.r_over_h[0], self.r_over_h[-1]
+        bad = (r_over_h < lo - 1e-9) | (r_over_h > hi + 1e-9)
+        if np.any(bad):
+            raise SceneError(f"Lubrication(model='table') is tabulated for R/h in [{lo:g}, {hi:g}]; {what} "
+                             f"has R/h = {float(r_over_h[bad].ravel()[0]):.3g} (use model 'cutoff' "
+                             "or extend the table: fdm case near_contact_table)")
+
+    def __call__(self, r_over_h, gap_over_h):
+        """({key: value} for G [eta 2 a* / h], T [eta R eps], Gs, Gr [eta], and the taper weight w
+        (1 inside the table, smooth to 0 over its last gap interval)."""
+        r, x = np.asarray(r_over_h, float), np.asarray(gap_over_h, float)
+        self.check(r)
+        i = np.clip(np.searchsorted(self.r_over_h, r) - 1, 0, self.r_over_h.size - 2)
+        fr = np.clip((r - self.r_over_h[i]) / (self.r_over_h[i + 1] - self.r_over_h[i]), 0.0, 1.0)
+        lx = np.log(self.gap_over_h)
+        lxc = np.log(np.clip(x, self.gap_over_h[0], self.gap_over_h[-1]))
+        j = np.clip(np.searchsorted(lx, lxc) - 1, 0, lx.size - 2)
+        fx = (lxc - lx[j]) / (lx[j + 1] - lx[j])
+        out = {k: (1 - fr) * ((1 - fx) * B[i, j] + fx * B[i, j + 1]) + fr * ((1 - fx) * B[i + 1, j] + fx * B[i + 1, j + 1])
+               for k, B in self.values.items()}
+        t = np.clip((x - self.gap_over_h[-2]) / (self.gap_over_h[-1] - self.gap_over_h[-2]), 0.0, 1.0)
+        out["w"] = 1.0 - t * t * (3.0 - 2.0 * t)
+        return out
+
+
+def check_scene(scene):
+    """Refuse a scene the 'table' model cannot serve (called when the Scene is built)."""
+    lub = scene.lubrication
+    if lub is None or lub.model != "table" or not scene.particles:
+        return
+    tab = GridTable.load()
+    if lub.retract is not None and abs(lub.retract - tab.retract) > 1e-12:
+        raise SceneError(f"Lubrication(model='table', retract={lub.retract!r}): the table was measured with "
+                         f"retract = {tab.retract:g} h; regenerate it (fdm case near_contact_table) to change it")
+    r = scene.radii
+    h = np.array([scene.domain.h_at(*c) for c in scene.centres])
+    tab.check(r / h, "a particle")
+    if lub.drive and scene.boundary_velocity is not None:
+        raise SceneError("Lubrication(model='table', drive=True) adds the drive of the imposed elongation "
+                         "(Eq. 5); with a custom boundary_velocity set drive=False")
 
 
 def cutoff_gap(lub, a_star, h):
@@ -146,6 +267,8 @@ def cutoff_gap(lub, a_star, h):
         return lub.cutoff * np.asarray(h, float)
     if lub.model == "series":
         return SERIES_RANGE * np.asarray(h, float)
+    if lub.model == "table":
+        return GridTable.load().max_gap * np.asarray(h, float)
     two_a = 2.0 * np.asarray(a_star, float)
     return two_a * (1.5 * np.pi * np.asarray(h, float) / (lub.grid_resistance * two_a)) ** (2.0 / 3.0)
 
@@ -168,6 +291,7 @@ class PairCorrection:
     j: np.ndarray          # (m,) second particle
     gap: np.ndarray        # (m,) surface gap (negative = overlap)
     blocks: np.ndarray     # (m, 6, 6) over (U_i, V_i, omega_i, U_j, V_j, omega_j)
+    drive: Optional[np.ndarray] = None   # (m, 6) force/torque added on (i, j), model 'table'
 
     @property
     def n_pairs(self):
@@ -179,7 +303,7 @@ def pairs(scene):
     lub = scene.lubrication
     n = len(scene.particles)
     empty = PairCorrection(np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros((0, 6, 6)))
-    if lub is None or n < 2:
+    if lub is None or n < 2 or lub.model == "grid":
         return empty
     c, r, free = scene.centres, scene.radii, scene.free
     gap = pair_gaps(c, r)
@@ -203,29 +327,46 @@ def pairs(scene):
     tv = np.stack([-nv[:, 1], nv[:, 0]], axis=1)
     g_eff = np.maximum(g, lub.min_gap * a_star)
     eta = scene.eta
-    if lub.model == "series":
-        ceiling = lub.grid_resistance * eta * 2.0 * a_star / h
-
-        def squeeze(gap):
-            c = c_normal(gap, a_star, eta)
-            return c * c / (c + ceiling)
-    else:
-        def squeeze(gap):
-            return c_normal(gap, a_star, eta)
-    cn = np.maximum(squeeze(g_eff) - squeeze(dc_), 0.0)
     m = iu.size
     z = np.zeros(m)
     dn = np.stack([nv[:, 0], nv[:, 1], z, -nv[:, 0], -nv[:, 1], z], axis=1)
+    drive = None
+    ct_d = ct_s = None
+    if lub.model == "table":
+        # analytic minus what this grid resolves, as measured (GridTable); r_eff = R for equal disks
+        r_eff = 2.0 * a_star
+        tab = GridTable.load()(r_eff / h, g_eff / h)
+        w = tab["w"]
+        cn = np.maximum(c_normal(g_eff, a_star, eta) - tab["G"] * eta * r_eff / h, 0.0) * w
+        ct = c_tangential(g_eff, a_star, eta)
+        ct_d = np.maximum(ct - tab["Gs"] * eta, 0.0) * w       # the retracted rings lose these too
+        ct_s = np.maximum(ct - tab["Gr"] * eta, 0.0) * w
+        if lub.drive:
+            f = tab["T"] * eta * r_eff * scene.eps * (nv[:, 0] ** 2 - nv[:, 1] ** 2) * w   # n . E . n of Eq. 5
+            drive = -f[:, None] * dn      # pulls the pair apart along n when n . E . n > 0
+    else:
+        if lub.model == "series":
+            ceiling = lub.grid_resistance * eta * 2.0 * a_star / h
+
+            def squeeze(gap):
+                c = c_normal(gap, a_star, eta)
+                return c * c / (c + ceiling)
+        else:
+            def squeeze(gap):
+                return c_normal(gap, a_star, eta)
+        cn = np.maximum(squeeze(g_eff) - squeeze(dc_), 0.0)
     blocks = cn[:, None, None] * dn[:, :, None] * dn[:, None, :]
-    if lub.tangential:
-        ct = np.maximum(c_tangential(g_eff, a_star, eta) - c_tangential(dc_, a_star, eta), 0.0)
+    if lub.tangential and ct_d is None:
+        ct_d = ct_s = np.maximum(c_tangential(g_eff, a_star, eta) - c_tangential(dc_, a_star, eta), 0.0)
+    if ct_d is not None:
         k = (a1 - a2) / (a1 + a2)
         # lever arms to the common gap point (d1 + d2 = centre distance): exact rigid-motion invariance
         d1, d2 = a1 * (1.0 + g / (a1 + a2)), a2 * (1.0 + g / (a1 + a2))
         dD = np.stack([-tv[:, 0], -tv[:, 1], -d1, tv[:, 0], tv[:, 1], -d2], axis=1)
         dS = np.stack([k * tv[:, 0], k * tv[:, 1], d1, -k * tv[:, 0], -k * tv[:, 1], -d2], axis=1)
-        blocks += ct[:, None, None] * (dD[:, :, None] * dD[:, None, :] + dS[:, :, None] * dS[:, None, :])
-    return PairCorrection(i=iu, j=ju, gap=g, blocks=blocks)
+        blocks += (ct_d[:, None, None] * dD[:, :, None] * dD[:, None, :]
+                   + ct_s[:, None, None] * dS[:, :, None] * dS[:, None, :])
+    return PairCorrection(i=iu, j=ju, gap=g, blocks=blocks, drive=drive)
 
 
 def rigid_block(scene, pc):
@@ -236,7 +377,7 @@ def rigid_block(scene, pc):
     (rows, cols, vals), rhs
         COO triplets of the upper triangle of R over the 3 n_free rigid unknowns (0-based within
         that block), and the right-hand side -R_fc q_c from the prescribed velocity of fixed
-        partners (3 n_free,).
+        partners plus the drive of model 'table' (3 n_free,).
     """
     free = scene.free
     n_free = int(free.sum())
@@ -253,6 +394,8 @@ def rigid_block(scene, pc):
     qloc = np.concatenate([q[pc.i], q[pc.j]], axis=1)
     qloc[idx >= 0] = 0.0                                  # only prescribed (fixed) velocities
     fixed_rhs = -np.einsum("mab,mb->ma", pc.blocks, qloc)  # (m, 6)
+    if pc.drive is not None:
+        fixed_rhs = fixed_rhs + pc.drive
     ok = idx >= 0
     np.add.at(rhs, idx[ok], fixed_rhs[ok])
     rr = np.broadcast_to(idx[:, :, None], pc.blocks.shape)
@@ -262,9 +405,10 @@ def rigid_block(scene, pc):
 
 
 def _pair_wrench(pc, rigid):
-    """Force and torque -R q of each pair on its two particles, (m, 6)."""
+    """Force and torque -R q (+ the drive of model 'table') of each pair on its two particles, (m, 6)."""
     q = np.concatenate([rigid[pc.i], rigid[pc.j]], axis=1)
-    return -np.einsum("mab,mb->ma", pc.blocks, q)
+    f = -np.einsum("mab,mb->ma", pc.blocks, q)
+    return f if pc.drive is None else f + pc.drive
 
 
 def pair_forces(scene, pc, rigid):

@@ -30,7 +30,7 @@ class Ring:
     offsets: np.ndarray
 
 
-def ring(scene, drop_covered=False, min_keep=3):
+def ring(scene, drop_covered=False, min_keep=3, retract=None):
     """Collocation points of every particle of `scene` (vectorised over points).
 
     Parameters
@@ -45,12 +45,17 @@ def ring(scene, drop_covered=False, min_keep=3):
         would keep fewer than `min_keep` points keeps all of them (its rigid unknowns need
         rows). Without overlaps the result is the same as with False.
     min_keep : int
+    retract : float or None
+        Band width w in element sizes h (`retract_points`; the near-contact model 'table' of
+        `fdm.lubrication`); None (default, the paper's ring) leaves the points on the circles.
 
     Returns
     -------
     Ring
     """
     rg = _ring_all(scene)
+    if retract is not None and len(scene.particles) > 1:
+        rg = retract_points(scene, rg, retract)
     if not drop_covered or len(scene.particles) < 2:
         return rg
     keep = ~covered(scene, rg)
@@ -62,6 +67,52 @@ def ring(scene, drop_covered=False, min_keep=3):
     owner = rg.owner[keep]
     offsets = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=n))])
     return Ring(points=rg.points[keep], owner=owner, offsets=offsets)
+
+
+def retract_points(scene, rg, width, r_min=0.5):
+    """Move every point of particle i that lies closer than w = `width` h to the surface of a
+    neighbour j radially inwards, to where its distance from that surface is w (at most to
+    `r_min` R_i); the fictitious fluid inside a disk moves rigidly, so an interior point is as
+    valid a rigid constraint as one on the circle (issue 15; not in the paper).
+
+    Why: in a gap narrower than an element the grid's own squeeze resistance depends on where
+    the nodes and the ring points fall (up to a factor 4 at 0.1 h between alignments of the same
+    pair, reports/near_contact_table.md); with the points kept w apart it sees every gap below w
+    as a gap of about w, resolved to within a few per cent whatever the alignment, and
+    `fdm.lubrication` adds the rest as a measured function of gap and R/h. The move is continuous
+    in the positions (zero where the distance reaches w), so the dynamics stay smooth."""
+    c, r = scene.centres, scene.radii
+    g = pair_gaps(c, r)
+    cand = g < width * scene.domain.h_max
+    if not cand.any():
+        return rg
+    i, j = np.nonzero(cand)                                  # ordered pairs, both directions
+    mid = 0.5 * (c[i] + c[j])
+    w = width * np.array([scene.domain.h_at(*m) for m in mid])
+    near = g[i, j] < w
+    i, j, w = i[near], j[near], w[near]
+    if not i.size:
+        return rg
+    counts = rg.offsets[i + 1] - rg.offsets[i]
+    first = np.repeat(rg.offsets[i] - (np.cumsum(counts) - counts), counts)
+    k = np.arange(counts.sum()) + first                      # point index of each (pair, point)
+    pi, pj, pw = np.repeat(i, counts), np.repeat(j, counts), np.repeat(w, counts)
+    rel = rg.points[k] - c[pi]
+    rad = np.hypot(rel[:, 0], rel[:, 1])
+    e = rel / rad[:, None]
+    D = c[pj] - c[pi]
+    ed = np.einsum("ij,ij->i", e, D)
+    disc = ed * ed - np.einsum("ij,ij->i", D, D) + (r[pj] + pw) ** 2
+    hit = (ed > 0) & (disc > 0)
+    # the ray X_i + s e enters the band |x - X_j| < R_j + w at s = ed - sqrt(disc)
+    s_in = np.where(hit, ed - np.sqrt(np.where(hit, disc, 0.0)), np.inf)
+    target = np.full(rg.points.shape[0], np.inf)
+    np.minimum.at(target, k, np.maximum(s_in, r_min * r[pi]))
+    moved = np.isfinite(target)
+    rel_all = rg.points - c[rg.owner]
+    rad_all = np.hypot(rel_all[:, 0], rel_all[:, 1])
+    scale = np.where(moved, np.minimum(1.0, target / rad_all), 1.0)
+    return Ring(points=c[rg.owner] + rel_all * scale[:, None], owner=rg.owner, offsets=rg.offsets)
 
 
 def covered(scene, rg):

@@ -304,6 +304,9 @@ class Scene:
         object.__setattr__(self, "lubrication", lub)
         check_size(self.domain)
         self._check_particles()
+        from .lubrication import check_scene
+
+        check_scene(self)
 
     # ------------------------------------------------------------------ validation
     def _check_particles(self):

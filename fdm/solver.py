@@ -102,7 +102,8 @@ class Solver:
         self.check(scene)
         t0 = time.perf_counter()
         drop = scene.allow_overlap if drop_covered is None else bool(drop_covered)
-        rg = ring(scene, drop_covered=drop)
+        lub_ = scene.lubrication
+        rg = ring(scene, drop_covered=drop, retract=None if lub_ is None else lub_.ring_retraction)
         t1 = time.perf_counter()
         pc = lubrication.pairs(scene)
         sysm = build_system(self.fixed, scene, rg, lubrication.rigid_block(scene, pc))

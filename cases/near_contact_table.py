@@ -1,0 +1,210 @@
+"""The grid's own near-contact resistance, tabulated (issue 15; the paper has no lubrication):
+two equal disks in the paper's box (L = 1, eta = 1) on a 100x100 grid, radius R = (R/h) h for
+R/h = 1.5-10, at surface gaps 0.1 h to 4 h, in four grid alignments (line of centres at 0, 30
+and 60 degrees, the pair's midpoint on a node or shifted by a fraction of h), fdm with the rings
+retracted from the neighbour by RETRACT h (`Lubrication(model='grid')`,
+`fdm.rigid_ring.retract_points`) against the boundary-fitted reference (P3, h_surface = R/10,
+the gap refined to gap/2). Four modes, each giving what the grid resolves or misses:
+
+- squeeze: closing speed 1, quiescent box: G = c_n(gap) - (F_ref - F_fdm) in units eta 2 a*/h
+  (c_n of `fdm.lubrication.c_normal`);
+- drive: both disks held in the imposed elongation (eps = 0.5): the missing normal force
+  T = (F_ref - F_fdm) / (eta R eps cos 2 alpha), alpha the angle of the line of centres;
+- shear: U_t = +-0.5 along the tangent (surface-speed difference 1): Gs = c_t - (F_ref - F_fdm)
+  in units of eta (c_t of `fdm.lubrication.c_tangential`, the 'Delta' mode);
+- roll: counter-rotation omega = +-1 (the 'S' mode): Gr = c_t - (T_ref - T_fdm) / (2 a d_1) in
+  units of eta.
+
+Forces are antisymmetric pair combinations ((F_2 - F_1) / 2, which drops the drag a pair off the
+stagnation point feels). The reference is solved at 0 degrees with the midpoint at the origin
+and used for every alignment (rotation invariance; the walls change it by < 0.5%, measured at
+4 h). The mean over the alignments is written to the package table
+`fdm/data/near_contact_table.json` read by `Lubrication(model='table')`; the spread (max - min)
+is kept beside it: the part of the grid's resistance no (gap, R/h) table can hold.
+
+    .venv/bin/fdm case near_contact_table      (about 30 min on 2 cores; resumes per R/h)
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import numpy as np
+
+from . import _common as C
+
+TITLE = "The grid's own near-contact resistance (the table of Lubrication(model='table'))"
+GRID = 100
+R_OVER_H = (1.5, 2.0, 3.0, 4.0, 5.0, 10.0)
+GAPS = (0.1, 0.2, 0.35, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0)     # in h
+#: (angle of the line of centres [deg], midpoint offset [h])
+ALIGNMENTS = ((0.0, (0.0, 0.0)), (0.0, (0.37, 0.21)), (30.0, (0.19, 0.43)), (60.0, (0.41, 0.07)))
+MODES = ("squeeze", "drive", "shear", "roll")
+QUICK = {"r_over_h": (3.0,), "gaps": (1.0, 0.25), "alignments": ALIGNMENTS[:2]}
+REF = {"order": 3, "divisor": 10}
+#: band width (in h) of the ring retraction the table is measured with (fdm.rigid_ring.retract_points)
+RETRACT = 3.0
+STORE = os.path.join("runs", "near_contact_table")
+TABLE = os.path.join(C.REPO, "fdm", "data", "near_contact_table.json")
+
+
+def pair(radius, g, angle, offset, mode, grid_rings=True):
+    """The two disks at gap g h in one of `MODES` (see the module docstring)."""
+    from fdm.lubrication import Lubrication
+    from fdm.scene import Box, Particle, Scene
+
+    h = 1.0 / GRID
+    n = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
+    t = np.array([-n[1], n[0]])
+    d = radius + 0.5 * g * h
+    m = np.asarray(offset, float) * h
+    v, w1, w2, eps = {"squeeze": (0.5 * n, 0.0, 0.0, 0.0), "drive": (0.0 * n, 0.0, 0.0, C.PAPER["eps"]),
+                      "shear": (0.5 * t, 0.0, 0.0, 0.0), "roll": (0.0 * n, 1.0, -1.0, 0.0)}[mode]
+    sc = Scene(domain=Box(nx=GRID, ny=GRID), eps=eps, eta=C.PAPER["eta"],
+               lubrication=Lubrication(model="grid", retract=RETRACT) if grid_rings else None,
+               particles=(Particle(centre=tuple(m - d * n), radius=radius, velocity=tuple(v), omega=w1),
+                          Particle(centre=tuple(m + d * n), radius=radius, velocity=tuple(-v), omega=w2)))
+    return sc, n, t
+
+
+def _measure(mode, forces, torques, n, t):
+    """The pair's resisting force (squeeze, shear), pulling-apart force (drive) or resisting
+    torque (roll), as antisymmetric combinations of the two disks."""
+    f = np.asarray(forces, float)[:2, :2]
+    if mode in ("squeeze", "drive"):
+        return 0.5 * float((f[1] - f[0]) @ n)
+    if mode == "shear":
+        return 0.5 * float((f[1] - f[0]) @ t)
+    return -0.5 * float(torques[0] - torques[1])
+
+
+def _fdm_torques(res):
+    lam, pts, own = res.fields["lam"], res.fields["points"], res.fields["owner"]
+    rel = pts - res.scene.centres[own]
+    return np.bincount(own, weights=rel[:, 0] * lam[:, 1] - rel[:, 1] * lam[:, 0], minlength=2)
+
+
+def row(r_h, g, alignments):
+    """fdm and reference measures of one (R/h, gap) in every alignment and mode."""
+    import bfm_reference
+    import fdm
+    from fdm.lubrication import c_normal, c_tangential
+
+    radius = r_h / GRID
+    h = 1.0 / GRID
+    a_star, eta = radius / 2, C.PAPER["eta"]
+    cn = float(c_normal(g * h, a_star, eta))
+    ct = float(c_tangential(g * h, a_star, eta))
+    d1 = radius * (1.0 + g * h / (2 * radius))
+    out = {"r_over_h": r_h, "gap_h": g, "c_n": cn, "c_t": ct, **{m: [] for m in MODES}}
+    for mode in MODES:
+        sc0, n0, t0_ = pair(radius, g, 0.0, (0.0, 0.0), mode, grid_rings=False)
+        ref = bfm_reference.solve(sc0, h_surface=radius / REF["divisor"], order=REF["order"], estimate=False)
+        f_ref = _measure(mode, ref.info["particle_forces"], np.ravel(ref.info["particle_torques"]), n0, t0_)
+        for angle, offset in alignments:
+            c2 = np.cos(np.radians(2 * angle))
+            sc, n, t = pair(radius, g, angle, offset, mode)
+            t0 = time.perf_counter()
+            res = fdm.solve(sc)
+            f_fdm = _measure(mode, res.fields["forces"], _fdm_torques(res), n, t)
+            t_fdm = time.perf_counter() - t0
+            ref_here = f_ref * c2 if mode == "drive" else f_ref
+            value = {"squeeze": lambda: (cn - (ref_here - f_fdm)) * h / (eta * 2 * a_star),
+                     "drive": lambda: (ref_here - f_fdm) / (eta * radius * C.PAPER["eps"] * c2),
+                     "shear": lambda: (ct - (ref_here - f_fdm)) / eta,
+                     "roll": lambda: (ct - (ref_here - f_fdm) / (2 * d1 * d1)) / eta}[mode]()
+            out[mode].append({"angle": angle, "offset": list(offset), "f_fdm": f_fdm, "f_ref": ref_here,
+                              "value": value, "fdm_s": t_fdm})
+    return out
+
+
+def run(quick=False):
+    cfg = QUICK if quick else {"r_over_h": R_OVER_H, "gaps": GAPS, "alignments": ALIGNMENTS}
+    store = os.path.join(C.QUICK_OUT, "near_contact_table") if quick else STORE
+    os.makedirs(store, exist_ok=True)
+    rows = []
+    for r_h in cfg["r_over_h"]:
+        path = os.path.join(store, f"r_over_h{r_h:g}.json")
+        if os.path.exists(path) and not quick:
+            with open(path) as fh:
+                part = json.load(fh)
+        else:
+            t0 = time.perf_counter()
+            part = [row(r_h, g, cfg["alignments"]) for g in cfg["gaps"]]
+            with open(path + ".tmp", "w") as fh:
+                json.dump(part, fh)
+            os.replace(path + ".tmp", path)
+            print(f"near_contact_table: R/h {r_h:g} done in {time.perf_counter() - t0:.0f} s", flush=True)
+        rows += part
+    return {"rows": rows, "r_over_h": list(cfg["r_over_h"]), "gaps": list(cfg["gaps"]), "quick": quick}
+
+
+#: table key of each mode
+KEYS = {"squeeze": "G", "drive": "T", "shear": "Gs", "roll": "Gr"}
+
+
+def table(data):
+    """The package table: mean and spread over the alignments of each mode's measure on the
+    (R/h, gap/h) grid."""
+    nr, ng = len(data["r_over_h"]), len(data["gaps"])
+    out = {}
+    for mode, key in KEYS.items():
+        m, sp = np.full((nr, ng), np.nan), np.full((nr, ng), np.nan)
+        for r in data["rows"]:
+            i, j = data["r_over_h"].index(r["r_over_h"]), data["gaps"].index(r["gap_h"])
+            v = np.array([a["value"] for a in r[mode]])
+            m[i, j], sp[i, j] = v.mean(), v.max() - v.min()
+        out[key], out[key + "_spread"] = m.tolist(), sp.tolist()
+    return {"about": "grid-resolved near-contact resistance of fdm (Q2-Q1, default N_c, rings retracted by "
+                     f"{RETRACT:g} h) on a uniform grid, from cases/near_contact_table.py: G = c_n - (F_ref - F_fdm) "
+                     "of a squeezed pair in units of eta 2 a* / h; T = (F_ref - F_fdm) / (eta R eps cos 2 alpha) of a "
+                     "held pair in elongation; Gs, Gr = c_t - missing shear / roll resistance, units eta; mean "
+                     "(and max - min) over 4 grid alignments",
+            "command": C.command("near_contact_table"), "retract": RETRACT,
+            "r_over_h": data["r_over_h"], "gap_over_h": data["gaps"], **out}
+
+
+def write(data, outdir, cmd, elapsed):
+    tab = table(data)
+    if not data["quick"]:
+        with open(TABLE, "w") as fh:
+            json.dump(tab, fh, indent=1)
+    plt = C.pyplot()
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4))
+    for i, r_h in enumerate(tab["r_over_h"]):
+        for ax, key in zip(axes, KEYS.values()):
+            m, sp = np.array(tab[key][i]), np.array(tab[key + "_spread"][i])
+            ax.errorbar(tab["gap_over_h"], m, yerr=sp / 2, fmt="-o", ms=3, capsize=2, label=f"R/h = {r_h:g}")
+    for ax, (title, yl) in zip(axes, (("squeeze: grid-resolved G", "G [eta 2 a* / h]"),
+                                      ("drive: missing T of a held pair", "T [eta R eps]"),
+                                      ("shear: grid-resolved Gs", "Gs [eta]"), ("roll: grid-resolved Gr", "Gr [eta]"))):
+        ax.set(xscale="log", xlabel="gap / h", ylabel=yl, title=title + " (bars: alignment spread)")
+    png = C.save(fig, os.path.join(outdir, "near_contact_table.png"), axes)
+    heads = ["R/h"] + [f"{g:g} h" for g in tab["gap_over_h"]]
+
+    def grid_table(key):
+        return C.md_table(heads, [[f"{r_h:g}"] + [f"{m:.3g} +- {s / 2:.2g}" for m, s in
+                                                  zip(tab[key][i], tab[key + "_spread"][i])]
+                                  for i, r_h in enumerate(tab["r_over_h"])])
+
+    rel = []
+    for r in data["rows"]:
+        for mode in MODES:
+            e = [(a["f_fdm"] - a["f_ref"]) / abs(a["f_ref"]) for a in r[mode]]
+            rel.append((f"{r['r_over_h']:g}", f"{r['gap_h']:g}", mode, f"{r[mode][0]['f_ref']:.4g}",
+                        ", ".join(C.pct(x) for x in e)))
+    body = [f"Grid {GRID}x{GRID}, R = (R/h) h, alignments (angle, midpoint offset in h): "
+            + "; ".join(f"({a:g} deg, {o})" for a, o in ALIGNMENTS) + f". Reference bfm P{REF['order']}, "
+            f"h_surface = R/{REF['divisor']}; fdm rings retracted by {RETRACT:g} h. The table below is written to `fdm/data/near_contact_table.json` "
+            "(mean +- half the spread over the alignments).",
+            f"![table]({os.path.basename(png)})",
+            "### G: grid-resolved squeeze resistance, units eta 2 a* / h", grid_table("G"),
+            "### T: missing driving force of a held pair in elongation, units eta R eps cos 2 alpha",
+            grid_table("T"),
+            "### Gs: grid-resolved shear (Delta-mode) resistance, units eta", grid_table("Gs"),
+            "### Gr: grid-resolved roll (S-mode) resistance, units eta", grid_table("Gr"),
+            "### fdm (retracted rings, no correction) against the reference, per alignment",
+            C.md_table(["R/h", "gap/h", "mode", "ref", "(fdm - ref) / ref per alignment"], rel)]
+    C.write_md(os.path.join(outdir, "near_contact_table.md"), TITLE, cmd, "\n\n".join(body), elapsed)
+    return [png]

@@ -1,0 +1,121 @@
+"""Model 'table' of the near-contact correction (issue 15): the shipped table of the grid's own
+resistance, its interpolation and limits, and free pairs against the boundary-fitted reference
+at R/h = 3 and 5, gaps h and h/4, in a grid alignment that is not one of the table's."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import bfm_reference
+import fdm
+from fdm.errors import SceneError
+from fdm.io import scene_from_dict
+from fdm.lubrication import TABLE_PATH, GridTable, Lubrication, pairs
+from fdm.scene import Box, Particle, Scene
+
+TABLE = Lubrication(model="table")
+#: a grid alignment the table was not measured in (cases/near_contact_table.ALIGNMENTS)
+ANGLE, OFFSET = 15.0, (0.23, -0.31)
+
+
+def _pair(radius, gap_h, lub, grid=100):
+    h = 1.0 / grid
+    n = np.array([np.cos(np.radians(ANGLE)), np.sin(np.radians(ANGLE))])
+    m, d = np.array(OFFSET) * h, radius + 0.5 * gap_h * h
+    return Scene(domain=Box(nx=grid, ny=grid), eps=0.5, compute=("bulk",), lubrication=lub,
+                 particles=(Particle(centre=tuple(m - d * n), radius=radius, free=True),
+                            Particle(centre=tuple(m + d * n), radius=radius, free=True))), n
+
+
+def test_shipped_table_is_complete_and_names_its_script():
+    with open(TABLE_PATH) as fh:
+        d = json.load(fh)
+    assert d["command"] == ".venv/bin/fdm case near_contact_table"
+    shape = (len(d["r_over_h"]), len(d["gap_over_h"]))
+    for key in GridTable.KEYS:
+        v = np.array(d[key])
+        assert v.shape == shape and np.all(np.isfinite(v)), key
+    # the retracted rings resolve the gap alike in every alignment: the spread of what they
+    # resolve is small beside the correction it enters (c_n in the same units) below 1 h
+    G, sp = np.array(d["G"]), np.array(d["G_spread"])
+    gaps, r_h = np.array(d["gap_over_h"]), np.array(d["r_over_h"])
+    cn = 1.5 * np.pi * np.sqrt(r_h[:, None]) * gaps[None, :] ** -1.5     # c_n h / (eta 2 a*), 2 a* = R
+    below = gaps <= 1.0
+    assert np.all(sp[:, below] < 0.1 * cn[:, below])
+
+
+def test_interpolation_hits_the_nodes_tapers_to_zero_and_refuses_outside():
+    tab = GridTable.load()
+    r, g = np.meshgrid(tab.r_over_h, tab.gap_over_h, indexing="ij")
+    out = tab(r, g)
+    for key in GridTable.KEYS:
+        assert np.allclose(out[key], tab.values[key], rtol=1e-12, atol=1e-12), key
+    assert np.all(out["w"][:, :-1] == 1.0) and np.all(out["w"][:, -1] == 0.0)
+    mid = 0.5 * (tab.gap_over_h[-2] + tab.gap_over_h[-1])
+    assert 0.0 < tab(3.0, mid)["w"] < 1.0
+    # below the smallest gap every entry is held
+    g0 = tab.gap_over_h[0]
+    assert tab(3.0, g0 / 10)["G"] == pytest.approx(tab(3.0, g0)["G"], rel=1e-12)
+    with pytest.raises(SceneError, match="R/h"):
+        _pair(0.005, 1.0, TABLE)                   # R/h = 0.5
+    with pytest.raises(SceneError, match="drive"):
+        Scene(domain=Box(nx=100, ny=100), boundary_velocity=lambda x, y: (x, -y), lubrication=TABLE,
+              particles=(Particle(centre=(-0.04, 0.0), radius=0.03, free=True),
+                         Particle(centre=(0.04, 0.0), radius=0.03, free=True)))
+
+
+def test_no_correction_beyond_the_table_and_file_settings():
+    sc, _ = _pair(0.03, 4.5, TABLE)
+    assert pairs(sc).n_pairs == 0
+    sc, _ = _pair(0.03, 1.0, TABLE)
+    pc = pairs(sc)
+    assert pc.n_pairs == 1 and pc.drive is not None and np.allclose(pc.drive[0, :3], -pc.drive[0, 3:])
+    assert pairs(_pair(0.03, 1.0, Lubrication(model="table", drive=False))[0]).drive is None
+    base = {"domain": {"kind": "box", "n": 100},
+            "particles": [{"centre": [-0.04, 0.0], "radius": 0.03, "free": True},
+                          {"centre": [0.04, 0.0], "radius": 0.03, "free": True}]}
+    sc = scene_from_dict({**base, "lubrication": {"enabled": True, "model": "table", "drive": False}})
+    assert sc.lubrication == Lubrication(model="table", drive=False)
+    with pytest.raises(SceneError):
+        scene_from_dict({**base, "lubrication": {"enabled": True, "model": "tabel"}})
+
+
+@pytest.fixture(scope="module", params=[(0.03, 1.0), (0.03, 0.25), (0.05, 1.0), (0.05, 0.25)],
+                ids=lambda p: f"R{p[0]}-gap{p[1]}h")
+def free_pair(request):
+    radius, gap_h = request.param
+    sc, n = _pair(radius, gap_h, None)
+    ref = bfm_reference.solve(sc, h_surface=radius / 10, order=3, estimate=False)
+    out = {"n": n, "ref": ref}
+    for key, lub in (("off", None), ("table", TABLE)):
+        out[key] = fdm.solve(_pair(radius, gap_h, lub)[0])
+    return request.param, out
+
+
+def _separation(res, n):
+    return float((res.rigid[1, :2] - res.rigid[0, :2]) @ n)
+
+
+def test_table_model_separation_velocity_against_the_reference(free_pair):
+    (radius, gap_h), d = free_pair
+    v_ref, v_off, v_tab = (_separation(d[k], d["n"]) for k in ("ref", "off", "table"))
+    e_off, e_tab = v_off / v_ref - 1, v_tab / v_ref - 1
+    assert e_off > 0.15                            # the under-resolved gap the correction is for
+    assert abs(e_tab) < GATES[(radius, gap_h)], (e_off, e_tab)
+
+
+def test_table_model_stress_is_carried_by_the_multipliers(free_pair):
+    """The drive and the squeeze force reach the bulk stress through the multipliers (Eq. 25)."""
+    _, d = free_pair
+    res = d["table"]
+    A = res.scene.area
+    from_lambda = np.einsum("ki,kj->ij", res.fields["forces"], res.scene.centres) / A
+    assert np.allclose(res.lubrication_stress, from_lambda, rtol=1e-6, atol=1e-12)
+    F = res.fields["lubrication_force"]
+    assert np.allclose(F[0], -F[1])
+
+
+#: |error| gates of the separation velocity (measured: see the closing note of issue 15)
+GATES = {(0.03, 1.0): 0.05, (0.03, 0.25): 0.05, (0.05, 1.0): 0.05, (0.05, 0.25): 0.05}
