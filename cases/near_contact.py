@@ -17,6 +17,8 @@ particle xx. Overlapping pairs are fdm-only (a boundary-fitted mesh cannot hold 
 """
 from __future__ import annotations
 
+import json
+import os
 import time
 
 import numpy as np
@@ -160,11 +162,25 @@ def run(quick=False):
         print(f"near_contact: squeeze {c['grid']}x{c['grid']} gap {c['gap_h']:g} h: grid resolves "
               f"beta = {c['beta']:.2f}", flush=True)
     rows = []
+    store = None if quick else os.path.join("runs", "near_contact", "rows.json")
+    done = {}
+    if store and os.path.exists(store):
+        with open(store) as fh:
+            done = {tuple(r["key"]): r for r in json.load(fh)}
     for radius in cfg["radii"]:
         for grid in cfg["grids"]:
             for angle in cfg["angles"]:
                 for g in cfg["gaps"] + cfg["overlaps"]:
-                    rows.append(one(radius, grid, angle, g))
+                    key = (radius, grid, angle, g)
+                    if key in done:
+                        rows.append(done[key])
+                        continue
+                    rows.append({"key": list(key), **one(radius, grid, angle, g)})
+                    if store:                      # resumable: one row per (R, grid, angle, gap)
+                        os.makedirs(os.path.dirname(store), exist_ok=True)
+                        with open(store + ".tmp", "w") as fh:
+                            json.dump(rows, fh)
+                        os.replace(store + ".tmp", store)
                     r = rows[-1]
                     if "ref" in r:
                         key, what = ("err_t", "across") if angle == 45.0 else ("err_n", "along")

@@ -18,9 +18,10 @@ the gap refined to gap/2). Four modes, each giving what the grid resolves or mis
 Forces are antisymmetric pair combinations ((F_2 - F_1) / 2, which drops the drag a pair off the
 stagnation point feels). The reference is solved at 0 degrees with the midpoint at the origin
 and used for every alignment (rotation invariance; the walls change it by < 0.5%, measured at
-4 h). The mean over the alignments is written to the package table
-`fdm/data/near_contact_table.json` read by `Lubrication(model='table')`; the spread (max - min)
-is kept beside it: the part of the grid's resistance no (gap, R/h) table can hold.
+4 h). The mean over the alignments (for the drive: over the two 0-degree ones, see `table`) is
+written to the package table `fdm/data/near_contact_table.json` read by
+`Lubrication(model='table')`; the spread (max - min over all four) is kept beside it: the part of
+the grid's resistance no (gap, R/h) table can hold.
 
     .venv/bin/fdm case near_contact_table      (about 30 min on 2 cores; resumes per R/h)
 """
@@ -154,12 +155,16 @@ def table(data):
         for r in data["rows"]:
             i, j = data["r_over_h"].index(r["r_over_h"]), data["gaps"].index(r["gap_h"])
             v = np.array([a["value"] for a in r[mode]])
-            m[i, j], sp[i, j] = v.mean(), v.max() - v.min()
+            # the drive is taken from the 0-degree alignments: at 30 and 60 degrees the grid also
+            # turns the shear part of the strain (n . E . t) into a normal force, an artefact of
+            # that alignment whose sign does not follow cos 2 alpha (kept in the spread)
+            use = np.array([a["angle"] == 0.0 for a in r[mode]]) if mode == "drive" else np.ones(v.size, bool)
+            m[i, j], sp[i, j] = v[use].mean(), v.max() - v.min()
         out[key], out[key + "_spread"] = m.tolist(), sp.tolist()
     return {"about": "grid-resolved near-contact resistance of fdm (Q2-Q1, default N_c, rings retracted by "
                      f"{RETRACT:g} h) on a uniform grid, from cases/near_contact_table.py: G = c_n - (F_ref - F_fdm) "
                      "of a squeezed pair in units of eta 2 a* / h; T = (F_ref - F_fdm) / (eta R eps cos 2 alpha) of a "
-                     "held pair in elongation; Gs, Gr = c_t - missing shear / roll resistance, units eta; mean "
+                     "held pair in elongation (mean of the 0-degree alignments); Gs, Gr = c_t - missing shear / roll resistance, units eta; mean "
                      "(and max - min) over 4 grid alignments",
             "command": C.command("near_contact_table"), "retract": RETRACT,
             "r_over_h": data["r_over_h"], "gap_over_h": data["gaps"], **out}

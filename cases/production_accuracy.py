@@ -1,6 +1,7 @@
 """Validation where the production runs live (issue 12): configurations taken from the
 production runs (Table 1 mesh, R = 0.03 on h = 0.01, many gaps below h), solved by fdm at the
-production h and at h/2, without and with the lubrication correction, and by the
+production h and at h/2, without and with the lubrication correction (and at h with the
+measured-grid-resistance model 'table' of issue 15), and by the
 boundary-fitted reference at P2 and P3 (h_surface = R/10; P3 is the reference, P2 - P3 its
 error estimate).
 
@@ -220,10 +221,10 @@ def write(data, outdir, cmd, elapsed):
 
     cfgs = data["configs"]
     E = [errors(d) for d in cfgs]
-    keys = [k for k in E[0] if k.startswith("fdm_")] if E else []
+    keys = [k for k in E[0] if k.startswith("fdm_") and all(k in e for e in E)] if E else []
     png = os.path.join(outdir, "production_accuracy.png")
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
-    for k, m in zip(keys, "o^sv"):
+    for k, m in zip(keys, "o^svD"):
         g = np.concatenate([np.array(d["gap_over_h"]) for d in cfgs])
         ax[0].loglog(np.maximum(g, 1e-2), np.maximum(np.concatenate([e[k]["du"] for e in E]), 1e-6), m, ms=2.5,
                      alpha=0.6, label=k[4:])

@@ -29,6 +29,7 @@ A scene file reads like a figure caption::
     min_gap = 0.01      # cap, in reduced radii a*
     tangential = false  # shear/rotation modes (off by default, see fdm.lubrication)
     drive = true        # model "table": add the drive the grid misses (needs the flow of Eq. 5)
+    retract = 3.0       # models "table"/"grid": ring retraction band, in h (default: the table's)
 
 Every key is type-checked (`fdm.validate`): booleans must be TOML booleans, integers integers,
 numbers finite; unknown keys are refused, and so is a file without a [domain], [[particles]] or
@@ -53,7 +54,8 @@ _PARTICLE = {"centre": "vec2", "radius": "float>0", "nc": "int>0", "theta": "flo
              "velocity": "vec2", "omega": "float"}
 _RANDOM = {"n_particles": "int>=0", "radius": "float>0", "seed": "int>=0", "free": "bool", "nc": "int>0"}
 _LUBRICATION = {"enabled": "bool", "model": ("cutoff", "series", "table"), "cutoff": "float>0",
-                "grid_resistance": "float>0", "min_gap": "float>0", "tangential": "bool", "drive": "bool"}
+                "grid_resistance": "float>0", "min_gap": "float>0", "tangential": "bool", "drive": "bool",
+                "retract": "float>0"}
 _TOP = ("domain", "fluid", "flow", "particles", "random", "compute", "lubrication")
 
 

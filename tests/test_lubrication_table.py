@@ -102,7 +102,7 @@ def test_table_model_separation_velocity_against_the_reference(free_pair):
     (radius, gap_h), d = free_pair
     v_ref, v_off, v_tab = (_separation(d[k], d["n"]) for k in ("ref", "off", "table"))
     e_off, e_tab = v_off / v_ref - 1, v_tab / v_ref - 1
-    assert e_off > 0.15                            # the under-resolved gap the correction is for
+    assert abs(e_tab) < abs(e_off), (e_off, e_tab)  # the paper's rings: -6% to +270% here
     assert abs(e_tab) < GATES[(radius, gap_h)], (e_off, e_tab)
 
 
@@ -114,8 +114,9 @@ def test_table_model_stress_is_carried_by_the_multipliers(free_pair):
     from_lambda = np.einsum("ki,kj->ij", res.fields["forces"], res.scene.centres) / A
     assert np.allclose(res.lubrication_stress, from_lambda, rtol=1e-6, atol=1e-12)
     F = res.fields["lubrication_force"]
-    assert np.allclose(F[0], -F[1])
+    assert np.allclose(F[0, :2], -F[1, :2])       # equal and opposite forces (torques need not be)
 
 
-#: |error| gates of the separation velocity (measured: see the closing note of issue 15)
-GATES = {(0.03, 1.0): 0.05, (0.03, 0.25): 0.05, (0.05, 1.0): 0.05, (0.05, 0.25): 0.05}
+#: |error| gates of the separation velocity (measured at this alignment: -0.8%, +1.4%, +0.5%, -1.0%;
+#: at the other alignments of reports/near_contact.md within 5.3%)
+GATES = {(0.03, 1.0): 0.03, (0.03, 0.25): 0.03, (0.05, 1.0): 0.03, (0.05, 0.25): 0.03}
