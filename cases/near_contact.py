@@ -62,14 +62,30 @@ def _kin(rigid, angle):
     return {"vn": float(du @ n), "vt": float(du @ t), "w1": float(rigid[0, 2]), "w2": float(rigid[1, 2])}
 
 
-def one(radius, grid, angle, g):
+def table_sha():
+    """Fingerprint of the shipped near-contact table (a stored row's 'table' entry is redone
+    when the table changed)."""
+    import hashlib
+
+    from fdm.lubrication import TABLE_PATH
+
+    with open(TABLE_PATH, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()[:16]
+
+
+def one(radius, grid, angle, g, row=None, only=None):
+    """All solves of one (R, grid, angle, gap): the reference and every fdm setting; with `row`
+    (a stored result) and `only` (setting names), just those settings again."""
     import bfm_reference
     import fdm
 
     h = 1.0 / grid
     gap = g * h
-    row = {"radius": radius, "grid": grid, "angle": angle, "gap_h": g, "gap": gap}
-    if gap > 0:
+    if row is not None:
+        row = dict(row)
+    else:
+        row = {"radius": radius, "grid": grid, "angle": angle, "gap_h": g, "gap": gap}
+    if gap > 0 and "ref" not in row:
         t0 = time.perf_counter()
         ref = bfm_reference.solve(scene(radius, grid, angle, gap), h_surface=radius / REF["divisor"],
                                   order=REF["order"], estimate=False)  # level checked by the P3/P4 gate
@@ -78,6 +94,8 @@ def one(radius, grid, angle, g):
     from fdm.lubrication import Lubrication
 
     for key, lub in SETTINGS(Lubrication):
+        if only is not None and key not in only:
+            continue
         t0 = time.perf_counter()
         res = fdm.solve(scene(radius, grid, angle, gap, lubrication=lub), keep_fields=False)
         wall = time.perf_counter() - t0
@@ -92,6 +110,7 @@ def one(radius, grid, angle, g):
                      err_w=max(abs(r["w1"] - rf["w1"]), abs(r["w2"] - rf["w2"])) / C.PAPER["eps"],
                      err_p=(r["pxx"] - rf["pxx"]) / rf["pxx"])
         row[key] = r
+    row["table_sha"] = table_sha()
     return row
 
 
@@ -172,10 +191,13 @@ def run(quick=False):
             for angle in cfg["angles"]:
                 for g in cfg["gaps"] + cfg["overlaps"]:
                     key = (radius, grid, angle, g)
-                    if key in done:
+                    if key in done and done[key].get("table_sha") == table_sha():
                         rows.append(done[key])
                         continue
-                    rows.append({"key": list(key), **one(radius, grid, angle, g)})
+                    if key in done:                # the table changed: redo its setting only
+                        rows.append(one(radius, grid, angle, g, row=done[key], only=("table",)))
+                    else:
+                        rows.append({"key": list(key), **one(radius, grid, angle, g)})
                     if store:                      # resumable: one row per (R, grid, angle, gap)
                         os.makedirs(os.path.dirname(store), exist_ok=True)
                         with open(store + ".tmp", "w") as fh:

@@ -1,6 +1,6 @@
 """The grid's own near-contact resistance, tabulated (issue 15; the paper has no lubrication):
 two equal disks in the paper's box (L = 1, eta = 1) on a 100x100 grid, radius R = (R/h) h for
-R/h = 1.5-10, at surface gaps 0.1 h to 4 h, in four grid alignments (line of centres at 0, 30
+R/h = 1.5-10, at surface gaps 0.1 h to 8 h, in four grid alignments (line of centres at 0, 30
 and 60 degrees, the pair's midpoint on a node or shifted by a fraction of h), fdm with the rings
 retracted from the neighbour by RETRACT h (`Lubrication(model='grid')`,
 `fdm.rigid_ring.retract_points`) against the boundary-fitted reference (P3, h_surface = R/10,
@@ -38,7 +38,7 @@ from . import _common as C
 TITLE = "The grid's own near-contact resistance (the table of Lubrication(model='table'))"
 GRID = 100
 R_OVER_H = (1.5, 2.0, 3.0, 4.0, 5.0, 10.0)
-GAPS = (0.1, 0.2, 0.35, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0)     # in h
+GAPS = (0.1, 0.2, 0.35, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)     # in h
 #: (angle of the line of centres [deg], midpoint offset [h])
 ALIGNMENTS = ((0.0, (0.0, 0.0)), (0.0, (0.37, 0.21)), (30.0, (0.19, 0.43)), (60.0, (0.41, 0.07)))
 MODES = ("squeeze", "drive", "shear", "roll")
@@ -127,17 +127,20 @@ def run(quick=False):
     rows = []
     for r_h in cfg["r_over_h"]:
         path = os.path.join(store, f"r_over_h{r_h:g}.json")
+        part = []
         if os.path.exists(path) and not quick:
             with open(path) as fh:
                 part = json.load(fh)
-        else:
+        missing = [g for g in cfg["gaps"] if g not in {r["gap_h"] for r in part}]
+        if missing:
             t0 = time.perf_counter()
-            part = [row(r_h, g, cfg["alignments"]) for g in cfg["gaps"]]
+            part = sorted(part + [row(r_h, g, cfg["alignments"]) for g in missing], key=lambda r: r["gap_h"])
             with open(path + ".tmp", "w") as fh:
                 json.dump(part, fh)
             os.replace(path + ".tmp", path)
-            print(f"near_contact_table: R/h {r_h:g} done in {time.perf_counter() - t0:.0f} s", flush=True)
-        rows += part
+            print(f"near_contact_table: R/h {r_h:g}, gaps {missing} done in {time.perf_counter() - t0:.0f} s",
+                  flush=True)
+        rows += [r for r in part if r["gap_h"] in cfg["gaps"]]
     return {"rows": rows, "r_over_h": list(cfg["r_over_h"]), "gaps": list(cfg["gaps"]), "quick": quick}
 
 

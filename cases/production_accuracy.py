@@ -152,9 +152,9 @@ SETTINGS = (("h", "off", False), ("h", "lub", True), ("h/2", "off", False), ("h/
             ("h", "table", _table))
 
 
-def run(quick=False):
+def run(quick=False, stored_only=False):
     """Solve every configuration not yet in `STORE` (quick: the first dilute one, P2 only, fdm
-    at h only, not stored)."""
+    at h only, not stored; stored_only: only add the settings the stored ones lack)."""
     srcs = sources()
     if quick:
         name, c, nc = [s for s in srcs if s[0].startswith("n20")][0]
@@ -163,6 +163,8 @@ def run(quick=False):
     solvers, done = {}, []
     for name, c, nc in srcs:
         path = os.path.join(STORE, f"{name}.json")
+        if not os.path.exists(path) and stored_only:
+            continue
         if not os.path.exists(path):
             t0 = time.perf_counter()
             d = one(name, c, nc, solvers)
@@ -316,9 +318,13 @@ def main(argv=None):
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--stored-only", action="store_true",
+                    help="solve only the settings the stored configurations lack (no new reference solves)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
-    data = stored() if args.report_only else run()
+    data = stored() if args.report_only else run(stored_only=args.stored_only)
+    if args.stored_only:
+        data["total"] = len(sources())
     cmd = ".venv/bin/python -m cases.production_accuracy --report-only" if args.report_only else \
         ".venv/bin/fdm case production_accuracy"
     print("wrote", write(data, "reports", cmd, time.perf_counter() - t0))

@@ -108,7 +108,10 @@ class Lubrication:
     below 0.5 h the corrected pair is 10-25% too slow (the fdm force on a held near-contact pair
     is itself 7-11% low there). For R = 0.03 it over-corrects by 7-23% on 100x100; at R/h < 2
     (R = 0.03 on 50x50) the uncorrected grid is already too slow and the correction makes it
-    worse: not advised there.
+    worse: not advised there. Model 'table' (issue 15): a free pair's separation velocity within
+    5.3% of the reference at every gap 4 h - 0.1 h for R/h = 3 and 5 in six grid alignments (two
+    of them not in the table), against up to -24% (cutoff) and +1000% (paper's rings); the
+    near-contact report gives R/h = 1.5-10.
 
     Parameters
     ----------
