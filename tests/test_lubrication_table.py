@@ -67,7 +67,7 @@ def test_interpolation_hits_the_nodes_tapers_to_zero_and_refuses_outside():
 
 
 def test_no_correction_beyond_the_table_and_file_settings():
-    sc, _ = _pair(0.03, 4.5, TABLE)
+    sc, _ = _pair(0.03, 8.5, TABLE)             # beyond the table (8 h)
     assert pairs(sc).n_pairs == 0
     sc, _ = _pair(0.03, 1.0, TABLE)
     pc = pairs(sc)
