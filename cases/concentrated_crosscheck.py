@@ -1,18 +1,22 @@
-"""Concentrated dynamic cross-check (issue 12 item 3): 30 free disks R = 0.03 released in the
-unit box on 100x100, stepped with the same integrator (Euler then AB2, Eqs. 19-20) by fdm
-without and with the lubrication correction and by the boundary-fitted reference remeshed every
-step (it resolves the gaps, so its disks never overlap). It asks whether fdm's frequent
+"""Concentrated dynamic cross-check (issue 12 item 3): 30 free disks R = 0.03 released in a
+narrow strip of the unit box on 100x100, stepped with the same integrator (Euler then AB2,
+Eqs. 19-20) by fdm with the paper's method, with the cutoff lubrication correction and with the
+measured-grid-resistance model 'table' (issue 15), and by the boundary-fitted reference remeshed
+every step (it resolves the gaps, so its disks never overlap). It asks whether fdm's frequent
 overlaps (1985 of 2000 steps of suspension_150) are a discretisation artefact, and which fdm
 setting follows the reference.
 
 Parameters (a figure caption): unit box, eps = 0.5, eta = 1, 30 disks R = 0.03 at seeded random
-non-overlapping positions in |x| <= 0.25, |y| <= 0.42 (area fraction 0.20 there, 0.085 in the
-box; the compression along y brings them together), dt = 0.01 for 100 steps (strain 0.5, so no
-disk reaches a wall); fdm 100x100 with default N_c; reference P2-P1, h_surface = R/10.
-eta_r = (B_xx - B_yy) / (4 eta eps) of the whole box (bulk stress, Eq. 25 / Eq. 21).
+non-overlapping positions in |x| <= 0.12, |y| <= 0.45 (area fraction 0.39 there, 0.085 in the
+box; the compression along y squeezes the strip to |y| <= 0.17 and brings the disks into
+near contact), dt = 0.01 for 200 steps (strain 1.0; the strip widens to |x| <= 0.33, so no disk
+reaches a wall); fdm 100x100 (R/h = 3, the production resolution) with default N_c; reference
+P2-P1, h_surface = R/10. eta_r = (B_xx - B_yy) / (4 eta eps) of the whole box (bulk stress,
+Eq. 25 / Eq. 21).
 
-    .venv/bin/python -m cases.concentrated_crosscheck [--steps N]    (100 steps: ~30 min here)
-Writes reports/concentrated_crosscheck.md, .png and .npz (trajectories, for re-plotting).
+    .venv/bin/python -m cases.concentrated_crosscheck [--steps N]    (200 steps: ~35 min here)
+Each finished trajectory is kept in runs/concentrated_crosscheck/<solver>_<steps>.npz (a rerun
+reads it back); writes reports/concentrated_crosscheck.md, .png and .npz (all trajectories).
 """
 from __future__ import annotations
 
@@ -27,12 +31,18 @@ import bfm_reference
 import fdm
 from fdm.errors import SceneError
 from fdm.production.dynamics import State, advance, overlaps
+from fdm.lubrication import Lubrication
 from fdm.scene import Box, Particle, Scene
 
 EPS, ETA, DT, R, N, SEED = 0.5, 1.0, 0.01, 0.03, 30, 2
-HALF0 = (0.25, 0.42)
+HALF0 = (0.12, 0.45)
 GRID, REF_DIV, REF_ORDER = 100, 10, 2
 CMD = ".venv/bin/python -m cases.concentrated_crosscheck"
+STORE = os.path.join("runs", "concentrated_crosscheck")
+#: fdm settings compared with the reference: key -> (label, lubrication, line style)
+SETTINGS = {"fdm": ("fdm (the paper's method)", False, "-"),
+            "fdm_lub": ("fdm + cutoff lubrication", True, "--"),
+            "fdm_table": ("fdm + table model", Lubrication(model="table"), ":")}
 
 
 def centres():
@@ -71,14 +81,26 @@ def run(name, solve, n_steps, lubrication=False):
             "min_gap": np.array(gap[:len(eta)]), "sec": np.array(sec)}
 
 
+def _stored(key, n_steps, fn):
+    """The trajectory `key` of `n_steps` steps from runs/concentrated_crosscheck, or `fn()` (kept)."""
+    path = os.path.join(STORE, f"{key}_{n_steps}.npz")
+    if os.path.exists(path):
+        with np.load(path) as z:
+            return {q: z[q] for q in z.files}
+    out = fn()
+    os.makedirs(STORE, exist_ok=True)
+    np.savez_compressed(path, **out)
+    return out
+
+
 def compare(n_steps):
-    solver = fdm.Solver(scene_of(State.initial(centres())))
-    lub_solver = fdm.Solver(scene_of(State.initial(centres()), lubrication=True))
-    out = {"ref": run("reference", lambda s: bfm_reference.solve(s, h_surface=R / REF_DIV, order=REF_ORDER,
-                                                                  estimate=False), n_steps),
-           "fdm": run("fdm", lambda s: solver.solve(s, keep_fields=False), n_steps),
-           "fdm_lub": run("fdm + lubrication", lambda s: lub_solver.solve(s, keep_fields=False), n_steps,
-                          lubrication=True)}
+    out = {"ref": _stored("ref", n_steps, lambda: run(
+        "reference", lambda s: bfm_reference.solve(s, h_surface=R / REF_DIV, order=REF_ORDER, estimate=False),
+        n_steps))}
+    for key, (label, lub, _) in SETTINGS.items():
+        solver = fdm.Solver(scene_of(State.initial(centres()), lubrication=lub))
+        out[key] = _stored(key, n_steps, lambda: run(label, lambda s: solver.solve(s, keep_fields=False),
+                                                     n_steps, lubrication=lub))
     return out
 
 
@@ -95,14 +117,14 @@ def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
     strain = EPS * DT * np.arange(k + 1)
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
     rows = []
-    for key, label, st in (("fdm", "fdm (the paper's method)", "-"), ("fdm_lub", "fdm + lubrication", "--")):
+    for key, (label, _, st) in SETTINGS.items():
         d = np.linalg.norm(out[key]["pos"][:k + 1] - ref["pos"][:k + 1], axis=2)   # (k+1, N)
         ax[0].plot(strain, d.max(axis=1) / R, st, label=f"{label}: max")
         ax[0].plot(strain, np.median(d, axis=1) / R, st, lw=0.8, label=f"{label}: median")
         rows.append((label, d))
     ax[0].set(xlabel="strain", ylabel="|x_fdm - x_ref| / R", title="trajectory divergence", yscale="log")
     ax[0].legend(fontsize=7)
-    for key, label in (("ref", "reference"), ("fdm", "fdm"), ("fdm_lub", "fdm + lubrication")):
+    for key, label in [("ref", "reference")] + [(k, v[0]) for k, v in SETTINGS.items()]:
         ax[1].plot(strain[:-1], out[key]["eta"][:k], label=label)
         ax[2].plot(strain[:-1], out[key]["min_gap"][:k] / (1.0 / GRID), label=label)
     ax[1].set(xlabel="strain", ylabel="eta_r of the box", title="eta_r")
@@ -118,7 +140,7 @@ def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
          f"Steps compared: {k} (strain {EPS * DT * k:.2f}).\n",
          "| solver | steps with an overlap | overlapping pairs per step (max) | deepest overlap / R | min gap / h "
          "| eta_r mean +- std | eta_r vs reference | s / step |", "|---|---|---|---|---|---|---|---|"]
-    for key, label in (("ref", "reference (remeshed)"), ("fdm", "fdm"), ("fdm_lub", "fdm + lubrication")):
+    for key, label in [("ref", "reference (remeshed)")] + [(k, v[0]) for k, v in SETTINGS.items()]:
         v = out[key]
         e = v["eta"][:k]
         L.append(f"| {label} | {int((v['n_overlap'][:k] > 0).sum())} | {v['n_overlap'][:k].mean():.2f} "
@@ -139,7 +161,7 @@ def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--steps", type=int, default=200)
     args = ap.parse_args(argv)
     out = compare(args.steps)
     print("wrote", report(out, args.steps))
