@@ -110,6 +110,8 @@ class BfmMesh:
     n_elements: int
     time: float
     info: dict = field(default_factory=dict)
+    region: Optional[tuple] = None
+    region_material: Optional[str] = None
 
 
 def resolve_sizes(scene, h_surface=None, h_far=None):
@@ -159,8 +161,10 @@ def resolve_sizes(scene, h_surface=None, h_far=None):
     return hs, float(h_far)
 
 
-def _gmsh_mesh(scene, hs, h_far):
-    """Run gmsh; return node coordinates (n, 2), triangles (m, 3), and segments per boundary."""
+def _gmsh_mesh(scene, hs, h_far, region=None):
+    """Run gmsh; return node coordinates (n, 2), triangles (m, 3), segments per boundary and,
+    with `region` = (ax, ay), a boolean per triangle: inside the rectangle |x| < ax, |y| < ay
+    (whose sides are then mesh edges, so region integrals are exact; None without `region`)."""
     import gmsh
 
     hx, hy = scene.domain.half
@@ -172,28 +176,41 @@ def _gmsh_mesh(scene, hs, h_far):
         gmsh.model.add("bfm_reference")
         occ = gmsh.model.occ
         rect = occ.addRectangle(-hx, -hy, 0.0, 2 * hx, 2 * hy)
-        disks = [occ.addDisk(p.centre[0], p.centre[1], 0.0, p.radius, p.radius) for p in scene.particles]
-        if disks:
-            out, _ = occ.cut([(2, rect)], [(2, d) for d in disks])
+        disks = [(2, occ.addDisk(p.centre[0], p.centre[1], 0.0, p.radius, p.radius)) for p in scene.particles]
+        if region is None:
+            out = occ.cut([(2, rect)], disks)[0] if disks else [(2, rect)]
+            in_region = set()
         else:
-            out = [(2, rect)]
+            # A minus the disks, and the box minus A minus the disks, glued by `fragment` into one
+            # conforming model (the two sets do not overlap, so the fragment only shares edges)
+            ax, ay = region
+            a_in = occ.cut([(2, occ.addRectangle(-ax, -ay, 0.0, 2 * ax, 2 * ay))], disks,
+                           removeTool=False)[0] if disks else [(2, occ.addRectangle(-ax, -ay, 0.0, 2 * ax, 2 * ay))]
+            a_out = occ.cut([(2, rect)], [(2, occ.addRectangle(-ax, -ay, 0.0, 2 * ax, 2 * ay))] + disks)[0]
+            out, pieces = occ.fragment(a_in, a_out)
+            in_region = {t for parts in pieces[:len(a_in)] for _, t in parts}
         occ.synchronize()
-        if len(out) != 1:
+        if region is None and len(out) != 1:
             raise SceneError(f"gmsh: the fluid domain is not one connected surface ({len(out)} pieces)")
-        curves = [c[1] for c in gmsh.model.getBoundary(out, oriented=False)]
-        # classify curves: a particle's circle has its centre of mass at X_i and length 2 pi R_i
-        owner = {}
+        curves = [c[1] for c in gmsh.model.getBoundary(out, combined=True, oriented=False)]
+        # classify curves: a particle's circle (or, with a region, its arcs) has three sample
+        # points at the distance R_i from X_i
+        X = scene.centres.reshape(-1, 2)
+        Rr = scene.radii.reshape(-1)
+        owner, arc_length = {}, np.zeros(len(Rr))
         for c in curves:
-            com = np.array(occ.getCenterOfMass(1, c)[:2])
-            length = occ.getMass(1, c)
-            for i, p in enumerate(scene.particles):
-                if abs(length - 2 * math.pi * p.radius) < 1e-7 * max(1.0, p.radius) and \
-                        np.hypot(*(com - p.centre)) < 1e-7 * max(1.0, p.radius):
-                    owner[c] = i
-                    break
+            lo, hi = gmsh.model.getParametrizationBounds(1, c)
+            pts = np.asarray(gmsh.model.getValue(1, c, [lo[0] + f * (hi[0] - lo[0]) for f in (0.2, 0.5, 0.8)]))
+            d = np.hypot(pts.reshape(3, 3)[None, :, 0] - X[:, None, 0], pts.reshape(3, 3)[None, :, 1] - X[:, None, 1])
+            hit = np.flatnonzero(np.all(np.abs(d - Rr[:, None]) < 1e-7 * np.maximum(1.0, Rr[:, None]), axis=1))
+            if hit.size:
+                owner[c] = int(hit[0])
+                arc_length[hit[0]] += occ.getMass(1, c)
         outer = [c for c in curves if c not in owner]
-        if len(owner) != len(scene.particles):
-            raise SceneError(f"gmsh: found {len(owner)} particle circles for {len(scene.particles)} particles")
+        if len(Rr) and np.any(np.abs(arc_length - 2 * math.pi * Rr) > 1e-7 * np.maximum(1.0, Rr)):
+            bad = int(np.argmax(np.abs(arc_length - 2 * math.pi * Rr)))
+            raise SceneError(f"gmsh: particle {bad}'s surface came out {arc_length[bad]:.6g} long, "
+                             f"not 2 pi R = {2 * math.pi * Rr[bad]:.6g}")
 
         fm = gmsh.model.mesh.field
         thresholds = []
@@ -258,15 +275,17 @@ def _gmsh_mesh(scene, hs, h_far):
         tags = np.asarray(tags, dtype=np.int64)
         index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
         index[tags] = np.arange(len(tags))
-        etypes, _, enodes = gmsh.model.mesh.getElements(2, out[0][1])
-        tri = None
-        for et, en in zip(etypes, enodes):
-            if et == 2:
-                tri = index[np.asarray(en, dtype=np.int64)].reshape(-1, 3)
-            else:
-                raise SceneError(f"gmsh produced 2D elements of type {et}; expected 3-node triangles")
-        if tri is None or len(tri) == 0:
+        tri, tri_in = [], []
+        for _, surf in out:
+            etypes, _, enodes = gmsh.model.mesh.getElements(2, surf)
+            for et, en in zip(etypes, enodes):
+                if et != 2:
+                    raise SceneError(f"gmsh produced 2D elements of type {et}; expected 3-node triangles")
+                tri.append(index[np.asarray(en, dtype=np.int64)].reshape(-1, 3))
+                tri_in.append(np.full(len(tri[-1]), surf in in_region))
+        if not tri or sum(len(t) for t in tri) == 0:
             raise SceneError("gmsh produced no triangles")
+        tri, tri_in = np.vstack(tri), np.concatenate(tri_in)
 
         def segments(curve_list):
             s = []
@@ -278,7 +297,7 @@ def _gmsh_mesh(scene, hs, h_far):
         segs = {"outer": segments(outer)}
         for i in range(len(scene.particles)):
             segs[f"p{i}"] = segments([c for c, j in owner.items() if j == i])
-        return coords, tri, segs
+        return coords, tri, segs, (tri_in if region is not None else None)
     except SceneError:
         raise
     except Exception as exc:  # gmsh raises plain Exception with its log message
@@ -290,6 +309,27 @@ def _gmsh_mesh(scene, hs, h_far):
             pass
         if own:
             gmsh.finalize()
+
+
+def resolve_region(scene, region):
+    """Half-widths (ax, ay) of the region of the Eq. (28) integrals, or None.
+
+    None/False: no region. True: region A of a `ThreeLayer` domain (``domain.half_A``), the
+    whole box of a `Box` (as in `fdm.production.region`). A pair (ax, ay): a centred rectangle
+    inside the box (0 < ax <= hx, 0 < ay <= hy). Raises SceneError otherwise."""
+    if region is None or region is False:
+        return None
+    hx, hy = scene.domain.half
+    if region is True:
+        return tuple(float(v) for v in getattr(scene.domain, "half_A", (hx, hy)))
+    try:
+        ax, ay = (float(v) for v in region)
+    except (TypeError, ValueError):
+        raise SceneError(f"region must be None, True or half-widths (ax, ay), got {region!r}") from None
+    if not (0 < ax <= hx and 0 < ay <= hy):
+        raise SceneError(f"region half-widths {region!r} must be positive and inside the box half-widths "
+                         f"({hx}, {hy})")
+    return (ax, ay)
 
 
 def _check_disjoint(scene):
@@ -304,7 +344,7 @@ def _check_disjoint(scene):
                          f"overlap (gap {gap[i, j]:.3g}); the fictitious-domain solver accepts overlaps")
 
 
-def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
+def build_mesh(scene, h_surface=None, h_far=None, geom_order=2, region=None):
     """Mesh the fluid domain of `scene` and curve its circles to order `geom_order`.
 
     Parameters
@@ -313,6 +353,10 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
     h_surface, h_far : see `resolve_sizes`
     geom_order : int
         Polynomial order of the isoparametric geometry (>= 2; the solver uses the velocity order).
+    region : (ax, ay), True or None
+        Half-widths of a centred rectangle (region A of Eq. 28) whose sides become mesh edges;
+        its fluid elements get the material ``'sample'``, the others ``'fluid'``
+        (`resolve_region`).
 
     Returns
     -------
@@ -329,7 +373,9 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
     t0 = time.perf_counter()
     hs, hf = resolve_sizes(scene, h_surface, h_far)
     _check_disjoint(scene)
-    coords, tri, segs = _gmsh_mesh(scene, hs, hf)
+    region = resolve_region(scene, region)
+    embed = region is not None and tuple(region) != tuple(scene.domain.half)
+    coords, tri, segs, tri_in = _gmsh_mesh(scene, hs, hf, region if embed else None)
     t_gmsh = time.perf_counter() - t0
 
     # counter-clockwise triangles for netgen
@@ -338,6 +384,8 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
     if np.any(det == 0):
         raise SceneError("gmsh produced degenerate triangles")
     tri = np.where((det < 0)[:, None], tri[:, [0, 2, 1]], tri)
+    if tri_in is None:
+        tri_in = np.zeros(len(tri), dtype=bool)
 
     ngm = nm.Mesh(dim=2)
     pts = np.zeros((len(coords), 3))
@@ -345,7 +393,11 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
     ngm.AddPoints(pts)
     ngm.Add(nm.FaceDescriptor(surfnr=1, domin=1, bc=1))
     ngm.SetMaterial(1, "fluid")
-    ngm.AddElements(dim=2, index=1, data=np.ascontiguousarray(tri, dtype=np.int32), base=0)
+    ngm.AddElements(dim=2, index=1, data=np.ascontiguousarray(tri[~tri_in], dtype=np.int32), base=0)
+    if tri_in.any():
+        ngm.Add(nm.FaceDescriptor(surfnr=2, domin=2, bc=1))
+        ngm.SetMaterial(2, "sample")
+        ngm.AddElements(dim=2, index=2, data=np.ascontiguousarray(tri[tri_in], dtype=np.int32), base=0)
     for k, (name, s) in enumerate(segs.items(), start=1):
         ngm.AddElements(dim=1, index=k, data=np.ascontiguousarray(s, dtype=np.int32), base=0)
         ngm.SetBCName(k - 1, name)
@@ -381,4 +433,5 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
              len(coords), len(tri), t_gmsh, elapsed, area - area_exact)
     return BfmMesh(mesh=mesh, deformation=defo, h_surface=hs, h_far=hf, geom_order=geom_order,
                    corner_vertex=corner, n_vertices=len(coords), n_elements=len(tri), time=elapsed,
-                   info={"gmsh_time": t_gmsh, "area_error": float(area - area_exact)})
+                   info={"gmsh_time": t_gmsh, "area_error": float(area - area_exact)},
+                   region=region, region_material=("sample" if embed else "fluid") if region else None)

@@ -191,7 +191,7 @@ class _Stage:
             raise AttributeError(k) from None
 
 
-def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None):
+def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None, region=None):
     """Solve `scene` on a boundary-fitted mesh and keep the fields.
 
     Parameters are those of `solve`. Returns a `Solution`. Stages::
@@ -205,7 +205,7 @@ def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None):
     order = _check_order(order)
     inverse = _check_inverse(inverse)
     t0 = time.perf_counter()
-    bm = build_mesh(scene, h_surface, h_far, geom_order=order)                  # 1. mesh
+    bm = build_mesh(scene, h_surface, h_far, geom_order=order, region=region)   # 1. mesh
     timings = {"mesh": time.perf_counter() - t0}
     t = time.perf_counter()
     st = _assemble(scene, bm, order)                                            # 2. assemble
@@ -397,11 +397,60 @@ def _post(scene, bm, order, st, y, res, used):
         "two_eta_D": 2.0 * eta * meanD,
         "two_eta_D_minus_two_eta_E": float(np.max(np.abs(2.0 * eta * (meanD - E_imp)))),
     }
+    if bm.region is not None:
+        info["region"] = _region_stress(scene, bm, sigma, uh, T, qo)
     result = Result(scene=scene, bulk_stress=fluid + particle, fluid_stress=fluid, particle_stress=particle,
                     rigid=rigid, backend=f"ngsolve-{used}", residual=res, info=info)
     return Solution(result=result, bmesh=bm, u=uh, p=ph, gfx=gfx)
 
 
+
+
+def _region_stress(scene, bm, sigma, uh, T, qo):
+    """Eq. (28) on the boundary-fitted mesh, with the quantities of `fdm.production.region`.
+
+    The extended A-domain is A plus the outer parts of the disks crossing A's sides with their
+    centre inside, minus the inner parts of those with their centre outside. All added and
+    removed pieces are solid, so its fluid is exactly A minus the disks (material ``'sample'``),
+    and a rigid disk's stress integral is its traction moment (Eq. 23):
+
+        sigma_A = [int_{A \\ P} sigma dA + sum_{centre in A} int_{dP_i} t x ds] / |A_ext|,
+        |A_ext| = |A| + sum_{c-int} (pi R^2 - A_in) - sum_{c-ext} A_in.
+
+    <D> over A (for eps_eff, Eq. 29) is int_{A \\ P} D dA / |A| (D = 0 in a rigid disk).
+    Returns a dict: stress (2, 2), D, eps_eff, eta_r, p_mean (fluid <p> over A \\ P), area,
+    n_int, n_cint, n_cext, fluid_area_error (A minus the disks, mesh against exact)."""
+    import ngsolve as ng
+
+    from fdm.production.region import clipped_area
+
+    mesh = bm.mesh
+    ax, ay = bm.region
+    where = mesh.Materials(bm.region_material)
+    num = np.array(ng.Integrate(sigma, mesh, definedon=where, order=qo)).reshape(2, 2)
+    D = np.array(ng.Integrate(ng.Sym(ng.Grad(uh)), mesh, definedon=where, order=qo)).reshape(2, 2)
+    fluid_area = float(ng.Integrate(ng.CF(1.0), mesh, definedon=where, order=qo))
+    p_mean = -0.5 * float(np.trace(num)) / fluid_area          # tr sigma = -2 p (div u = 0)
+    area_A = 4.0 * ax * ay
+    c, r = scene.centres.reshape(-1, 2), scene.radii.reshape(-1)
+    n_int = n_cint = n_cext = 0
+    area, a_in = area_A, np.zeros(len(r))
+    if len(r):
+        a_in = clipped_area(c, r, (ax, ay))
+        cin = (np.abs(c[:, 0]) < ax) & (np.abs(c[:, 1]) < ay)
+        full = (np.abs(c[:, 0]) + r <= ax) & (np.abs(c[:, 1]) + r <= ay)
+        cross = ~full & (a_in > 0.0)
+        n_int, n_cint, n_cext = int(full.sum()), int((cross & cin).sum()), int((cross & ~cin).sum())
+        num = num + T[cin].sum(axis=0)
+        area += (np.pi * r ** 2 - a_in)[cross & cin].sum() - a_in[cross & ~cin].sum()
+    stress = num / area
+    Dm = D / area_A
+    eps_eff = 0.5 * (Dm[0, 0] - Dm[1, 1])
+    eta_r = (stress[0, 0] - stress[1, 1]) / (4.0 * scene.eta * eps_eff) if eps_eff != 0 else float("nan")
+    return {"stress": stress, "D": Dm, "eps_eff": float(eps_eff), "eta_r": float(eta_r),
+            "p_mean": p_mean, "area": float(area), "half": [float(ax), float(ay)],
+            "n_int": n_int, "n_cint": n_cint, "n_cext": n_cext,
+            "fluid_area_error": fluid_area - (area_A - float(a_in.sum()))}
 
 
 #: default accuracy of `solve` without an explicit order: relative error estimate of the particle
@@ -420,7 +469,7 @@ def error_estimate(coarse, fine):
     return float(np.abs(a - b).max() / scale)
 
 
-def solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None, estimate=True):
+def solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None, estimate=True, region=None):
     """Boundary-fitted reference solution of `scene` (fluid = outer rectangle minus the disks),
     with an error estimate.
 
@@ -447,6 +496,10 @@ def solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None,
     estimate : bool
         With an explicit `order` and no `tol`: also solve order + 1 for the estimate (False:
         skip it, ``info['error_estimate']`` is None; for callers with their own level study).
+    region : None, True or (ax, ay)
+        Also compute the bulk stress of the extended A-domain, Eq. (28), in ``info['region']``
+        (`_region_stress`); True takes region A of a `ThreeLayer` domain (the whole box of a
+        `Box`). The sides of A become mesh edges, so the region integrals are exact.
 
     The error estimate (``info['error_estimate']``, `error_estimate`) is the relative difference
     of the particle stress to one order higher on the same mesh (cheaper than one level finer:
@@ -468,7 +521,8 @@ def solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None,
         No direct solver works or the residual exceeds `RESIDUAL_TOL`.
     """
     def one(k):
-        return solve_fields(scene, h_surface=h_surface, h_far=h_far, order=k, inverse=inverse).result
+        return solve_fields(scene, h_surface=h_surface, h_far=h_far, order=k, inverse=inverse,
+                            region=region).result
 
     if tol is not None and not (isinstance(tol, (int, float)) and not isinstance(tol, bool) and 0 < tol < 1):
         raise SceneError(f"tol must be a number in (0, 1), got {tol!r}")

@@ -12,8 +12,10 @@ a boundary-fitted mesh cannot): overlapping or touching pairs are pushed apart a
 of centres to a gap of 0.1 h (`separate`, the number moved is reported). Quantities: the
 particle part of the deviatoric bulk stress (P_xx - P_yy)/2 and the deviatoric bulk stress of
 the whole domain (Eqs. 21-25; its relative error is that of a whole-domain eta_r), rigid
-velocity and omega errors per particle binned by the particle's smallest gap / h. Region-A
-(Eq. 28) stresses are not compared: the reference has no region integrals yet.
+velocity and omega errors per particle binned by the particle's smallest gap / h, and the
+Eq. 28 stress of the extended A-domain with its eps_eff and eta_r (Eq. 29), the quantities of
+the production series (reference: `bfm_reference.solve(..., region=True)`, A's sides are mesh
+edges; fdm: `fdm.production.region.region_stress`).
 
 Each configuration's result is kept in runs/production_accuracy/<name>.json, so the case
 resumes where it stopped (about 7 minutes per 150-disk configuration here).
@@ -101,22 +103,35 @@ def _dev(s):
     return 0.5 * float(s[0, 0] - s[1, 1])
 
 
-def _summary(res):
-    return {"particle_dev": _dev(res.particle_stress), "bulk_dev": _dev(res.bulk_stress),
-            "rigid": np.asarray(res.rigid).tolist(), "seconds": float(res.timings.get("total", 0.0))}
+def _summary(res, region=None):
+    """JSON-ready numbers of one solve; `region` is the Eq. 28 dict (reference) or
+    `RegionStress` (fdm)."""
+    out = {"particle_dev": _dev(res.particle_stress), "bulk_dev": _dev(res.bulk_stress),
+           "rigid": np.asarray(res.rigid).tolist(), "seconds": float(res.timings.get("total", 0.0))}
+    if region is not None:
+        g = region if isinstance(region, dict) else vars(region)
+        out["region"] = {"dev": _dev(np.asarray(g["stress"])), "eps_eff": float(g["eps_eff"]),
+                         "eta_r": float(g["eta_r"]), "area": float(g["area"]),
+                         "n_int": int(g["n_int"]), "n_cint": int(g["n_cint"]), "n_cext": int(g["n_cext"])}
+    return out
+
+
+def ref_solve(c, o):
+    """The reference at P`o`, h_surface = R/10, with the Eq. 28 region integrals."""
+    import bfm_reference
+
+    t0 = time.perf_counter()
+    r = bfm_reference.solve(scene(c), h_surface=R / 10, order=o, estimate=False, region=True)
+    return {**_summary(r, r.info["region"]), "seconds": time.perf_counter() - t0, "ndof": r.info["ndof"]}
 
 
 def one(name, centres, nc, solvers, orders=REF_ORDERS, fine=True):
     """All solves of one configuration (dict, JSON-ready)."""
-    import bfm_reference
-
     c, moved = separate(centres)
     out = {"name": name, "n": len(c), "moved": moved, "max_shift_over_h": float(np.abs(c - centres).max() / H),
            "centres": c.tolist(), "nc": nc}
     for o in orders:
-        t0 = time.perf_counter()
-        r = bfm_reference.solve(scene(c), h_surface=R / 10, order=o, estimate=False)
-        out[f"ref_P{o}"] = {**_summary(r), "seconds": time.perf_counter() - t0, "ndof": r.info["ndof"]}
+        out[f"ref_P{o}"] = ref_solve(c, o)
     for lev, name_, lub in [s_ for s_ in SETTINGS if fine or s_[0] == "h"]:
         out[f"fdm_{lev}_{name_}"] = fdm_solve(c, nc, lev, lub, solvers)
     g = pair_gaps(c, np.full(len(c), R))
@@ -134,9 +149,12 @@ def fdm_solve(c, nc, lev, lub, solvers):
         import fdm
 
         solvers[lev] = fdm.Solver(sc)
+    from fdm.production.region import region_stress
+
     t0 = time.perf_counter()
-    r = solvers[lev].solve(sc, keep_fields=False)
-    return {**_summary(r), "seconds": time.perf_counter() - t0}
+    r = solvers[lev].solve(sc, keep_fields=True)
+    sec = time.perf_counter() - t0
+    return {**_summary(r, region_stress(r)), "seconds": sec}
 
 
 def _table():
@@ -152,39 +170,54 @@ SETTINGS = (("h", "off", False), ("h", "lub", True), ("h/2", "off", False), ("h/
             ("h", "table", _table))
 
 
+def _save(path, d):
+    with open(path + ".tmp", "w") as f:
+        json.dump(d, f)
+    os.replace(path + ".tmp", path)
+
+
 def run(quick=False, stored_only=False):
-    """Solve every configuration not yet in `STORE` (quick: the first dilute one, P2 only, fdm
-    at h only, not stored; stored_only: only add the settings the stored ones lack)."""
+    """Solve every configuration not yet in `STORE`, then add to the stored ones what they lack
+    (fdm settings added later, the Eq. 28 region numbers). quick: the first dilute one, P2
+    only, fdm at h only, not stored; stored_only: only add missing fdm settings and region
+    numbers of fdm (no reference solve)."""
     srcs = sources()
     if quick:
         name, c, nc = [s for s in srcs if s[0].startswith("n20")][0]
         return {"configs": [one(name, c, nc, {}, orders=(2,), fine=False)], "quick": True}
     os.makedirs(STORE, exist_ok=True)
-    solvers, done = {}, []
-    for name, c, nc in srcs:
-        path = os.path.join(STORE, f"{name}.json")
-        if not os.path.exists(path) and stored_only:
+    solvers = {}
+    paths = {name: os.path.join(STORE, f"{name}.json") for name, _, _ in srcs}
+    if not stored_only:                      # 1. the configurations not solved at all
+        for name, c, nc in srcs:
+            if not os.path.exists(paths[name]):
+                t0 = time.perf_counter()
+                _save(paths[name], one(name, c, nc, solvers))
+                print(f"production_accuracy: {name} in {time.perf_counter() - t0:.0f} s", flush=True)
+    done = []
+    for name, c, nc in srcs:                 # 2. what the stored ones lack
+        if not os.path.exists(paths[name]):
             continue
-        if not os.path.exists(path):
-            t0 = time.perf_counter()
-            d = one(name, c, nc, solvers)
-            with open(path + ".tmp", "w") as f:
-                json.dump(d, f)
-            os.replace(path + ".tmp", path)
-            print(f"production_accuracy: {name} in {time.perf_counter() - t0:.0f} s", flush=True)
-        with open(path) as f:
+        with open(paths[name]) as f:
             d = json.load(f)
-        missing = [s_ for s_ in SETTINGS if f"fdm_{s_[0]}_{s_[1]}" not in d]
-        if missing:
-            t0 = time.perf_counter()
-            c_ = np.array(d["centres"])
-            for lev, name_, lub in missing:
-                d[f"fdm_{lev}_{name_}"] = fdm_solve(c_, nc, lev, lub, solvers)
-            with open(path + ".tmp", "w") as f:
-                json.dump(d, f)
-            os.replace(path + ".tmp", path)
-            print(f"production_accuracy: {name} + {', '.join(f'{a}_{b}' for a, b, _ in missing)} in "
-                  f"{time.perf_counter() - t0:.0f} s", flush=True)
+        c_ = np.array(d["centres"])
+        t0, added = time.perf_counter(), []
+        for lev, name_, lub in SETTINGS:
+            key = f"fdm_{lev}_{name_}"
+            if key not in d or "region" not in d[key]:
+                d[key] = fdm_solve(c_, nc, lev, lub, solvers)
+                added.append(key)
+        for o in () if stored_only else REF_ORDERS:
+            key = f"ref_P{o}"
+            if "region" not in d.get(key, {}):
+                # the first reference lacked region A's edges in its mesh: keep it as a check
+                if key in d:
+                    d[key + "_plain"] = d[key]
+                d[key] = ref_solve(c_, o)
+                added.append(key)
+        if added:
+            _save(paths[name], d)
+            print(f"production_accuracy: {name} + {', '.join(added)} in {time.perf_counter() - t0:.0f} s", flush=True)
         done.append(d)
     return {"configs": done, "quick": False, "total": len(srcs)}
 
@@ -199,6 +232,13 @@ def errors(d, ref="ref_P3"):
     out = {"ref": ref, "particle_dev": d[ref]["particle_dev"], "bulk_dev": d[ref]["bulk_dev"]}
     if "ref_P2" in d and ref != "ref_P2":
         out["ref_est"] = abs(d["ref_P2"]["particle_dev"] / d[ref]["particle_dev"] - 1)
+    reg = d[ref].get("region")
+    if reg is not None:
+        out["region"] = reg
+        if "ref_P2" in d and ref != "ref_P2" and "region" in d["ref_P2"]:
+            out["region_est"] = abs(d["ref_P2"]["region"]["eta_r"] / reg["eta_r"] - 1)
+    if ref + "_plain" in d:      # the same reference without A's edges in the mesh
+        out["plain_vs_embedded"] = abs(d[ref + "_plain"]["particle_dev"] / d[ref]["particle_dev"] - 1)
     for k in [k for k in d if k.startswith("fdm_")]:
         f = d[k]
         fr = np.array(f["rigid"])
@@ -212,6 +252,10 @@ def errors(d, ref="ref_P3"):
                             "dw_med": float(np.median(dw[m])) if m.any() else float("nan"),
                             "dw_max": float(dw[m].max()) if m.any() else float("nan")}
                            for m in [(gaps >= lo) & (gaps < hi) for lo, hi in BINS]]}
+        if reg is not None and "region" in f:
+            out[k]["eta_r_A"] = f["region"]["eta_r"] / reg["eta_r"] - 1
+            out[k]["dev_A"] = f["region"]["dev"] / reg["dev"] - 1
+            out[k]["eps_eff_A"] = f["region"]["eps_eff"] / reg["eps_eff"] - 1
     return out
 
 
@@ -286,6 +330,41 @@ def write(data, outdir, cmd, elapsed):
                 if n:
                     L.append(f"| {k[4:]} | {lo:g}-{hi:g} | {n} | {100 * np.median(du):.2f}% / {100 * du.max():.2f}% | "
                              f"{np.median(dw):.1e} / {dw.max():.1e} |")
+    rk = [k for k in keys if all("eta_r_A" in e[k] for e in E)] if E else []
+    if rk:
+        L += ["", "## Eq. 28 stress of the extended A-domain: eta_r (Eq. 29), (fdm - ref) / ref\n",
+              "The quantity of the production series: the stress of A plus the outer parts of the disks "
+              "crossing A's sides with their centre inside, minus the inner parts of those with their centre "
+              "outside, and eps_eff = <D> over A. Reference: A's sides are edges of its mesh (exact region "
+              "integrals); 'mesh check' is the change of the whole-domain particle stress between the reference "
+              "meshes with and without those edges (two meshes of the same problem; it should stay near the "
+              "P2-P3 estimate).\n",
+              "| configuration | disks in A / crossing (centre in) / crossing (centre out) | ref eta_r in A | "
+              "ref estimate (P2 vs P3) | mesh check | " + " | ".join(k[4:] for k in rk) + " | eps_eff, h off |",
+              "|---|---|---|---|---|" + "---|" * len(rk) + "---|"]
+        for d, e in zip(cfgs, E):
+            g = e["region"]
+            L.append(f"| {d['name']} | {g['n_int']} / {g['n_cint']} / {g['n_cext']} | {g['eta_r']:.4f} | "
+                     f"{e.get('region_est', float('nan')):.1e} | {e.get('plain_vs_embedded', float('nan')):.1e} | "
+                     + " | ".join(f"{100 * e[k]['eta_r_A']:+.2f}%" for k in rk)
+                     + f" | {100 * e['fdm_h_off']['eps_eff_A']:+.2f}% |")
+        L += ["", "| setting | eta_r in A: mean | std | min | max | mean of abs | (sigma_xx - sigma_yy) in A: mean | std |",
+              "|---|---|---|---|---|---|---|---|"]
+        for k in rk:
+            q = np.array([e[k]["eta_r_A"] for e in E])
+            v = np.array([e[k]["dev_A"] for e in E])
+            agg.setdefault(k, {}).update({"eta_r_A_mean": float(q.mean()), "eta_r_A_std": float(q.std()),
+                                          "dev_A_mean": float(v.mean()), "dev_A_std": float(v.std())})
+            L.append(f"| {k[4:]} | {100 * q.mean():+.2f}% | {100 * q.std():.2f}% | {100 * q.min():+.2f}% | "
+                     f"{100 * q.max():+.2f}% | {100 * np.abs(q).mean():.2f}% | {100 * v.mean():+.2f}% | "
+                     f"{100 * v.std():.2f}% |")
+        if "fdm_h/2_off" in rk:
+            qh = np.array([abs(e["fdm_h_off"]["eta_r_A"]) for e in E])
+            q2 = np.array([abs(e["fdm_h/2_off"]["eta_r_A"]) for e in E])
+            with np.errstate(divide="ignore"):
+                oA = np.log2(qh / q2)
+            L += ["", f"Observed order in h of eta_r in A (h -> h/2, no correction): median {np.median(oA):.2f} "
+                  f"(per configuration {', '.join(f'{o:.2f}' for o in oA)})."]
     L += ["", "![errors vs gap](production_accuracy.png)"]
     with open(os.path.join(outdir, "production_accuracy.md"), "w") as f:
         f.write("\n".join(L) + "\n")
@@ -294,9 +373,12 @@ def write(data, outdir, cmd, elapsed):
             json.dump({"configurations": len(cfgs), "of": total, "settings": agg,
                        "particle_relative_error": agg["fdm_h_off"]["particle_mean"],
                        "particle_relative_error_std": agg["fdm_h_off"]["particle_std"],
+                       "eta_r_relative_error": agg["fdm_h_off"].get("eta_r_A_mean"),
+                       "eta_r_relative_error_std": agg["fdm_h_off"].get("eta_r_A_std"),
                        "note": "particle part of the deviatoric bulk stress at the production h, no correction, "
-                               "against the reference P3 R/10; the systematic error of eta_r is about this "
-                               "times (eta_r - 1), the particle contribution"}, f, indent=2)
+                               "against the reference P3 R/10 (about this times (eta_r - 1) is the error of "
+                               "eta_r); eta_r_relative_error: that of eta_r in A (Eqs. 28-29) itself, when the "
+                               "reference has the region integrals of every configuration"}, f, indent=2)
     return [png]
 
 

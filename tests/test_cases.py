@@ -227,7 +227,7 @@ def test_production_configuration_gate():
     20-disk dilute run's last checkpoint, Table 1 mesh, R = 0.03 on h = 0.01, N_c 19), computed
     here. Measured: particle part of the deviatoric bulk stress +2.83% (the single disk at this
     R/h and N_c is +2.0%, reports/nc_convergence.md), rigid velocities 0.04% median / 0.10% max;
-    the correction changes nothing at these gaps (all > 2 h)."""
+    the correction changes nothing at these gaps (all > 2 h). eta_r in region A (Eqs. 28-29): +0.11%."""
     from cases.production_accuracy import errors, run
 
     d = run(quick=True)["configs"][0]
@@ -237,6 +237,10 @@ def test_production_configuration_gate():
     assert abs(off["bulk_dev"]) < 2e-3
     assert np.median(off["du"]) < 2e-3 and max(off["du"]) < 5e-3
     assert abs(lub["particle_dev"] - off["particle_dev"]) < 1e-6
+    # Eq. 28-29 in region A against the reference's exact region integrals (A's sides are mesh
+    # edges there): eta_r +0.114%, eps_eff -0.009% when the gate was set
+    assert 0.0008 < off["eta_r_A"] < 0.0015, off["eta_r_A"]
+    assert abs(off["eps_eff_A"]) < 3e-4, off["eps_eff_A"]
 
 
 def test_separate_pushes_overlaps_apart_inside_the_region():
