@@ -54,17 +54,17 @@ def block():
     L.append("| overlapping pairs per step / steps with one / deepest gap | " +
              " | ".join(f"{c[3]:.2f} / {c[4]} / {c[5]:.4f}" for c in cols) + " | 'hardly occur' |")
     L.append("| median s per step | " + " | ".join(f"{c[6]:.2f}" for c in cols) + " | |")
-    acc = os.path.join(ROOT, "reports", "production_accuracy.json")
-    if os.path.exists(acc):
-        import json
+    from fdm.production.sweep_report import systematic, systematic_bar
 
-        with open(acc) as f:
-            a = json.load(f)
-        m, sd = a["particle_relative_error"], a["particle_relative_error_std"]
+    sysm = systematic(os.path.join(ROOT, "reports", "production_accuracy.json"))
+    if sysm is not None:
+        m, sd, of, a = sysm
+        what = "eta_r in A (Eqs. 28-29)" if of == "eta_r" else "particle part, times eta_r - 1"
         L.append("| systematic error of eta_r (fixed grid, `reports/production_accuracy.md`) | " +
-                 " | ".join(f"{m * (st['eta_r'].mean - 1):+.4f} +- {sd * (st['eta_r'].mean - 1):.4f}" for st in stats) +
-                 f" | particle part {100 * m:+.2f}% +- {100 * sd:.2f}% ({a['configurations']} of {a['of']} "
-                 "configurations) times eta_r - 1 |")
+                 " | ".join(f"{np.sign(m) * systematic_bar(st['eta_r'].mean, sysm):+.4f} +- "
+                            f"{systematic_bar(st['eta_r'].mean, (sd, sd, of, a)):.4f}" for st in stats) +
+                 f" | {what}: {100 * m:+.2f}% +- {100 * sd:.2f}% ({a['configurations']} of {a['of']} "
+                 "configurations) |")
     h, v = _one_sided_component("runs/suspension_150_positions")
     L += ["", "Means after the MSER transient (discarded: " + ", ".join(str(c[2]) for c in cols) + " steps), "
           f"blocking SEs. The 225-disk run sits at phi = {stats[1]['phi'].mean:.3f} in A, above the paper's 0.277; "

@@ -12,6 +12,26 @@ import numpy as np
 SYSTEMATIC = os.path.join("reports", "production_accuracy.json")
 
 
+def systematic(path=SYSTEMATIC):
+    """The fixed grid's systematic error from the production-accuracy case, or None:
+    (relative error, its spread, of_what) with of_what 'eta_r' (eta_r in A itself, Eqs. 28-29,
+    when the reference had the region integrals of every configuration) or 'particle' (the
+    particle part of the whole-domain stress: the error of eta_r is about it times eta_r - 1)."""
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        a = json.load(f)
+    if a.get("eta_r_relative_error") is not None:
+        return a["eta_r_relative_error"], a["eta_r_relative_error_std"], "eta_r", a
+    return a["particle_relative_error"], a["particle_relative_error_std"], "particle", a
+
+
+def systematic_bar(eta_r, sysm):
+    """Absolute systematic error of `eta_r` from `systematic()`."""
+    m, _, of, _ = sysm
+    return abs(m) * (np.asarray(eta_r) if of == "eta_r" else np.asarray(eta_r) - 1.0)
+
+
 def kd(phi, phi_m):
     """Krieger-Dougherty in 2D: (1 - phi/phi_m)^(-2 phi_m) (intrinsic viscosity 2)."""
     return (1.0 - phi / phi_m) ** (-2.0 * phi_m)
@@ -56,10 +76,7 @@ def write_report(sweep, results, command=None):
     png = os.path.splitext(report)[0] + ".png"
     target = getattr(sweep, "target_steps", sweep.n_steps)
     done = [r for r in results if r["steps"] >= target or r.get("stopped")]
-    sysm = None
-    if os.path.exists(SYSTEMATIC):
-        with open(SYSTEMATIC) as f:
-            sysm = json.load(f).get("particle_relative_error")
+    sysm = systematic()
     groups = _groups(results)
     style = {150: ("o", "C0", "150 disks"), 225: ("s", "C1", "225 disks"), "dilute": ("^", "C2", "dilute (20-60 disks)")}
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
@@ -75,7 +92,7 @@ def write_report(sweep, results, command=None):
         if (~fin).any():
             ax.plot(phi[~fin], eta[~fin], m, color=c, mfc="none", alpha=0.45, label=f"{lab}, PARTIAL")
         if sysm is not None:
-            ax.errorbar(phi, eta, yerr=abs(sysm) * (eta - 1), fmt="none", ecolor="gray", capsize=6, lw=0.6)
+            ax.errorbar(phi, eta, yerr=systematic_bar(eta, sysm), fmt="none", ecolor="gray", capsize=6, lw=0.6)
     allp = np.array([r["phi"] for r in results]) if results else np.array([0.3])
     x = np.linspace(0, max(0.05, float(np.nanmax(allp)) * 1.1), 200)
     ax.plot(x, 1 + 2 * x, "k--", lw=1, label="Einstein 2D: 1 + 2 phi")
@@ -109,8 +126,10 @@ def write_report(sweep, results, command=None):
           (f" Early stop: a run may end at >= {stop['min_steps']} steps once SE(eta_r) <= "
            f"{100 * stop['stop_se']:.1f}% of eta_r (column 'stopped')." if stop else ""), "",
           "Systematic error of the fixed grid: " +
-          (f"{100 * sysm:+.1f}% of the particle contribution eta_r - 1 (gray bars, from `{SYSTEMATIC}`, "
-           "fdm against the reference on production configurations)." if sysm is not None else
+          (f"{100 * sysm[0]:+.2f}% +- {100 * sysm[1]:.2f}% of "
+           f"{'eta_r in A (Eqs. 28-29)' if sysm[2] == 'eta_r' else 'the particle contribution eta_r - 1'} "
+           f"(gray bars, from `{SYSTEMATIC}`: fdm at the production h against the reference on "
+           f"{sysm[3]['configurations']} of {sysm[3]['of']} production configurations)." if sysm is not None else
            "not yet measured (the production-accuracy case, issue 12, will add it as gray bars); the "
            "single-disk particle stress at R = 0.03 on h = 0.01 is +1.3% (N_c 20) / +2.0% (N_c 19), "
            "reports/nc_convergence.md, and one 150-disk configuration is +1.5% against the reference."), "",
