@@ -1,6 +1,7 @@
 """The grid's own near-contact resistance, tabulated (issue 15; the paper has no lubrication):
-two equal disks in the paper's box (L = 1, eta = 1) on a 100x100 grid, radius R = (R/h) h for
-R/h = 1.5-10, at surface gaps 0.1 h to 8 h, in four grid alignments (line of centres at 0, 30
+two equal disks in the paper's box (L = 1, eta = 1) on a 100x100 grid (200x200 for R/h = 10, so
+that R <= 0.05 = R/L everywhere: at R = 0.1 the walls change the single-disk drag error that the
+antisymmetric forces carry at the larger gaps), radius R = (R/h) h for R/h = 1.5-10, at surface gaps 0.1 h to 8 h, in four grid alignments (line of centres at 0, 30
 and 60 degrees, the pair's midpoint on a node or shifted by a fraction of h), fdm with the rings
 retracted from the neighbour by RETRACT h (`Lubrication(model='grid')`,
 `fdm.rigid_ring.retract_points`) against the boundary-fitted reference (P3, h_surface = R/10,
@@ -37,6 +38,8 @@ from . import _common as C
 
 TITLE = "The grid's own near-contact resistance (the table of Lubrication(model='table'))"
 GRID = 100
+#: largest R/L measured on GRID x GRID; above it the grid is refined (`grid_of`)
+MAX_R_OVER_L = 0.05
 R_OVER_H = (1.5, 2.0, 3.0, 4.0, 5.0, 10.0)
 GAPS = (0.1, 0.2, 0.35, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)     # in h
 #: (angle of the line of centres [deg], midpoint offset [h])
@@ -50,19 +53,27 @@ STORE = os.path.join("runs", "near_contact_table")
 TABLE = os.path.join(C.REPO, "fdm", "data", "near_contact_table.json")
 
 
-def pair(radius, g, angle, offset, mode, grid_rings=True):
-    """The two disks at gap g h in one of `MODES` (see the module docstring)."""
+def grid_of(r_h):
+    """Elements per side for the row R/h: GRID, doubled until R = (R/h) / n <= MAX_R_OVER_L."""
+    n = GRID
+    while r_h / n > MAX_R_OVER_L + 1e-12:
+        n *= 2
+    return n
+
+
+def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID):
+    """The two disks at gap g h in one of `MODES` (see the module docstring), on grid x grid."""
     from fdm.lubrication import Lubrication
     from fdm.scene import Box, Particle, Scene
 
-    h = 1.0 / GRID
+    h = 1.0 / grid
     n = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
     t = np.array([-n[1], n[0]])
     d = radius + 0.5 * g * h
     m = np.asarray(offset, float) * h
     v, w1, w2, eps = {"squeeze": (0.5 * n, 0.0, 0.0, 0.0), "drive": (0.0 * n, 0.0, 0.0, C.PAPER["eps"]),
                       "shear": (0.5 * t, 0.0, 0.0, 0.0), "roll": (0.0 * n, 1.0, -1.0, 0.0)}[mode]
-    sc = Scene(domain=Box(nx=GRID, ny=GRID), eps=eps, eta=C.PAPER["eta"],
+    sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"],
                lubrication=Lubrication(model="grid", retract=RETRACT) if grid_rings else None,
                particles=(Particle(centre=tuple(m - d * n), radius=radius, velocity=tuple(v), omega=w1),
                           Particle(centre=tuple(m + d * n), radius=radius, velocity=tuple(-v), omega=w2)))
@@ -92,20 +103,21 @@ def row(r_h, g, alignments):
     import fdm
     from fdm.lubrication import c_normal, c_tangential
 
-    radius = r_h / GRID
-    h = 1.0 / GRID
+    grid = grid_of(r_h)
+    radius = r_h / grid
+    h = 1.0 / grid
     a_star, eta = radius / 2, C.PAPER["eta"]
     cn = float(c_normal(g * h, a_star, eta))
     ct = float(c_tangential(g * h, a_star, eta))
     d1 = radius * (1.0 + g * h / (2 * radius))
-    out = {"r_over_h": r_h, "gap_h": g, "c_n": cn, "c_t": ct, **{m: [] for m in MODES}}
+    out = {"r_over_h": r_h, "gap_h": g, "grid": grid, "c_n": cn, "c_t": ct, **{m: [] for m in MODES}}
     for mode in MODES:
-        sc0, n0, t0_ = pair(radius, g, 0.0, (0.0, 0.0), mode, grid_rings=False)
+        sc0, n0, t0_ = pair(radius, g, 0.0, (0.0, 0.0), mode, grid_rings=False, grid=grid)
         ref = bfm_reference.solve(sc0, h_surface=radius / REF["divisor"], order=REF["order"], estimate=False)
         f_ref = _measure(mode, ref.info["particle_forces"], np.ravel(ref.info["particle_torques"]), n0, t0_)
         for angle, offset in alignments:
             c2 = np.cos(np.radians(2 * angle))
-            sc, n, t = pair(radius, g, angle, offset, mode)
+            sc, n, t = pair(radius, g, angle, offset, mode, grid=grid)
             t0 = time.perf_counter()
             res = fdm.solve(sc)
             f_fdm = _measure(mode, res.fields["forces"], _fdm_torques(res), n, t)
@@ -130,7 +142,7 @@ def run(quick=False):
         part = []
         if os.path.exists(path) and not quick:
             with open(path) as fh:
-                part = json.load(fh)
+                part = [r for r in json.load(fh) if r.get("grid", GRID) == grid_of(r_h)]
         missing = [g for g in cfg["gaps"] if g not in {r["gap_h"] for r in part}]
         if missing:
             t0 = time.perf_counter()
@@ -164,7 +176,8 @@ def table(data):
             use = np.array([a["angle"] == 0.0 for a in r[mode]]) if mode == "drive" else np.ones(v.size, bool)
             m[i, j], sp[i, j] = v[use].mean(), v.max() - v.min()
         out[key], out[key + "_spread"] = m.tolist(), sp.tolist()
-    return {"about": "grid-resolved near-contact resistance of fdm (Q2-Q1, default N_c, rings retracted by "
+    return {"grid": [grid_of(r_h) for r_h in data["r_over_h"]],
+            "about": "grid-resolved near-contact resistance of fdm (Q2-Q1, default N_c, rings retracted by "
                      f"{RETRACT:g} h) on a uniform grid, from cases/near_contact_table.py: G = c_n - (F_ref - F_fdm) "
                      "of a squeezed pair in units of eta 2 a* / h; T = (F_ref - F_fdm) / (eta R eps cos 2 alpha) of a "
                      "held pair in elongation (mean of the 0-degree alignments); Gs, Gr = c_t - missing shear / roll resistance, units eta; mean "
@@ -202,7 +215,8 @@ def write(data, outdir, cmd, elapsed):
             e = [(a["f_fdm"] - a["f_ref"]) / abs(a["f_ref"]) for a in r[mode]]
             rel.append((f"{r['r_over_h']:g}", f"{r['gap_h']:g}", mode, f"{r[mode][0]['f_ref']:.4g}",
                         ", ".join(C.pct(x) for x in e)))
-    body = [f"Grid {GRID}x{GRID}, R = (R/h) h, alignments (angle, midpoint offset in h): "
+    grids = ", ".join(f"R/h {r_h:g}: {grid_of(r_h)}x{grid_of(r_h)}" for r_h in tab["r_over_h"])
+    body = [f"Grids ({grids}), R = (R/h) h, alignments (angle, midpoint offset in h): "
             + "; ".join(f"({a:g} deg, {o})" for a, o in ALIGNMENTS) + f". Reference bfm P{REF['order']}, "
             f"h_surface = R/{REF['divisor']}; fdm rings retracted by {RETRACT:g} h. The table below is written to `fdm/data/near_contact_table.json` "
             "(mean +- half the spread over the alignments).",
