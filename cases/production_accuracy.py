@@ -126,13 +126,13 @@ def ref_solve(c, o):
 
 
 def one(name, centres, nc, solvers, orders=REF_ORDERS, fine=True):
-    """All solves of one configuration (dict, JSON-ready)."""
+    """All solves of one configuration (dict, JSON-ready); fine=False: fdm at h, off and lub only."""
     c, moved = separate(centres)
     out = {"name": name, "n": len(c), "moved": moved, "max_shift_over_h": float(np.abs(c - centres).max() / H),
            "centres": c.tolist(), "nc": nc}
     for o in orders:
         out[f"ref_P{o}"] = ref_solve(c, o)
-    for lev, name_, lub in [s_ for s_ in SETTINGS if fine or s_[0] == "h"]:
+    for lev, name_, lub in [s_ for s_ in SETTINGS if fine or s_[:2] in (("h", "off"), ("h", "lub"))]:
         out[f"fdm_{lev}_{name_}"] = fdm_solve(c, nc, lev, lub, solvers)
     g = pair_gaps(c, np.full(len(c), R))
     out["gap_over_h"] = (g.min(axis=1) / H).tolist()

@@ -200,6 +200,7 @@ def test_hard_cases_quick():
             assert abs(r["err"]) < 0.03, r
 
 
+@pytest.mark.slow
 def test_near_contact_quick(tmp_path, monkeypatch):
     """The gap-sweep case runs end to end and its gate row holds (issue 7).
 

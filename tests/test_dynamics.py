@@ -261,6 +261,7 @@ def _assert_same_series(a, b, rtol=1e-8, atol=1e-10):
         assert np.all(d <= atol + rtol * np.abs(b[c])), f"column {c}: max difference {d.max():.3e}"
 
 
+@pytest.mark.slow
 def test_kill_and_resume_reproduces_uninterrupted_run(tmp_path):
     n = 8
     straight, _ = run_case(_case(tmp_path / "a", snapshot_every=0), steps=n, progress=False)

@@ -37,6 +37,7 @@ def _reference(gap, v1, w1, order=3):
     return bfm_reference.solve(_moving_pair(gap, v1, w1), h_surface=R / 10, order=order, estimate=False)
 
 
+@pytest.mark.slow
 def test_reference_resolves_a_thin_gap():
     """The reference refines a gap of 0.01 R (the thinnest of the asymptotic test) to gap/2: its
     squeeze force changes by less than 1e-3 from P3 to P4 on that mesh (measured 5.7e-5; 2.1e-4
@@ -46,7 +47,8 @@ def test_reference_resolves_a_thin_gap():
     assert abs(f3 / f4 - 1) < 1e-3, (f3, f4)
 
 
-@pytest.mark.parametrize("mode", ["squeeze", "shear", "rotation"])
+@pytest.mark.parametrize("mode", ["squeeze", pytest.param("shear", marks=pytest.mark.slow),
+                                  pytest.param("rotation", marks=pytest.mark.slow)])
 def test_asymptotic_coefficients_match_the_reference(mode):
     """The reference force/torque divided by the analytic coefficient tends to 1 as the gap
     closes, and its distance from 1 shrinks at the order of the next term of the expansion

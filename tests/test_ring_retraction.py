@@ -58,6 +58,7 @@ def _squeeze_force(gap, angle, offset, lub):
     return 0.5 * float((f[1] - f[0]) @ n)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("gap_h", [0.1])
 def test_retracted_rings_resolve_a_close_pair_alike_in_every_alignment(gap_h):
     """Measured (reports/near_contact_table.md): with the paper's rings the squeeze force of one
