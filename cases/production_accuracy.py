@@ -259,6 +259,15 @@ def errors(d, ref="ref_P3"):
     return out
 
 
+def _observed_order(E, key, what):
+    """One line: log2 |err(h)| / |err(h/2)| of `key` without correction, median and per
+    configuration."""
+    with np.errstate(divide="ignore"):
+        order = np.log2(np.array([abs(e["fdm_h_off"][key]) / abs(e["fdm_h/2_off"][key]) for e in E]))
+    return (f"Observed order in h of {what} (h -> h/2, no correction): median {np.median(order):.2f} "
+            f"(per configuration {', '.join(f'{o:.2f}' for o in order)}).")
+
+
 def write(data, outdir, cmd, elapsed):
     import matplotlib
 
@@ -311,12 +320,7 @@ def write(data, outdir, cmd, elapsed):
             L.append(f"| {k[4:]} | {100 * p.mean():+.2f}% | {100 * p.std():.2f}% | {100 * p.min():+.2f}% | "
                      f"{100 * p.max():+.2f}% | {100 * b.mean():+.2f}% | {100 * b.std():.2f}% |")
         if "fdm_h/2_off" in keys:
-            ph = np.array([abs(e["fdm_h_off"]["particle_dev"]) for e in E])
-            p2 = np.array([abs(e["fdm_h/2_off"]["particle_dev"]) for e in E])
-            with np.errstate(divide="ignore"):
-                order = np.log2(ph / p2)
-            L += ["", f"Observed order in h of the particle part (h -> h/2, no correction): median "
-                  f"{np.median(order):.2f} (per configuration {', '.join(f'{o:.2f}' for o in order)})."]
+            L += ["", _observed_order(E, "particle_dev", "the particle part")]
         L += ["", "## Rigid-velocity and omega errors by the particle's smallest gap\n",
               "| setting | gap / h | particles | velocity error median / max | omega error median / max |",
               "|---|---|---|---|---|"]
@@ -359,12 +363,7 @@ def write(data, outdir, cmd, elapsed):
                      f"{100 * q.max():+.2f}% | {100 * np.abs(q).mean():.2f}% | {100 * v.mean():+.2f}% | "
                      f"{100 * v.std():.2f}% |")
         if "fdm_h/2_off" in rk:
-            qh = np.array([abs(e["fdm_h_off"]["eta_r_A"]) for e in E])
-            q2 = np.array([abs(e["fdm_h/2_off"]["eta_r_A"]) for e in E])
-            with np.errstate(divide="ignore"):
-                oA = np.log2(qh / q2)
-            L += ["", f"Observed order in h of eta_r in A (h -> h/2, no correction): median {np.median(oA):.2f} "
-                  f"(per configuration {', '.join(f'{o:.2f}' for o in oA)})."]
+            L += ["", _observed_order(E, "eta_r_A", "eta_r in A")]
     L += ["", "![errors vs gap](production_accuracy.png)"]
     with open(os.path.join(outdir, "production_accuracy.md"), "w") as f:
         f.write("\n".join(L) + "\n")
