@@ -198,10 +198,11 @@ def run(quick=False):
                         rows.append(one(radius, grid, angle, g, row=done[key], only=("table",)))
                     else:
                         rows.append({"key": list(key), **one(radius, grid, angle, g)})
-                    if store:                      # resumable: one row per (R, grid, angle, gap)
+                    if store:                      # resumable: one row per (R, grid, angle, gap);
+                        done[key] = rows[-1]       # rows not reached yet stay in the store
                         os.makedirs(os.path.dirname(store), exist_ok=True)
                         with open(store + ".tmp", "w") as fh:
-                            json.dump(rows, fh)
+                            json.dump(list(done.values()), fh)
                         os.replace(store + ".tmp", store)
                     r = rows[-1]
                     if "ref" in r:
