@@ -154,7 +154,9 @@ def fdm_solve(c, nc, lev, lub, solvers):
     t0 = time.perf_counter()
     r = solvers[lev].solve(sc, keep_fields=True)
     sec = time.perf_counter() - t0
-    return {**_summary(r, region_stress(r)), "seconds": sec}
+    out = {**_summary(r, region_stress(r)), "seconds": sec}
+    out["region"]["gap_tractions"] = True     # Eq. 28 with the pairs' gap tractions (stored before: redone)
+    return out
 
 
 def _table():
@@ -204,7 +206,7 @@ def run(quick=False, stored_only=False):
         t0, added = time.perf_counter(), []
         for lev, name_, lub in SETTINGS:
             key = f"fdm_{lev}_{name_}"
-            if key not in d or "region" not in d[key]:
+            if key not in d or not d[key].get("region", {}).get("gap_tractions"):
                 d[key] = fdm_solve(c_, nc, lev, lub, solvers)
                 added.append(key)
         for o in () if stored_only else REF_ORDERS:

@@ -425,6 +425,24 @@ def pair_forces(scene, pc, rigid):
     return out
 
 
+def pair_tractions(scene, pc, rigid):
+    """The unresolved gap traction of each pair as point forces at its contact point: a dict of
+    ``i``, ``j`` (m,), ``force_i``, ``force_j`` (m, 2) and ``contact`` (m, 2), the middle of the
+    gap on the line of centres.
+
+    The multipliers of a particle in a corrected pair carry -F_lub, so its multiplier moment
+    <lambda, x> holds -F_lub X_i: summed over both particles of a pair this is the pair
+    stresslet, but a per-particle stress (Eq. 28 counts the disks with their centre in A) also
+    needs the moment of the gap traction itself, F_lub x_c, as the traction moment of a
+    boundary-fitted solution has it (`fdm.production.region.region_stress`)."""
+    f = _pair_wrench(pc, rigid)
+    c, r = scene.centres, scene.radii
+    d = c[pc.j] - c[pc.i]
+    nv = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+    contact = c[pc.i] + (r[pc.i] + 0.5 * pc.gap)[:, None] * nv
+    return {"i": pc.i, "j": pc.j, "force_i": f[:, :2], "force_j": f[:, 3:5], "contact": contact}
+
+
 def pair_stresslet(scene, pc, rigid, area):
     """Pair stresslet of the lubrication forces, (1/A) sum over pairs of F_ij (X_j - X_i)^T with
     F_ij the force on i (row = force component, column = position, as `fdm.result`), (2, 2).

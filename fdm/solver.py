@@ -198,6 +198,8 @@ class Solver:
                       "fixed": fs}
         if pc.n_pairs:
             fields["lubrication_force"] = lubrication.pair_forces(scene, pc, rigid)
+            if keep_fields:
+                fields["lubrication_tractions"] = lubrication.pair_tractions(scene, pc, rigid)
         log.info("solved %d unknowns with %s (residual %.1e) in %.2f s", info["n_unknowns"], sinfo["backend"],
                  sinfo["residual"], t["total"])
         return Result(scene=scene, bulk_stress=bulk, fluid_stress=fluid, particle_stress=particle, rigid=rigid,

@@ -177,7 +177,11 @@ def region_stress(result, pressure_only=False):
     sigma = [int_A sigma_hat + sum_{c-int} int_{A_c-int} sigma_hat - sum_{c-ext} int_{A_c-ext}
     sigma_hat + sum_{centre in A} <lambda, x>_i] / (|A| + sum A_c-int - sum A_c-ext),
     with A_c-int the part outside A of a crossing particle whose centre is inside A and
-    A_c-ext the part inside A of one whose centre is outside. The paper keeps only -p I in
+    A_c-ext the part inside A of one whose centre is outside. With a lubrication correction, a
+    disk's moment also holds its pairs' unresolved gap tractions at their contact points
+    (`fdm.lubrication.pair_tractions`; they cancel in pairs with both disks counted, and are what
+    keeps a pair that straddles A's side from adding F_lub times its distance from the origin).
+    The paper keeps only -p I in
     the two crossing integrals (remark iii; D ~ 0 inside the rings); we integrate the full
     sigma_hat = -p I + 2 eta D by default (`pressure_only=True` gives the paper's form).
 
@@ -219,6 +223,11 @@ def region_stress(result, pressure_only=False):
         area = area + (np.pi * r[ci] ** 2 - a_in[ci])[ci_in].sum() - a_in[ci][~ci_in].sum()
         sel = cin[owner]
         num = num + multiplier_moment(lam[sel], pts[sel])
+        lt = result.fields.get("lubrication_tractions")
+        if lt is not None:          # gap tractions of corrected pairs at their contact points
+            for side in ("i", "j"):
+                m = cin[lt[side]]
+                num = num + np.einsum("mi,mj->ij", lt["force_" + side][m], lt["contact"][m])
     sigma = num / area
     Dm = D / rf.area
     eps_eff = 0.5 * (Dm[0, 0] - Dm[1, 1])
