@@ -53,6 +53,13 @@ def main():
              "the second switches on `fdm.lubrication` (defaults) from its case file. Over this short a "
              "window eta_r is not converged (compare the two columns, not with the paper); the overlap "
              "counts are the point.", "",
+             "**Caveat (2026-12-16):** the stresses of the second run were computed before Eq. (28) took the "
+             "gap tractions of corrected pairs at their contact points (`fdm.lubrication.pair_tractions`). "
+             "A corrected pair astride a side of A then added F_lub times its distance from the origin, "
+             "a bias of either sign per step; on one 225-disk configuration it moved eta_r in A "
+             "from +2.2% to +5.2% against the reference "
+             "(`reports/production_accuracy.md`). Its sigma and eta_r rows are therefore not comparable until "
+             "that run is redone; the overlap rows are unaffected.", "",
              f"| quantity | {RUNS[0][0]} ({RUNS[0][1]}) | {RUNS[1][0]} ({RUNS[1][1]}) |", "|---|---|---|"]
     for k in cols[0]:
         lines.append(f"| {k} | {cols[0][k]} | {cols[1][k]} |")
