@@ -209,10 +209,12 @@ def run(quick=False, stored_only=False):
             if key not in d or not d[key].get("region", {}).get("gap_tractions"):
                 d[key] = fdm_solve(c_, nc, lev, lub, solvers)
                 added.append(key)
-        for o in () if stored_only else REF_ORDERS:
+        # configurations stored before the reference had region integrals: redo the highest order
+        # with them (A's sides as mesh edges) and keep the first solve as a mesh check; the P2 - P3
+        # estimate of eta_r in A comes from the configurations solved with both
+        for o in () if stored_only else REF_ORDERS[-1:]:
             key = f"ref_P{o}"
             if "region" not in d.get(key, {}):
-                # the first reference lacked region A's edges in its mesh: keep it as a check
                 if key in d:
                     d[key + "_plain"] = d[key]
                 d[key] = ref_solve(c_, o)
