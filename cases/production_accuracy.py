@@ -338,8 +338,12 @@ def write(data, outdir, cmd, elapsed):
                 if n:
                     L.append(f"| {k[4:]} | {lo:g}-{hi:g} | {n} | {100 * np.median(du):.2f}% / {100 * du.max():.2f}% | "
                              f"{np.median(dw):.1e} / {dw.max():.1e} |")
-    rk = [k for k in keys if all("eta_r_A" in e[k] for e in E)] if E else []
+    # eta_r in A: the configurations whose reference has the region integrals (the others wait for
+    # their P3 re-solve with A's sides as mesh edges)
+    RE = [(d, e) for d, e in zip(cfgs, E) if "region" in e and all("eta_r_A" in e[k] for k in keys)]
+    rk = keys if RE else []
     if rk:
+        cfgs_r, E_r = [d for d, _ in RE], [e for _, e in RE]
         L += ["", "## Eq. 28 stress of the extended A-domain: eta_r (Eq. 29), (fdm - ref) / ref\n",
               "The quantity of the production series: the stress of A plus the outer parts of the disks "
               "crossing A's sides with their centre inside, minus the inner parts of those with their centre "
@@ -347,10 +351,12 @@ def write(data, outdir, cmd, elapsed):
               "integrals); 'mesh check' is the change of the whole-domain particle stress between the reference "
               "meshes with and without those edges (two meshes of the same problem; it should stay near the "
               "P2-P3 estimate).\n",
+              f"{len(E_r)} of {len(E)} configurations have the reference's region integrals"
+              + ("." if len(E_r) == len(E) else "; the others wait for their P3 re-solve (PARTIAL).") + "\n",
               "| configuration | disks in A / crossing (centre in) / crossing (centre out) | ref eta_r in A | "
               "ref estimate (P2 vs P3) | mesh check | " + " | ".join(k[4:] for k in rk) + " | eps_eff, h off |",
               "|---|---|---|---|---|" + "---|" * len(rk) + "---|"]
-        for d, e in zip(cfgs, E):
+        for d, e in zip(cfgs_r, E_r):
             g = e["region"]
             L.append(f"| {d['name']} | {g['n_int']} / {g['n_cint']} / {g['n_cext']} | {g['eta_r']:.4f} | "
                      f"{e.get('region_est', float('nan')):.1e} | {e.get('plain_vs_embedded', float('nan')):.1e} | "
@@ -359,15 +365,15 @@ def write(data, outdir, cmd, elapsed):
         L += ["", "| setting | eta_r in A: mean | std | min | max | mean of abs | (sigma_xx - sigma_yy) in A: mean | std |",
               "|---|---|---|---|---|---|---|---|"]
         for k in rk:
-            q = np.array([e[k]["eta_r_A"] for e in E])
-            v = np.array([e[k]["dev_A"] for e in E])
+            q = np.array([e[k]["eta_r_A"] for e in E_r])
+            v = np.array([e[k]["dev_A"] for e in E_r])
             agg.setdefault(k, {}).update({"eta_r_A_mean": float(q.mean()), "eta_r_A_std": float(q.std()),
                                           "dev_A_mean": float(v.mean()), "dev_A_std": float(v.std())})
             L.append(f"| {k[4:]} | {100 * q.mean():+.2f}% | {100 * q.std():.2f}% | {100 * q.min():+.2f}% | "
                      f"{100 * q.max():+.2f}% | {100 * np.abs(q).mean():.2f}% | {100 * v.mean():+.2f}% | "
                      f"{100 * v.std():.2f}% |")
         if "fdm_h/2_off" in rk:
-            L += ["", _observed_order(E, "eta_r_A", "eta_r in A")]
+            L += ["", _observed_order(E_r, "eta_r_A", "eta_r in A")]
     L += ["", "![errors vs gap](production_accuracy.png)"]
     with open(os.path.join(outdir, "production_accuracy.md"), "w") as f:
         f.write("\n".join(L) + "\n")
@@ -376,8 +382,9 @@ def write(data, outdir, cmd, elapsed):
             json.dump({"configurations": len(cfgs), "of": total, "settings": agg,
                        "particle_relative_error": agg["fdm_h_off"]["particle_mean"],
                        "particle_relative_error_std": agg["fdm_h_off"]["particle_std"],
-                       "eta_r_relative_error": agg["fdm_h_off"].get("eta_r_A_mean"),
-                       "eta_r_relative_error_std": agg["fdm_h_off"].get("eta_r_A_std"),
+                       "eta_r_relative_error": agg["fdm_h_off"].get("eta_r_A_mean") if len(RE) == len(cfgs) else None,
+                       "eta_r_relative_error_std": agg["fdm_h_off"].get("eta_r_A_std") if len(RE) == len(cfgs) else None,
+                       "eta_r_A_configurations": len(RE),
                        "note": "particle part of the deviatoric bulk stress at the production h, no correction, "
                                "against the reference P3 R/10 (about this times (eta_r - 1) is the error of "
                                "eta_r); eta_r_relative_error: that of eta_r in A (Eqs. 28-29) itself, when the "
