@@ -312,6 +312,7 @@ class _Source:
         return 1
 
 
+@pytest.mark.slow
 def test_converged_paper_reference(paper):
     """The cached reference (P4, R/8) agrees with an independent discretisation computed here
     (P3 on a twice finer mesh, R/16): reports/bfm_reference.md measured relative errors

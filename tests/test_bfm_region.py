@@ -136,6 +136,7 @@ def test_region_of_the_whole_box_is_the_bulk_stress():
     assert np.abs(res.info["region"]["stress"] - res.bulk_stress).max() < 1e-10 * np.abs(res.bulk_stress).max()
 
 
+@pytest.mark.slow
 def test_embedding_region_a_leaves_the_solution_unchanged_within_its_error():
     """The sides of A become mesh edges on a three-layer domain: a different mesh of the same
     problem, so the whole-domain particle stress moves by no more than the P2-P3 estimate."""
