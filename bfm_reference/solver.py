@@ -422,7 +422,7 @@ def _region_stress(scene, bm, sigma, uh, T, qo):
     n_int, n_cint, n_cext, fluid_area_error (A minus the disks, mesh against exact)."""
     import ngsolve as ng
 
-    from fdm.production.region import clipped_area
+    from fdm.production.region import extended_domain
 
     mesh = bm.mesh
     ax, ay = bm.region
@@ -432,17 +432,9 @@ def _region_stress(scene, bm, sigma, uh, T, qo):
     fluid_area = float(ng.Integrate(ng.CF(1.0), mesh, definedon=where, order=qo))
     p_mean = -0.5 * float(np.trace(num)) / fluid_area          # tr sigma = -2 p (div u = 0)
     area_A = 4.0 * ax * ay
-    c, r = scene.centres.reshape(-1, 2), scene.radii.reshape(-1)
-    n_int = n_cint = n_cext = 0
-    area, a_in = area_A, np.zeros(len(r))
-    if len(r):
-        a_in = clipped_area(c, r, (ax, ay))
-        cin = (np.abs(c[:, 0]) < ax) & (np.abs(c[:, 1]) < ay)
-        full = (np.abs(c[:, 0]) + r <= ax) & (np.abs(c[:, 1]) + r <= ay)
-        cross = ~full & (a_in > 0.0)
-        n_int, n_cint, n_cext = int(full.sum()), int((cross & cin).sum()), int((cross & ~cin).sum())
+    cin, _, a_in, area, (n_int, n_cint, n_cext) = extended_domain(scene.centres, scene.radii, (ax, ay))
+    if cin.any():
         num = num + T[cin].sum(axis=0)
-        area += (np.pi * r ** 2 - a_in)[cross & cin].sum() - a_in[cross & ~cin].sum()
     stress = num / area
     Dm = D / area_A
     eps_eff = 0.5 * (Dm[0, 0] - Dm[1, 1])

@@ -116,6 +116,23 @@ def _region_functionals(fs, half):
     return RegionFunctionals(int_p=int_p, int_grad=int_grad, area=4.0 * hx * hy, half=tuple(half))
 
 
+def extended_domain(centres, radii, half):
+    """The disks' roles in the extended A-domain of Eq. (28): (centre in A (n,), crossing (n,),
+    area inside A (n,), area of the extended domain, (n_int, n_cint, n_cext)). Shared with the
+    boundary-fitted reference (`bfm_reference.solver`)."""
+    c, r = np.asarray(centres, float).reshape(-1, 2), np.asarray(radii, float).reshape(-1)
+    area = 4.0 * half[0] * half[1]
+    if not len(r):
+        z = np.zeros(0, bool)
+        return z, z, np.zeros(0), area, (0, 0, 0)
+    cin = (np.abs(c[:, 0]) < half[0]) & (np.abs(c[:, 1]) < half[1])
+    a_in = clipped_area(c, r, half)
+    full = (np.abs(c[:, 0]) + r <= half[0]) & (np.abs(c[:, 1]) + r <= half[1])
+    cross = ~full & (a_in > 0.0)
+    area += (np.pi * r ** 2 - a_in)[cross & cin].sum() - a_in[cross & ~cin].sum()
+    return cin, cross, a_in, float(area), (int(full.sum()), int((cross & cin).sum()), int((cross & ~cin).sum()))
+
+
 @dataclass
 class RegionStress:
     """Eq. (28)-(29) quantities of one configuration.
@@ -203,16 +220,9 @@ def region_stress(result, pressure_only=False):
     G = rf.int_grad @ u
     D = 0.5 * (G + G.T)
     num = -P * np.eye(2) + 2.0 * fs.eta * D
-    area = rf.area
     c, r = scene.centres, scene.radii
-    n = len(r)
-    n_int = n_cint = n_cext = 0
-    if n:
-        cin = (np.abs(c[:, 0]) < half[0]) & (np.abs(c[:, 1]) < half[1])
-        a_in = clipped_area(c, r, half)
-        full = (np.abs(c[:, 0]) + r <= half[0]) & (np.abs(c[:, 1]) + r <= half[1])
-        cross = ~full & (a_in > 0.0)
-        n_int, n_cint, n_cext = int(full.sum()), int((cross & cin).sum()), int((cross & ~cin).sum())
+    cin, cross, _, area, (n_int, n_cint, n_cext) = extended_domain(c, r, half)
+    if len(r):
         ci = np.flatnonzero(cross)
         s_in, s_out = _split_integrals(fs, u, p, c[ci], r[ci], half)
         if pressure_only:
@@ -220,7 +230,6 @@ def region_stress(result, pressure_only=False):
             s_out = np.trace(s_out, axis1=1, axis2=2)[:, None, None] / 2 * np.eye(2)
         ci_in = cin[ci]
         num = num + s_out[ci_in].sum(axis=0) - s_in[~ci_in].sum(axis=0)
-        area = area + (np.pi * r[ci] ** 2 - a_in[ci])[ci_in].sum() - a_in[ci][~ci_in].sum()
         sel = cin[owner]
         num = num + multiplier_moment(lam[sel], pts[sel])
         lt = result.fields.get("lubrication_tractions")
