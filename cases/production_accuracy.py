@@ -36,6 +36,8 @@ R, H = 0.03, 0.01
 MIN_GAP = 0.1 * H
 STORE = os.path.join("runs", "production_accuracy")
 BINS = ((0.0, 0.25), (0.25, 1.0), (1.0, 2.0), (2.0, np.inf))
+#: area-fraction bands of the systematic error of eta_r (dilute runs, suspension_150, suspension_225)
+PHI_BANDS = ((0.0, 0.12), (0.12, 0.25), (0.25, 1.0))
 FINE = {"nxA": 200, "nyA": 200, "nxB": 50, "nyB": 50, "nxC": 14, "nyC": 14}
 REF_ORDERS = (2, 3)
 
@@ -97,6 +99,29 @@ def scene(centres, nc=None, fine=False, lubrication=False, split=True):
     return Scene(domain=dom, particles=tuple(Particle(centre=tuple(x), radius=R, nc=nc, free=True) for x in centres),
                  eps=0.5, eta=1.0, compute=("bulk", "split") if split else ("bulk",), allow_overlap=True,
                  lubrication=lubrication)
+
+
+def phi_A(centres):
+    """Area fraction in region A (Eq. 27) of a configuration on the Table 1 domain."""
+    from fdm.production.region import area_fraction, half_A
+    from fdm.scene import ThreeLayer
+
+    return area_fraction(np.asarray(centres, float), R, half_A(ThreeLayer()))
+
+
+def by_phi(cfgs, E, key="fdm_h_off"):
+    """The eta_r-in-A error of setting `key` per band of `PHI_BANDS`: a list of
+    {phi, phi_min, phi_max, n, mean, std} for the bands holding configurations."""
+    phis = np.array([phi_A(d["centres"]) for d in cfgs])
+    q = np.array([e[key]["eta_r_A"] for e in E])
+    out = []
+    for lo, hi in PHI_BANDS:
+        m = (phis >= lo) & (phis < hi)
+        if m.any():
+            out.append({"phi": float(phis[m].mean()), "phi_min": float(phis[m].min()),
+                        "phi_max": float(phis[m].max()), "n": int(m.sum()), "mean": float(q[m].mean()),
+                        "std": float(q[m].std())})
+    return out
 
 
 def _dev(s):
@@ -353,12 +378,13 @@ def write(data, outdir, cmd, elapsed):
               "P2-P3 estimate).\n",
               f"{len(E_r)} of {len(E)} configurations have the reference's region integrals"
               + ("." if len(E_r) == len(E) else "; the others wait for their P3 re-solve (PARTIAL).") + "\n",
-              "| configuration | disks in A / crossing (centre in) / crossing (centre out) | ref eta_r in A | "
+              "| configuration | phi in A | disks in A / crossing (centre in) / crossing (centre out) | ref eta_r in A | "
               "ref estimate (P2 vs P3) | mesh check | " + " | ".join(k[4:] for k in rk) + " | eps_eff, h off |",
-              "|---|---|---|---|---|" + "---|" * len(rk) + "---|"]
+              "|---|---|---|---|---|---|" + "---|" * len(rk) + "---|"]
         for d, e in zip(cfgs_r, E_r):
             g = e["region"]
-            L.append(f"| {d['name']} | {g['n_int']} / {g['n_cint']} / {g['n_cext']} | {g['eta_r']:.4f} | "
+            L.append(f"| {d['name']} | {phi_A(d['centres']):.3f} | {g['n_int']} / {g['n_cint']} / {g['n_cext']} | "
+                     f"{g['eta_r']:.4f} | "
                      f"{e.get('region_est', float('nan')):.1e} | {e.get('plain_vs_embedded', float('nan')):.1e} | "
                      + " | ".join(f"{100 * e[k]['eta_r_A']:+.2f}%" for k in rk)
                      + f" | {100 * e['fdm_h_off']['eps_eff_A']:+.2f}% |")
@@ -374,6 +400,18 @@ def write(data, outdir, cmd, elapsed):
                      f"{100 * v.std():.2f}% |")
         if "fdm_h/2_off" in rk:
             L += ["", _observed_order(E_r, "eta_r_A", "eta_r in A")]
+        bands = {k: by_phi(cfgs_r, E_r, k) for k in rk}
+        agg["fdm_h_off"]["eta_r_A_by_phi"] = bands.get("fdm_h_off", [])
+        L += ["", "### eta_r in A by area fraction (mean +- std over the configurations of each band)\n",
+              "The error depends on the concentration: the production error bar of a run is the one of its "
+              "band (interpolated linearly in phi between the bands' mean phi by "
+              "`fdm.production.sweep_report.systematic_at`, held beyond them).\n",
+              "| phi band | configurations | mean phi | " + " | ".join(k[4:] for k in rk) + " |",
+              "|---|---|---|" + "---|" * len(rk)]
+        for i, b in enumerate(bands[rk[0]]):
+            L.append(f"| {b['phi_min']:.3f} - {b['phi_max']:.3f} | {b['n']} | {b['phi']:.3f} | "
+                     + " | ".join(f"{100 * bands[k][i]['mean']:+.2f}% +- {100 * bands[k][i]['std']:.2f}%" for k in rk)
+                     + " |")
     L += ["", "![errors vs gap](production_accuracy.png)"]
     with open(os.path.join(outdir, "production_accuracy.md"), "w") as f:
         f.write("\n".join(L) + "\n")
@@ -385,10 +423,12 @@ def write(data, outdir, cmd, elapsed):
                        "eta_r_relative_error": agg["fdm_h_off"].get("eta_r_A_mean") if len(RE) == len(cfgs) else None,
                        "eta_r_relative_error_std": agg["fdm_h_off"].get("eta_r_A_std") if len(RE) == len(cfgs) else None,
                        "eta_r_A_configurations": len(RE),
+                       "eta_r_by_phi": agg["fdm_h_off"].get("eta_r_A_by_phi") if len(RE) == len(cfgs) else None,
                        "note": "particle part of the deviatoric bulk stress at the production h, no correction, "
                                "against the reference P3 R/10 (about this times (eta_r - 1) is the error of "
                                "eta_r); eta_r_relative_error: that of eta_r in A (Eqs. 28-29) itself, when the "
-                               "reference has the region integrals of every configuration"}, f, indent=2)
+                               "reference has the region integrals of every configuration; eta_r_by_phi: the same per "
+                               "area-fraction band (phi in A, Eq. 27)"}, f, indent=2)
     return [png]
 
 

@@ -13,7 +13,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from fdm.production.run import read_series  # noqa: E402
-from fdm.production.statistics import summarize  # noqa: E402
+from fdm.production.statistics import stat, summarize  # noqa: E402
 
 CMD = ".venv/bin/python reports/suspension_compare.py"
 RUNS = (("150 disks, R = 0.03, N_c 19", "reports/suspension_150"), ("225 disks, R = 0.03, N_c 20", "reports/suspension_225"))
@@ -39,7 +39,10 @@ def block():
     for name, folder in RUNS:
         s = read_series(os.path.join(ROOT, folder, "series.csv"))
         s["sdiff"] = s["sxx"] - s["syy"]
-        st, disc = summarize(s, [k for _, k, _ in ROWS], min_blocks=8)
+        # the averaging window of the viscosity-curve table (fdm.production.sweep.summarize_run), so
+        # that both reports give the same means; sigma_xy, not in that table, uses the same window
+        _, disc = summarize(s, ["phi", "eta_r", "eps_eff", "sxx", "syy", "sdiff", "d_h", "d_v"], min_blocks=8)
+        st = {k: stat(s[k], discard=disc, min_blocks=8) for _, k, _ in ROWS}
         n = int(s["step"].size)
         cols.append((name, n, disc, float(np.mean(s["n_overlap"])), int((s["n_overlap"] > 0).sum()),
                      float(np.min(s["min_gap"])), float(np.median(s["t_step"]))))
@@ -54,17 +57,21 @@ def block():
     L.append("| overlapping pairs per step / steps with one / deepest gap | " +
              " | ".join(f"{c[3]:.2f} / {c[4]} / {c[5]:.4f}" for c in cols) + " | 'hardly occur' |")
     L.append("| median s per step | " + " | ".join(f"{c[6]:.2f}" for c in cols) + " | |")
-    from fdm.production.sweep_report import systematic, systematic_bar
+    from fdm.production.sweep_report import systematic, systematic_at
 
     sysm = systematic(os.path.join(ROOT, "reports", "production_accuracy.json"))
     if sysm is not None:
         m, sd, of, a = sysm
         what = "eta_r in A (Eqs. 28-29)" if of == "eta_r" else "particle part, times eta_r - 1"
-        L.append("| systematic error of eta_r (fixed grid, `reports/production_accuracy.md`) | " +
-                 " | ".join(f"{np.sign(m) * systematic_bar(st['eta_r'].mean, sysm):+.4f} +- "
-                            f"{systematic_bar(st['eta_r'].mean, (sd, sd, of, a)):.4f}" for st in stats) +
-                 f" | {what}: {100 * m:+.2f}% +- {100 * sd:.2f}% ({a['configurations']} of {a['of']} "
-                 "configurations) |")
+        cells = []
+        for st in stats:
+            mp, sp = systematic_at(sysm, st["phi"].mean)
+            scale = st["eta_r"].mean if of == "eta_r" else st["eta_r"].mean - 1.0
+            cells.append(f"{float(mp) * scale:+.4f} +- {float(sp) * scale:.4f} ({100 * float(mp):+.2f}%)")
+        L.append("| systematic error of eta_r (fixed grid, fdm - reference, at the run's phi; "
+                 "`reports/production_accuracy.md`) | " + " | ".join(cells) +
+                 f" | {what}: {100 * m:+.2f}% +- {100 * sd:.2f}% over all {a['configurations']} of {a['of']} "
+                 "configurations, by phi band in the report |")
     h, v = _one_sided_component("runs/suspension_150_positions")
     L += ["", "Means after the MSER transient (discarded: " + ", ".join(str(c[2]) for c in cols) + " steps), "
           f"blocking SEs. The 225-disk run sits at phi = {stats[1]['phi'].mean:.3f} in A, above the paper's 0.277; "

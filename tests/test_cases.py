@@ -257,3 +257,23 @@ def test_separate_pushes_overlaps_apart_inside_the_region():
     assert np.array_equal(s[3], c[3]) and abs(s[4, 1]) <= 0.75 - R
     # the pushed pair 0-1 moved apart along x only, symmetrically
     assert abs(s[0, 1] - c[0, 1]) < 0.02 and s[1, 0] - s[0, 0] >= 2 * R + MIN_GAP - 1e-12
+
+
+def test_eta_r_error_is_banded_by_the_area_fraction_in_A():
+    """`by_phi` puts each configuration in its band of phi in A (Eq. 27; disks well inside
+    A = [-0.5, 0.5]^2, so phi = n pi R^2) and averages the eta_r-in-A errors per band."""
+    from cases.production_accuracy import PHI_BANDS, R, by_phi
+
+    def cfg(n):     # n disks on a grid inside A, 0.1 apart
+        k = np.arange(n)
+        return {"centres": np.stack([-0.45 + 0.1 * (k % 10), -0.45 + 0.1 * (k // 10)], axis=1).tolist()}
+
+    cfgs = [cfg(20), cfg(30), cfg(70), cfg(72), cfg(100)]
+    phis = [n * np.pi * R * R for n in (20, 30, 70, 72, 100)]      # 0.057, 0.085, 0.198, 0.204, 0.283
+    assert [sum(lo <= p < hi for lo, hi in PHI_BANDS[i:i + 1]) for i, p in zip((0, 0, 1, 1, 2), phis)] == [1] * 5
+    E = [{"fdm_h_off": {"eta_r_A": v}} for v in (0.001, 0.003, 0.002, -0.002, -0.02)]
+    b = by_phi(cfgs, E)
+    assert [x["n"] for x in b] == [2, 2, 1]
+    assert np.allclose([x["mean"] for x in b], [0.002, 0.0, -0.02], atol=1e-15)
+    assert np.allclose([x["std"] for x in b], [0.001, 0.002, 0.0], atol=1e-15)
+    assert np.allclose([x["phi"] for x in b], [np.mean(phis[:2]), np.mean(phis[2:4]), phis[4]], rtol=1e-12)

@@ -158,3 +158,35 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
 
     assert re.search(r"n225_phi0.3: .*difference / SE = [+-]0\.0\b", text)   # on the 150-disk curve
     assert (tmp_path / "vc.png").exists()
+
+
+def test_systematic_error_follows_phi_between_the_bands_and_is_held_beyond(tmp_path):
+    """`systematic_at` interpolates the per-band error of the production-accuracy JSON linearly
+    in phi and holds it beyond the bands; the report's cell marks extrapolated runs; without bands
+    (or for the particle-part fallback) the all-configuration value is used."""
+    import json
+
+    from fdm.production import sweep_report as SR
+
+    a = {"configurations": 4, "of": 4, "particle_relative_error": 0.03, "particle_relative_error_std": 0.01,
+         "eta_r_relative_error": -0.004, "eta_r_relative_error_std": 0.012,
+         "eta_r_by_phi": [{"phi": 0.1, "phi_min": 0.08, "phi_max": 0.12, "n": 2, "mean": 0.01, "std": 0.002},
+                          {"phi": 0.3, "phi_min": 0.28, "phi_max": 0.32, "n": 2, "mean": -0.02, "std": 0.01}]}
+    path = tmp_path / "pa.json"
+    path.write_text(json.dumps(a))
+    sysm = SR.systematic(str(path))
+    assert sysm[2] == "eta_r" and sysm[0] == -0.004
+    m, sd = SR.systematic_at(sysm, 0.2)            # half-way: (0.01 - 0.02) / 2, (0.002 + 0.01) / 2
+    assert abs(m + 0.005) < 1e-15 and abs(sd - 0.006) < 1e-15
+    assert SR.systematic_at(sysm, 0.02)[0] == 0.01 and SR.systematic_at(sysm, 0.45)[0] == -0.02
+    assert np.allclose(SR.systematic_bar(np.array([1.5, 2.0]), sysm, np.array([0.2, 0.3])), [0.0075, 0.04])
+    assert SR.systematic_bar(2.0, sysm) == 0.008                  # no phi: the all-configuration mean
+    row = {"phi": 0.45, "eta_r": 2.0}
+    assert SR._systematic_cell(row, sysm) == "-0.0400 +- 0.0200 (extrapolated)"
+    assert "extrapolated" not in SR._systematic_cell({"phi": 0.29, "eta_r": 2.0}, sysm)
+    del a["eta_r_by_phi"]
+    a["eta_r_relative_error"] = None                               # partial region references
+    path.write_text(json.dumps(a))
+    part = SR.systematic(str(path))
+    assert part[2] == "particle" and SR.systematic_at(part, 0.3) == (0.03, 0.01)
+    assert abs(SR.systematic_bar(2.0, part, 0.3) - 0.03) < 1e-15   # times eta_r - 1

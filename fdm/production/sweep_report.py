@@ -26,10 +26,57 @@ def systematic(path=SYSTEMATIC):
     return a["particle_relative_error"], a["particle_relative_error_std"], "particle", a
 
 
-def systematic_bar(eta_r, sysm):
-    """Absolute systematic error of `eta_r` from `systematic()`."""
-    m, _, of, _ = sysm
-    return abs(m) * (np.asarray(eta_r) if of == "eta_r" else np.asarray(eta_r) - 1.0)
+def systematic_at(sysm, phi):
+    """(mean, std) of the relative systematic error at area fraction `phi` (scalar or array):
+    the production-accuracy case's per-band values (`eta_r_by_phi`, bands of phi in A)
+    interpolated linearly between the bands' mean phi and held beyond them; the all-configuration
+    values where the case has no bands (or `phi` is None)."""
+    m, sd, of, a = sysm
+    bands = a.get("eta_r_by_phi") if of == "eta_r" else None
+    if not bands or phi is None:
+        return m, sd
+    x = [b["phi"] for b in bands]
+    return (np.interp(phi, x, [b["mean"] for b in bands]), np.interp(phi, x, [b["std"] for b in bands]))
+
+
+def systematic_bar(eta_r, sysm, phi=None):
+    """Absolute systematic error of `eta_r` from `systematic()` (at area fraction `phi`, see
+    `systematic_at`)."""
+    m = systematic_at(sysm, phi)[0]
+    return np.abs(m) * (np.asarray(eta_r) if sysm[2] == "eta_r" else np.asarray(eta_r) - 1.0)
+
+
+def _systematic_text(sysm):
+    if sysm is None:
+        return ("not yet measured (the production-accuracy case, issue 12, will add it as gray bars); the "
+                "single-disk particle stress at R = 0.03 on h = 0.01 is +1.3% (N_c 20) / +2.0% (N_c 19), "
+                "reports/nc_convergence.md, and one 150-disk configuration is +1.5% against the reference.")
+    m, sd, of, a = sysm
+    what = "eta_r in A (Eqs. 28-29)" if of == "eta_r" else "the particle contribution eta_r - 1"
+    txt = (f"{100 * m:+.2f}% +- {100 * sd:.2f}% of {what} over all {a['configurations']} of {a['of']} production "
+           f"configurations (fdm at the production h against the reference, `{SYSTEMATIC}`)")
+    bands = a.get("eta_r_by_phi") if of == "eta_r" else None
+    if bands:
+        txt += ("; it depends on phi: " + ", ".join(
+            f"{100 * b['mean']:+.2f}% +- {100 * b['std']:.2f}% at phi {b['phi_min']:.2f}-{b['phi_max']:.2f} "
+            f"({b['n']} configurations)" for b in bands)
+            + ". Column 'systematic' and the gray bars: that error at the run's phi (interpolated between the "
+              "bands, held beyond them and marked 'extrapolated' there), times eta_r; fdm - reference, so the "
+              "reference value is eta_r minus it")
+    return txt + "."
+
+
+def _systematic_cell(r, sysm):
+    """Signed systematic error of a run's eta_r (and its spread) at the run's phi."""
+    if sysm is None:
+        return ""
+    m, sd = systematic_at(sysm, r["phi"])
+    scale = r["eta_r"] if sysm[2] == "eta_r" else r["eta_r"] - 1.0
+    bands = sysm[3].get("eta_r_by_phi") if sysm[2] == "eta_r" else None
+    out = f"{float(m) * scale:+.4f} +- {float(sd) * scale:.4f}"
+    if bands and not bands[0]["phi_min"] <= r["phi"] <= bands[-1]["phi_max"]:
+        out += " (extrapolated)"
+    return out
 
 
 def kd(phi, phi_m):
@@ -92,7 +139,7 @@ def write_report(sweep, results, command=None):
         if (~fin).any():
             ax.plot(phi[~fin], eta[~fin], m, color=c, mfc="none", alpha=0.45, label=f"{lab}, PARTIAL")
         if sysm is not None:
-            ax.errorbar(phi, eta, yerr=systematic_bar(eta, sysm), fmt="none", ecolor="gray", capsize=6, lw=0.6)
+            ax.errorbar(phi, eta, yerr=systematic_bar(eta, sysm, phi), fmt="none", ecolor="gray", capsize=6, lw=0.6)
     allp = np.array([r["phi"] for r in results]) if results else np.array([0.3])
     x = np.linspace(0, max(0.05, float(np.nanmax(allp)) * 1.1), 200)
     ax.plot(x, 1 + 2 * x, "k--", lw=1, label="Einstein 2D: 1 + 2 phi")
@@ -125,21 +172,15 @@ def write_report(sweep, results, command=None):
           "(correlation-aware). Einstein 2D: eta_r = 1 + 2 phi." +
           (f" Early stop: a run may end at >= {stop['min_steps']} steps once SE(eta_r) <= "
            f"{100 * stop['stop_se']:.1f}% of eta_r (column 'stopped')." if stop else ""), "",
-          "Systematic error of the fixed grid: " +
-          (f"{100 * sysm[0]:+.2f}% +- {100 * sysm[1]:.2f}% of "
-           f"{'eta_r in A (Eqs. 28-29)' if sysm[2] == 'eta_r' else 'the particle contribution eta_r - 1'} "
-           f"(gray bars, from `{SYSTEMATIC}`: fdm at the production h against the reference on "
-           f"{sysm[3]['configurations']} of {sysm[3]['of']} production configurations)." if sysm is not None else
-           "not yet measured (the production-accuracy case, issue 12, will add it as gray bars); the "
-           "single-disk particle stress at R = 0.03 on h = 0.01 is +1.3% (N_c 20) / +2.0% (N_c 19), "
-           "reports/nc_convergence.md, and one 150-disk configuration is +1.5% against the reference."), "",
-          "| run | disks | R | N_c | steps | stopped | phi | eta_r | (eta_r - 1)/(2 phi) | eps_eff | sxx - syy | d_h | d_v "
-          "| overlaps/step | s/step |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+          "Systematic error of the fixed grid: " + _systematic_text(sysm), "",
+          "| run | disks | R | N_c | steps | stopped | phi | eta_r | systematic (fixed grid) | (eta_r - 1)/(2 phi) "
+          "| eps_eff | sxx - syy | d_h | d_v | overlaps/step | s/step |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(results, key=lambda r: ({150: 0, 225: 1}.get(r["n_particles"], 2), r["phi"])):
         L.append(f"| {r['run']} | {r['n_particles']} | {r['radius']:g} | {r.get('nc', '')} | {r['steps']} | "
                  f"{'yes' if r.get('stopped') else ''} | {r['phi']:.4f} +- {r['phi_se']:.4f} | "
-                 f"{r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | {(r['eta_r'] - 1) / (2 * r['phi']):.3f} | "
+                 f"{r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | {_systematic_cell(r, sysm)} | "
+                 f"{(r['eta_r'] - 1) / (2 * r['phi']):.3f} | "
                  f"{r['eps_eff']:.4f} +- {r['eps_eff_se']:.4f} | {r.get('sdiff', float('nan')):.4f} | "
                  f"{r.get('d_h', float('nan')):.4f} | {r.get('d_v', float('nan')):.4f} | "
                  f"{r.get('overlaps_per_step', float('nan')):.2f} | {r['s_per_step']:.2f} |")

@@ -1,0 +1,113 @@
+"""Grid-offset scan of the free pair in elongation (issue 15): the R/h = 10 row of the near-contact
+targets (R = 0.05 on 200x200, line of centres along x) at gap 4 h, with the pair's midpoint moved
+off the node it sits on in `cases/near_contact` by fractions of h along x and y. Separation
+velocity error of fdm, the paper's method and the table model, against the boundary-fitted
+reference (P3, h_surface = R/10) solved once at the centred position (the walls change it by
+< 0.5% for shifts of a few h: cases/near_contact_table.py).
+
+Why: the 4 h error of `reports/near_contact.md` at R/h = 10 (table +6.6%, target 5%) is measured
+at the node-centred alignment only. This shows how much of it is the grid offset (which no
+(gap, R/h) table can hold) and what the table gives over the offsets.
+
+    .venv/bin/python reports/near_contact_offsets.py        (about 3 minutes on 2 cores)
+
+Writes reports/near_contact_offsets.md and .png.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from cases import _common as C  # noqa: E402
+
+R, GRID, GAP = 0.05, 200, 4.0           # R/h = 10, gap in h
+#: a uniform 3x3 grid over half an element (the mirror symmetries of the pair and of the grid
+#: about a node make it cover every offset): its cell average has trapezoid weights 1/4, 1/2, 1/4
+CELL = (0.0, 0.25, 0.5)
+WEIGHTS = (0.25, 0.5, 0.25)
+#: extra offsets near the node (in h), to show the error is continuous there
+NEAR = ((0.02, 0.0), (0.05, 0.0), (0.1, 0.0), (0.0, 0.02), (0.0, 0.1))
+CMD = ".venv/bin/python reports/near_contact_offsets.py"
+
+
+def scene(offset, lubrication=None):
+    from fdm.scene import Box, Particle, Scene
+
+    h = 1.0 / GRID
+    m = np.asarray(offset, float) * h
+    d = np.array([R + 0.5 * GAP * h, 0.0])
+    return Scene(domain=Box(nx=GRID, ny=GRID), eps=C.PAPER["eps"], eta=C.PAPER["eta"], lubrication=lubrication,
+                 particles=(Particle(centre=tuple(m - d), radius=R, free=True),
+                            Particle(centre=tuple(m + d), radius=R, free=True)))
+
+
+def separation(res):
+    return float(res.rigid[1, 0] - res.rigid[0, 0])
+
+
+def run():
+    import bfm_reference
+    import fdm
+    from fdm.lubrication import Lubrication
+
+    v_ref = separation(bfm_reference.solve(scene((0.0, 0.0)), h_surface=R / 10, order=3, estimate=False))
+    offsets = sorted([(x, y) for x in CELL for y in CELL] + list(NEAR), key=lambda o: (o[1], o[0]))
+    rows = []
+    for off in offsets:
+        e = [separation(fdm.solve(scene(off, lub), keep_fields=False)) / v_ref - 1.0
+             for lub in (None, Lubrication(model="table"))]
+        rows.append({"offset": off, "off": e[0], "table": e[1]})
+        print(f"offset {off}: paper's method {e[0]:+.4f}, table {e[1]:+.4f}", flush=True)
+    return {"v_ref": v_ref, "rows": rows}
+
+
+def write(data, elapsed):
+    rows = data["rows"]
+    wt = {(x, y): wx * wy for x, wx in zip(CELL, WEIGHTS) for y, wy in zip(CELL, WEIGHTS)}
+    cell = [r for r in rows if tuple(r["offset"]) in wt]
+    w = np.array([wt[tuple(r["offset"])] for r in cell])
+    off = np.array([r["off"] for r in cell])
+    tab = np.array([r["table"] for r in cell])
+    lines = [f"Free pair R = {R} on {GRID}x{GRID} (R/h = {R * GRID:g}), gap {GAP:g} h, line of centres along x, "
+             f"eps = {C.PAPER['eps']}; reference separation velocity {data['v_ref']:.5f} (bfm P3, R/10, centred). "
+             "Offset = the pair's midpoint in units of h from the node it sits on in `cases/near_contact` "
+             "(0, 0 is the alignment of the near-contact targets).",
+             C.md_table(["midpoint offset (x, y) / h", "paper's method", "table model"],
+                        [[f"({r['offset'][0]:g}, {r['offset'][1]:g})", C.pct(r["off"]), C.pct(r["table"])]
+                         for r in rows]),
+             f"Over the uniform {len(CELL)}x{len(CELL)} grid of offsets (cell average with trapezoid weights, "
+             f"which by the mirror symmetries is the average over all positions): paper's method "
+             f"{C.pct(w @ off)}, range {C.pct(off.min())} .. {C.pct(off.max())}; table model {C.pct(w @ tab)}, "
+             f"range {C.pct(tab.min())} .. {C.pct(tab.max())}, |error| <= 5% at {int(np.sum(np.abs(tab) <= 0.05))} "
+             f"of {len(cell)}.",
+             "The error changes continuously with the offset (it is not a singular point of the node-centred "
+             "position): the grid's resistance depends on where the surfaces lie in their elements, and the "
+             "node-centred position, with the line of centres on a grid line, is the least resisted one. "
+             "A table in (gap/h, R/h) holds the mean over alignments; the spread around it is the part of the "
+             "fixed-grid error it cannot remove."]
+    plt = C.pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    xs = sorted([r for r in rows if r["offset"][1] == 0.0], key=lambda r: r["offset"][0])
+    ys = sorted([r for r in rows if r["offset"][0] == 0.0], key=lambda r: r["offset"][1])
+    for sel, lab, k in ((xs, "x", 0), (ys, "y", 1)):
+        o = [r["offset"][k] for r in sel]
+        ax.plot(o, [100 * r["off"] for r in sel], "o-", label=f"paper's method, offset along {lab}")
+        ax.plot(o, [100 * r["table"] for r in sel], "s--", label=f"table model, offset along {lab}")
+    ax.axhspan(-5, 5, color="0.9")
+    ax.set(xlabel="midpoint offset / h", ylabel="separation velocity error [%]",
+           title=f"R/h = {R * GRID:g}, gap {GAP:g} h: grid-offset dependence")
+    png = C.save(fig, os.path.join(C.REPORTS, "near_contact_offsets.png"), [ax])
+    lines.append(f"![offsets]({os.path.basename(png)})")
+    C.write_md(os.path.join(C.REPORTS, "near_contact_offsets.md"),
+               "Near contact at R/h = 10, gap 4 h: the grid-offset dependence", CMD, "\n\n".join(lines), elapsed)
+
+
+if __name__ == "__main__":
+    t0 = time.perf_counter()
+    d = run()
+    write(d, time.perf_counter() - t0)
