@@ -1,7 +1,8 @@
 """Validation where the production runs live (issue 12): configurations taken from the
 production runs (Table 1 mesh, R = 0.03 on h = 0.01, many gaps below h), solved by fdm at the
 production h and at h/2, without and with the lubrication correction (and at h with the
-measured-grid-resistance model 'table' of issue 15), and by the
+measured-grid-resistance model 'table' of issue 15, with and without its drive term, and with
+its retracted rings alone), and by the
 boundary-fitted reference at P2 and P3 (h_surface = R/10; P3 is the reference, P2 - P3 its
 error estimate).
 
@@ -190,11 +191,25 @@ def _table():
     return Lubrication(model="table")
 
 
+def _table_nodrive():
+    from fdm.lubrication import Lubrication
+
+    return Lubrication(model="table", drive=False)
+
+
+def _grid():
+    from fdm.lubrication import Lubrication
+
+    return Lubrication(model="grid", retract=Lubrication(model="table").ring_retraction)
+
+
 #: (level, name, lubrication) of the fdm solves per configuration: 'lub' is the default cut-off
-#: correction, 'table' the measured-grid-resistance model of issue 15 (added later: configurations
-#: stored without it get it on the next run)
+#: correction, 'table' the measured-grid-resistance model of issue 15, 'table_nodrive' the same
+#: without its drive term, 'grid' the table's retracted rings alone (no added force: what the
+#: table's forces have to make up). Settings added later are solved for the stored
+#: configurations on the next run.
 SETTINGS = (("h", "off", False), ("h", "lub", True), ("h/2", "off", False), ("h/2", "lub", True),
-            ("h", "table", _table))
+            ("h", "table", _table), ("h", "table_nodrive", _table_nodrive), ("h", "grid", _grid))
 
 
 def _save(path, d):
@@ -327,6 +342,11 @@ def write(data, outdir, cmd, elapsed):
          ("**PARTIAL**: " + f"{len(cfgs)} of {total} configurations done.\n") if len(cfgs) < total else
          f"All {total} configurations done.\n",
          __doc__.split("\n\n")[1].replace("\n", " ") + "\n",
+         "Settings (columns h_* at the production h = 0.01, h/2_* on the Table 1 mesh with every element halved): off = the "
+         "paper's method; lub = the default cut-off lubrication correction; table = `Lubrication(model='table')` "
+         "(rings retracted from close neighbours, plus the tabulated resistance the grid then misses); "
+         "table_nodrive = the same without its drive term; grid = the retracted rings alone, no added force "
+         "(what the table's forces have to make up).\n",
          "## Particle part of the deviatoric bulk stress, (fdm - ref) / ref\n",
          "| configuration | disks | moved apart (largest shift / h) | ref (P_xx - P_yy)/2 | ref error estimate (P2 vs P3) | " +
          " | ".join(k[4:] for k in keys) + " | bulk deviatoric, h off | bulk deviatoric, h lub |",
