@@ -63,6 +63,9 @@ def test_bad_sweep_files(tmp_path):
         read_sweep(str(tmp_path / "nope.toml"))
     with pytest.raises(SceneError, match="duplicate run points"):
         sweep_from_dict({"sweep": {"base": BASE}, "points": [{"n_particles": 3}, {"n_particles": 3}]})
+    with pytest.raises(SceneError, match="note"):
+        sweep_from_dict({"sweep": {"base": BASE, "note": 3}, "points": [{"n_particles": 3}]})
+    assert sweep_from_dict({"sweep": {"base": BASE, "note": "why"}, "points": [{"n_particles": 3}]}).note == "why"
 
 
 def test_only_keeps_the_other_started_runs_in_the_results(tmp_path):
@@ -150,10 +153,12 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
                 "eps_eff": 0.49, "eps_eff_se": 0.001, "sdiff": 3.0, "d_h": 0.1, "d_v": 0.09,
                 "overlaps_per_step": 1.0, "s_per_step": 2.0}
     results = [row(150, x, 2000) for x in phi[:4]] + [row(225, 0.3, 2000), row(225, 0.2, 500), row(20, 0.03, 2000)]
-    sw = SimpleNamespace(report=str(tmp_path / "vc.md"), n_steps=2000, target_steps=2000, name="t", stop=None)
+    sw = SimpleNamespace(report=str(tmp_path / "vc.md"), n_steps=2000, target_steps=2000, name="t", stop=None,
+                         note="N_c by the\n   paper's rule.")
     SR.write_report(sw, results)
     text = (tmp_path / "vc.md").read_text()
     assert "**PARTIAL**: n225_phi0.2 (500/2000 steps)" in text
+    assert "Design (from the sweep file): N_c by the paper's rule." in text
     import re
 
     assert re.search(r"n225_phi0.3: .*difference / SE = [+-]0\.0\b", text)   # on the 150-disk curve

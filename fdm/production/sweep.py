@@ -49,7 +49,7 @@ log = logging.getLogger(__name__)
 OVERRIDES = {"n_particles": "int>0", "radius": "float>0", "seed": "int>=0", "run_seed": "int>=0", "dt": "float>0",
              "nc": "int>0", "case": "str"}
 SWEEP_KEYS = {"name": "str", "base": "str", "output": "str", "report": "str", "n_steps": "int>0", "workers": "int>0",
-              "min_steps": "int>0", "stop_se": "float>0", "chunk": "int>0"}
+              "min_steps": "int>0", "stop_se": "float>0", "chunk": "int>0", "note": "str"}
 STOP_FILE = "stopped.json"
 #: seconds to wait for an existing dask scheduler (`--scheduler`) before giving up
 CONNECT_TIMEOUT = 5
@@ -61,8 +61,10 @@ RESULT_COLUMNS = ["run", "n_particles", "radius", "nc", "seed", "steps", "stoppe
 class Sweep:
     """A parsed sweep: name, output folder, report path, steps and the run case dicts."""
 
-    def __init__(self, name, output, report, n_steps, workers, runs, stop=None):
+    def __init__(self, name, output, report, n_steps, workers, runs, stop=None, note=""):
         self.name, self.output, self.report = name, output, report
+        #: free text of the sweep file's [sweep] note (design choices), printed in the report
+        self.note = note
         self.n_steps, self.workers, self.runs = int(n_steps), workers, runs
         #: early-stop rule {'min_steps', 'stop_se', 'chunk'} or None (run every point to n_steps)
         self.stop = stop
@@ -151,7 +153,7 @@ def sweep_from_dict(d, path="<dict>"):
         if not ("stop_se" in s and "min_steps" in s):
             raise SceneError(f"sweep {path}: the early-stop rule needs both [sweep] stop_se and min_steps")
         stop = {"stop_se": float(s["stop_se"]), "min_steps": int(s["min_steps"]), "chunk": int(s.get("chunk", 100))}
-    return Sweep(name, output, s.get("report", ""), n_steps, s.get("workers"), runs, stop)
+    return Sweep(name, output, s.get("report", ""), n_steps, s.get("workers"), runs, stop, s.get("note", ""))
 
 
 def _case_dict(c):

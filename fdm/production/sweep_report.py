@@ -172,7 +172,10 @@ def write_report(sweep, results, command=None):
           "(correlation-aware). Einstein 2D: eta_r = 1 + 2 phi." +
           (f" Early stop: a run may end at >= {stop['min_steps']} steps once SE(eta_r) <= "
            f"{100 * stop['stop_se']:.1f}% of eta_r (column 'stopped')." if stop else ""), "",
-          "Systematic error of the fixed grid: " + _systematic_text(sysm), "",
+          "Systematic error of the fixed grid: " + _systematic_text(sysm), ""]
+    if getattr(sweep, "note", ""):
+        L += ["Design (from the sweep file): " + " ".join(sweep.note.split()), ""]
+    L += [
           "| run | disks | R | N_c | steps | stopped | phi | eta_r | systematic (fixed grid) | (eta_r - 1)/(2 phi) "
           "| eps_eff | sxx - syy | d_h | d_v | overlaps/step | s/step |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
