@@ -328,13 +328,13 @@ def write(data, outdir, cmd, elapsed):
                 ["grid", "gap/h", "ref U2-U1 along", "ref across", "along off", "along on", "along series",
                  "along table", "across table",
                  "across off", "across on", "omega off", "omega on", "particle xx off", "particle xx on",
-                 "lub. part xx", "fdm on [s]"],
+                 "particle xx table", "lub. part xx", "fdm on [s]"],
                 [(f"{r['grid']}", f"{r['gap_h']:g}", f"{r['ref']['vn']:.5f}", C.sci(r["ref"]["vt"]),
                   C.pct(r["off"]["err_n"]), C.pct(r["on"]["err_n"]), C.pct(r["series"]["err_n"]),
                   C.pct(r["table"]["err_n"]), C.pct(r["table"]["err_t"]),
                   C.pct(r["off"]["err_t"]),
                   C.pct(r["on"]["err_t"]), C.sci(r["off"]["err_w"]), C.sci(r["on"]["err_w"]),
-                  C.pct(r["off"]["err_p"]), C.pct(r["on"]["err_p"]),
+                  C.pct(r["off"]["err_p"]), C.pct(r["on"]["err_p"]), C.pct(r["table"]["err_p"]),
                   "-" if not r["on"]["lub_xx"] else C.sci(r["on"]["lub_xx"]), f"{r['on']['wall']:.2f}")
                  for r in sel]))
     over = [r for r in data["rows"] if "ref" not in r]

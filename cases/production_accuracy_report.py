@@ -1,0 +1,227 @@
+"""The report half of `cases.production_accuracy` (issue 12): per-configuration errors against
+the reference, their aggregates (by setting, by gap bin, by area-fraction band), the Markdown
+report with its PNG, and `reports/production_accuracy.json`, the systematic error of production
+eta_r read by `fdm.production.sweep_report.systematic`."""
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+BINS = ((0.0, 0.25), (0.25, 1.0), (1.0, 2.0), (2.0, np.inf))
+#: area-fraction bands of the systematic error of eta_r (dilute runs, suspension_150, suspension_225)
+PHI_BANDS = ((0.0, 0.12), (0.12, 0.25), (0.25, 1.0))
+
+
+def phi_A(centres):
+    """Area fraction in region A (Eq. 27) of a configuration on the Table 1 domain."""
+    from fdm.production.region import area_fraction, half_A
+    from fdm.scene import ThreeLayer
+
+    from .production_accuracy import R
+
+    return area_fraction(np.asarray(centres, float), R, half_A(ThreeLayer()))
+
+
+def by_phi(cfgs, E, key="fdm_h_off"):
+    """The eta_r-in-A error of setting `key` per band of `PHI_BANDS`: a list of
+    {phi, phi_min, phi_max, n, mean, std} for the bands holding configurations."""
+    phis = np.array([phi_A(d["centres"]) for d in cfgs])
+    q = np.array([e[key]["eta_r_A"] for e in E])
+    out = []
+    for lo, hi in PHI_BANDS:
+        m = (phis >= lo) & (phis < hi)
+        if m.any():
+            out.append({"phi": float(phis[m].mean()), "phi_min": float(phis[m].min()),
+                        "phi_max": float(phis[m].max()), "n": int(m.sum()), "mean": float(q[m].mean()),
+                        "std": float(q[m].std())})
+    return out
+
+
+def errors(d, ref="ref_P3"):
+    """Per-configuration errors against the reference `ref` (dict)."""
+    if ref not in d:
+        ref = "ref_P2"
+    rr = np.array(d[ref]["rigid"])
+    scale = np.abs(rr[:, :2]).max()
+    gaps = np.array(d["gap_over_h"])
+    out = {"ref": ref, "particle_dev": d[ref]["particle_dev"], "bulk_dev": d[ref]["bulk_dev"]}
+    if "ref_P2" in d and ref != "ref_P2":
+        out["ref_est"] = abs(d["ref_P2"]["particle_dev"] / d[ref]["particle_dev"] - 1)
+    reg = d[ref].get("region")
+    if reg is not None:
+        out["region"] = reg
+        if "ref_P2" in d and ref != "ref_P2" and "region" in d["ref_P2"]:
+            out["region_est"] = abs(d["ref_P2"]["region"]["eta_r"] / reg["eta_r"] - 1)
+    if ref + "_plain" in d:      # the same reference without A's edges in the mesh
+        out["plain_vs_embedded"] = abs(d[ref + "_plain"]["particle_dev"] / d[ref]["particle_dev"] - 1)
+    for k in [k for k in d if k.startswith("fdm_")]:
+        f = d[k]
+        fr = np.array(f["rigid"])
+        du = np.hypot(*(fr[:, :2] - rr[:, :2]).T) / scale
+        dw = np.abs(fr[:, 2] - rr[:, 2])
+        out[k] = {"particle_dev": f["particle_dev"] / d[ref]["particle_dev"] - 1,
+                  "bulk_dev": f["bulk_dev"] / d[ref]["bulk_dev"] - 1,
+                  "du": du.tolist(), "dw": dw.tolist(),
+                  "bins": [{"n": int(m.sum()), "du_med": float(np.median(du[m])) if m.any() else float("nan"),
+                            "du_max": float(du[m].max()) if m.any() else float("nan"),
+                            "dw_med": float(np.median(dw[m])) if m.any() else float("nan"),
+                            "dw_max": float(dw[m].max()) if m.any() else float("nan")}
+                           for m in [(gaps >= lo) & (gaps < hi) for lo, hi in BINS]]}
+        if reg is not None and "region" in f:
+            out[k]["eta_r_A"] = f["region"]["eta_r"] / reg["eta_r"] - 1
+            out[k]["dev_A"] = f["region"]["dev"] / reg["dev"] - 1
+            out[k]["eps_eff_A"] = f["region"]["eps_eff"] / reg["eps_eff"] - 1
+    return out
+
+
+def _observed_order(E, key, what):
+    """One line: log2 |err(h)| / |err(h/2)| of `key` without correction, median and per
+    configuration."""
+    with np.errstate(divide="ignore"):
+        order = np.log2(np.array([abs(e["fdm_h_off"][key]) / abs(e["fdm_h/2_off"][key]) for e in E]))
+    return (f"Observed order in h of {what} (h -> h/2, no correction): median {np.median(order):.2f} "
+            f"(per configuration {', '.join(f'{o:.2f}' for o in order)}).")
+
+
+def write(data, outdir, cmd, elapsed):
+    import matplotlib
+
+    from . import production_accuracy as case
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cfgs = data["configs"]
+    E = [errors(d) for d in cfgs]
+    keys = [k for k in E[0] if k.startswith("fdm_") and all(k in e for e in E)] if E else []
+    png = os.path.join(outdir, "production_accuracy.png")
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
+    for k, m in zip(keys, "o^svD"):
+        g = np.concatenate([np.array(d["gap_over_h"]) for d in cfgs])
+        ax[0].loglog(np.maximum(g, 1e-2), np.maximum(np.concatenate([e[k]["du"] for e in E]), 1e-6), m, ms=2.5,
+                     alpha=0.6, label=k[4:])
+        ax[1].loglog(np.maximum(g, 1e-2), np.maximum(np.concatenate([e[k]["dw"] for e in E]), 1e-7), m, ms=2.5,
+                     alpha=0.6, label=k[4:])
+    ax[0].set(xlabel="smallest gap / h", ylabel="|U_fdm - U_ref| / max |U_ref|", title="rigid velocity error")
+    ax[1].set(xlabel="smallest gap / h", ylabel="|omega_fdm - omega_ref|", title="rotation rate error")
+    for a in ax:
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    total = data.get("total", len(cfgs))
+    L = ["# Production accuracy: fdm against the boundary-fitted reference on production configurations\n",
+         f"Command: `{cmd}` ({elapsed:.0f} s this call; finished configurations are read back from `{case.STORE}`)\n",
+         ("**PARTIAL**: " + f"{len(cfgs)} of {total} configurations done.\n") if len(cfgs) < total else
+         f"All {total} configurations done.\n",
+         case.__doc__.split("\n\n")[1].replace("\n", " ") + "\n",
+         "Settings (columns h_* at the production h = 0.01, h/2_* on the Table 1 mesh with every element halved): off = the "
+         "paper's method; lub = the default cut-off lubrication correction; table = `Lubrication(model='table')` "
+         "(rings retracted from close neighbours, plus the tabulated resistance the grid then misses); "
+         "table_nodrive = the same without its drive term; grid = the retracted rings alone, no added force "
+         "(what the table's forces have to make up).\n",
+         "## Particle part of the deviatoric bulk stress, (fdm - ref) / ref\n",
+         "| configuration | disks | moved apart (largest shift / h) | ref (P_xx - P_yy)/2 | ref error estimate (P2 vs P3) | " +
+         " | ".join(k[4:] for k in keys) + " | bulk deviatoric, h off | bulk deviatoric, h lub |",
+         "|---|---|---|---|---|" + "---|" * len(keys) + "---|---|"]
+    for d, e in zip(cfgs, E):
+        L.append(f"| {d['name']} | {d['n']} | {d['moved']} ({d.get('max_shift_over_h', 0.0):.2f}) | "
+                 f"{e['particle_dev']:.5f} | {e.get('ref_est', float('nan')):.1e} | "
+                 + " | ".join(f"{100 * e[k]['particle_dev']:+.2f}%" for k in keys)
+                 + f" | {100 * e.get('fdm_h_off', {}).get('bulk_dev', np.nan):+.2f}% | "
+                   f"{100 * e.get('fdm_h_lub', {}).get('bulk_dev', np.nan):+.2f}% |")
+    agg = {}
+    if E:
+        L += ["", "| setting | particle part: mean | std | min | max | whole-domain bulk deviatoric (a whole-domain eta_r): mean | std |",
+              "|---|---|---|---|---|---|---|"]
+        for k in keys:
+            p = np.array([e[k]["particle_dev"] for e in E])
+            b = np.array([e[k]["bulk_dev"] for e in E])
+            agg[k] = {"particle_mean": float(p.mean()), "particle_std": float(p.std()), "bulk_mean": float(b.mean()),
+                      "bulk_std": float(b.std())}
+            L.append(f"| {k[4:]} | {100 * p.mean():+.2f}% | {100 * p.std():.2f}% | {100 * p.min():+.2f}% | "
+                     f"{100 * p.max():+.2f}% | {100 * b.mean():+.2f}% | {100 * b.std():.2f}% |")
+        if "fdm_h/2_off" in keys:
+            L += ["", _observed_order(E, "particle_dev", "the particle part")]
+        L += ["", "## Rigid-velocity and omega errors by the particle's smallest gap\n",
+              "| setting | gap / h | particles | velocity error median / max | omega error median / max |",
+              "|---|---|---|---|---|"]
+        for k in keys:
+            for b, (lo, hi) in enumerate(BINS):
+                n = sum(e[k]["bins"][b]["n"] for e in E)
+                du = np.concatenate([np.array(e[k]["du"])[(np.array(d["gap_over_h"]) >= lo) & (np.array(d["gap_over_h"]) < hi)]
+                                     for d, e in zip(cfgs, E)])
+                dw = np.concatenate([np.array(e[k]["dw"])[(np.array(d["gap_over_h"]) >= lo) & (np.array(d["gap_over_h"]) < hi)]
+                                     for d, e in zip(cfgs, E)])
+                if n:
+                    L.append(f"| {k[4:]} | {lo:g}-{hi:g} | {n} | {100 * np.median(du):.2f}% / {100 * du.max():.2f}% | "
+                             f"{np.median(dw):.1e} / {dw.max():.1e} |")
+    # eta_r in A: the configurations whose reference has the region integrals (the others wait for
+    # their P3 re-solve with A's sides as mesh edges)
+    RE = [(d, e) for d, e in zip(cfgs, E) if "region" in e and all("eta_r_A" in e[k] for k in keys)]
+    rk = keys if RE else []
+    if rk:
+        cfgs_r, E_r = [d for d, _ in RE], [e for _, e in RE]
+        L += ["", "## Eq. 28 stress of the extended A-domain: eta_r (Eq. 29), (fdm - ref) / ref\n",
+              "The quantity of the production series: the stress of A plus the outer parts of the disks "
+              "crossing A's sides with their centre inside, minus the inner parts of those with their centre "
+              "outside, and eps_eff = <D> over A. Reference: A's sides are edges of its mesh (exact region "
+              "integrals); 'mesh check' is the change of the whole-domain particle stress between the reference "
+              "meshes with and without those edges (two meshes of the same problem; it should stay near the "
+              "P2-P3 estimate).\n",
+              f"{len(E_r)} of {len(E)} configurations have the reference's region integrals"
+              + ("." if len(E_r) == len(E) else "; the others wait for their P3 re-solve (PARTIAL).") + "\n",
+              "| configuration | phi in A | disks in A / crossing (centre in) / crossing (centre out) | ref eta_r in A | "
+              "ref estimate (P2 vs P3) | mesh check | " + " | ".join(k[4:] for k in rk) + " | eps_eff, h off |",
+              "|---|---|---|---|---|---|" + "---|" * len(rk) + "---|"]
+        for d, e in zip(cfgs_r, E_r):
+            g = e["region"]
+            L.append(f"| {d['name']} | {phi_A(d['centres']):.3f} | {g['n_int']} / {g['n_cint']} / {g['n_cext']} | "
+                     f"{g['eta_r']:.4f} | "
+                     f"{e.get('region_est', float('nan')):.1e} | {e.get('plain_vs_embedded', float('nan')):.1e} | "
+                     + " | ".join(f"{100 * e[k]['eta_r_A']:+.2f}%" for k in rk)
+                     + f" | {100 * e['fdm_h_off']['eps_eff_A']:+.2f}% |")
+        L += ["", "| setting | eta_r in A: mean | std | min | max | mean of abs | (sigma_xx - sigma_yy) in A: mean | std |",
+              "|---|---|---|---|---|---|---|---|"]
+        for k in rk:
+            q = np.array([e[k]["eta_r_A"] for e in E_r])
+            v = np.array([e[k]["dev_A"] for e in E_r])
+            agg.setdefault(k, {}).update({"eta_r_A_mean": float(q.mean()), "eta_r_A_std": float(q.std()),
+                                          "dev_A_mean": float(v.mean()), "dev_A_std": float(v.std())})
+            L.append(f"| {k[4:]} | {100 * q.mean():+.2f}% | {100 * q.std():.2f}% | {100 * q.min():+.2f}% | "
+                     f"{100 * q.max():+.2f}% | {100 * np.abs(q).mean():.2f}% | {100 * v.mean():+.2f}% | "
+                     f"{100 * v.std():.2f}% |")
+        if "fdm_h/2_off" in rk:
+            L += ["", _observed_order(E_r, "eta_r_A", "eta_r in A")]
+        bands = {k: by_phi(cfgs_r, E_r, k) for k in rk}
+        agg["fdm_h_off"]["eta_r_A_by_phi"] = bands.get("fdm_h_off", [])
+        L += ["", "### eta_r in A by area fraction (mean +- std over the configurations of each band)\n",
+              "The error depends on the concentration: the production error bar of a run is the one of its "
+              "band (interpolated linearly in phi between the bands' mean phi by "
+              "`fdm.production.sweep_report.systematic_at`, held beyond them).\n",
+              "| phi band | configurations | mean phi | " + " | ".join(k[4:] for k in rk) + " |",
+              "|---|---|---|" + "---|" * len(rk)]
+        for i, b in enumerate(bands[rk[0]]):
+            L.append(f"| {b['phi_min']:.3f} - {b['phi_max']:.3f} | {b['n']} | {b['phi']:.3f} | "
+                     + " | ".join(f"{100 * bands[k][i]['mean']:+.2f}% +- {100 * bands[k][i]['std']:.2f}%" for k in rk)
+                     + " |")
+    L += ["", "![errors vs gap](production_accuracy.png)"]
+    with open(os.path.join(outdir, "production_accuracy.md"), "w") as f:
+        f.write("\n".join(L) + "\n")
+    if not data.get("quick") and "fdm_h_off" in agg:
+        with open(os.path.join(outdir, "production_accuracy.json"), "w") as f:
+            json.dump({"configurations": len(cfgs), "of": total, "settings": agg,
+                       "particle_relative_error": agg["fdm_h_off"]["particle_mean"],
+                       "particle_relative_error_std": agg["fdm_h_off"]["particle_std"],
+                       "eta_r_relative_error": agg["fdm_h_off"].get("eta_r_A_mean") if len(RE) == len(cfgs) else None,
+                       "eta_r_relative_error_std": agg["fdm_h_off"].get("eta_r_A_std") if len(RE) == len(cfgs) else None,
+                       "eta_r_A_configurations": len(RE),
+                       "eta_r_by_phi": agg["fdm_h_off"].get("eta_r_A_by_phi") if len(RE) == len(cfgs) else None,
+                       "note": "particle part of the deviatoric bulk stress at the production h, no correction, "
+                               "against the reference P3 R/10 (about this times (eta_r - 1) is the error of "
+                               "eta_r); eta_r_relative_error: that of eta_r in A (Eqs. 28-29) itself, when the "
+                               "reference has the region integrals of every configuration; eta_r_by_phi: the same per "
+                               "area-fraction band (phi in A, Eq. 27)"}, f, indent=2)
+    return [png]
