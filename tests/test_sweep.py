@@ -150,7 +150,7 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
     def row(n, ph, steps):
         return {"run": f"n{n}_phi{ph}", "n_particles": n, "radius": 0.03, "nc": 20, "steps": steps, "stopped": False,
                 "discarded": 10, "phi": ph, "phi_se": 0.001, "eta_r": float(SR.kd(ph, 0.62)), "eta_r_se": 0.005,
-                "eps_eff": 0.49, "eps_eff_se": 0.001, "sdiff": 3.0, "d_h": 0.1, "d_v": 0.09,
+                "eps_eff": 0.5 - 0.05 * ph, "eps_eff_se": 0.001, "sdiff": 3.0, "d_h": 0.1, "d_v": 0.09,
                 "overlaps_per_step": 1.0, "s_per_step": 2.0}
     results = [row(150, x, 2000) for x in phi[:4]] + [row(225, 0.3, 2000), row(225, 0.2, 500), row(20, 0.03, 2000)]
     sw = SimpleNamespace(report=str(tmp_path / "vc.md"), n_steps=2000, target_steps=2000, name="t", stop=None,
@@ -161,7 +161,19 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
     assert "Design (from the sweep file): N_c by the paper's rule." in text
     import re
 
-    assert re.search(r"n225_phi0.3: .*difference / SE = [+-]0\.0\b", text)   # on the 150-disk curve
+    assert re.search(r"n225_phi0.3: .*difference / SE = [+-]0\.0 \(consistent at 2 SE\)", text)   # on the 150-disk curve
+    # eps_eff = 0.5 - 0.05 phi exactly: the line is recovered, 0.5 - 0.05 * 0.277 = 0.48615 at the paper's phi
+    assert "eps_eff = (0.5000 +- " in text and "(-0.0500 +- " in text
+    done = [r for r in results if r["steps"] >= 2000]
+    (b, sb), (a, sa), (at, sat) = SR.eps_eff_trend(done)
+    assert abs(b + 0.05) < 1e-9 and abs(a - 0.5) < 1e-10 and abs(at - 0.48615) < 1e-10 and sb > 0
+    # a point off the curve by 3 of its SEs (the fit's and the phi SE add to it): 'different'
+    r = row(225, 0.25, 2000)
+    r["eta_r"] += 0.015
+    d, se = SR.versus_fit(r, (0.62, 0.0))
+    assert abs(d - 0.015) < 1e-12 and se > 0.005 and abs(d / se) < 3.0
+    d0, se0 = SR.versus_fit({**r, "phi_se": 0.0}, (0.62, 0.0))
+    assert abs(se0 - 0.005) < 1e-12            # no phi SE, exact fit: the run's SE alone
     assert (tmp_path / "vc.png").exists()
 
 

@@ -103,6 +103,35 @@ def fit(phi, eta, se, model):
     return float(p[0]), float(np.sqrt(cov[0, 0]))
 
 
+def versus_fit(r, f150):
+    """(difference, combined SE) of run `r`'s eta_r against the 150-disk KD fit (phi_m, its SE):
+    the run's SE, its phi SE through the fit's slope and the fit's own SE at that phi, in
+    quadrature (derivatives by central differences)."""
+    phi, (pm, spm) = r["phi"], f150
+    dphi, dpm = 1e-6, 1e-6 * pm
+    slope = (kd(phi + dphi, pm) - kd(phi - dphi, pm)) / (2 * dphi)
+    dfit = (kd(phi, pm + dpm) - kd(phi, pm - dpm)) / (2 * dpm)
+    se = np.sqrt(r["eta_r_se"] ** 2 + (slope * r.get("phi_se", 0.0)) ** 2 + (dfit * spm) ** 2)
+    return float(r["eta_r"] - kd(phi, pm)), float(se)
+
+
+def eps_eff_trend(runs, at=0.277):
+    """Weighted (1/SE^2) straight line eps_eff = a + b phi through `runs`: ((b, SE), (a, SE),
+    (value at `at`, its SE)), or None with fewer than two usable runs."""
+    use = [r for r in runs if np.isfinite(r.get("eps_eff_se", np.nan)) and r["eps_eff_se"] > 0]
+    if len(use) < 2:
+        return None
+    x = np.array([r["phi"] for r in use])
+    y = np.array([r["eps_eff"] for r in use])
+    w = 1.0 / np.array([r["eps_eff_se"] for r in use]) ** 2
+    A = np.stack([np.ones_like(x), x], axis=1)
+    cov = np.linalg.inv(A.T @ (w[:, None] * A))
+    a, b = cov @ (A.T @ (w * y))
+    v = np.array([1.0, at])
+    return (float(b), float(np.sqrt(cov[1, 1]))), (float(a), float(np.sqrt(cov[0, 0]))), \
+        (float(a + b * at), float(np.sqrt(v @ cov @ v)))
+
+
 def _groups(results):
     out = {}
     for r in results:
@@ -198,12 +227,23 @@ def write_report(sweep, results, command=None):
                np.array([r["eta_r_se"] for r in p150]), kd) if len(p150) >= 2 else None
     if f150 and p225:
         for r in p225:
-            z = (r["eta_r"] - kd(r["phi"], f150[0])) / r["eta_r_se"]
+            d, se = versus_fit(r, f150)
             L.append(f"- {r['run']}: eta_r {r['eta_r']:.4f} against the 150-disk KD fit {kd(r['phi'], f150[0]):.4f} "
-                     f"at phi {r['phi']:.4f}: difference / SE = {z:+.1f}")
+                     f"at phi {r['phi']:.4f}: difference {d:+.4f}, combined SE {se:.4f} (the run's SE, its phi SE "
+                     f"through the fit's slope, the fit's own), difference / SE = {d / se:+.1f}"
+                     f" ({'consistent' if abs(d / se) < 2 else 'different'} at 2 SE)")
     else:
         L.append("Not yet decidable: it needs at least two finished 150-disk points and one finished 225-disk point "
                  f"(now {len(p150)} and {len(p225)}).")
+    L += ["", "## eps_eff against phi", ""]
+    lin = eps_eff_trend(done)
+    if lin is None:
+        L.append("Needs at least two finished runs.")
+    else:
+        (b, sb), (a, sa), at = lin
+        L.append(f"Weighted straight line through the finished runs: eps_eff = ({a:.4f} +- {sa:.4f}) + ({b:+.4f} "
+                 f"+- {sb:.4f}) phi; at the paper's phi = 0.277 it gives {at[0]:.4f} +- {at[1]:.4f} (the paper: 0.485). "
+                 "The strain rate in A falls below the imposed eps = 0.5 as the disks take up more of A.")
     L += ["", f"![eta_r vs phi]({os.path.basename(png)})", "",
           "The paper finds the rise 'exponential' and the 225-disk results matching the 150-disk ones; it "
           "reports eps_eff = 0.485 at phi = 0.277. Box walls raise a single particle's stresslet (about 3% for "
