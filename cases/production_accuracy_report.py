@@ -26,16 +26,18 @@ def phi_A(centres):
 
 def by_phi(cfgs, E, key="fdm_h_off"):
     """The eta_r-in-A error of setting `key` per band of `PHI_BANDS`: a list of
-    {phi, phi_min, phi_max, n, mean, std} for the bands holding configurations."""
+    {phi, phi_min, phi_max, n, mean, std, dev_mean, dev_std} for the bands holding
+    configurations (dev: the error of sigma_xx - sigma_yy in A, where the errors carry it)."""
     phis = np.array([phi_A(d["centres"]) for d in cfgs])
     q = np.array([e[key]["eta_r_A"] for e in E])
+    v = np.array([e[key].get("dev_A", np.nan) for e in E])
     out = []
     for lo, hi in PHI_BANDS:
         m = (phis >= lo) & (phis < hi)
         if m.any():
             out.append({"phi": float(phis[m].mean()), "phi_min": float(phis[m].min()),
                         "phi_max": float(phis[m].max()), "n": int(m.sum()), "mean": float(q[m].mean()),
-                        "std": float(q[m].std())})
+                        "std": float(q[m].std()), "dev_mean": float(v[m].mean()), "dev_std": float(v[m].std())})
     return out
 
 
@@ -207,6 +209,12 @@ def write(data, outdir, cmd, elapsed):
             L.append(f"| {b['phi_min']:.3f} - {b['phi_max']:.3f} | {b['n']} | {b['phi']:.3f} | "
                      + " | ".join(f"{100 * bands[k][i]['mean']:+.2f}% +- {100 * bands[k][i]['std']:.2f}%" for k in rk)
                      + " |")
+        L += ["", "The same for sigma_xx - sigma_yy in A (Eq. 28):\n",
+              "| phi band | " + " | ".join(k[4:] for k in rk) + " |", "|---|" + "---|" * len(rk)]
+        for i, b in enumerate(bands[rk[0]]):
+            L.append(f"| {b['phi_min']:.3f} - {b['phi_max']:.3f} | "
+                     + " | ".join(f"{100 * bands[k][i]['dev_mean']:+.2f}% +- {100 * bands[k][i]['dev_std']:.2f}%"
+                                  for k in rk) + " |")
     L += ["", "![errors vs gap](production_accuracy.png)"]
     with open(os.path.join(outdir, "production_accuracy.md"), "w") as f:
         f.write("\n".join(L) + "\n")

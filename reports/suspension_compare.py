@@ -72,6 +72,12 @@ def block():
                  "`reports/production_accuracy.md`) | " + " | ".join(cells) +
                  f" | {what}: {100 * m:+.2f}% +- {100 * sd:.2f}% over all {a['configurations']} of {a['of']} "
                  "configurations, by phi band in the report |")
+        cells = []
+        for st in stats:
+            mp, sp = systematic_at(sysm, st["phi"].mean, "dev")
+            v = st["sdiff"].mean
+            cells.append(f"{float(mp) * v:+.4f} +- {float(sp) * v:.4f} ({100 * float(mp):+.2f}%)")
+        L.append("| systematic error of sigma_xx - sigma_yy (the same, Eq. 28 in A) | " + " | ".join(cells) + " | |")
     h, v = _one_sided_component("runs/suspension_150_positions")
     L += ["", "Means after the MSER transient (discarded: " + ", ".join(str(c[2]) for c in cols) + " steps), "
           f"blocking SEs. The 225-disk run sits at phi = {stats[1]['phi'].mean:.3f} in A, above the paper's 0.277; "

@@ -187,8 +187,11 @@ def test_systematic_error_follows_phi_between_the_bands_and_is_held_beyond(tmp_p
 
     a = {"configurations": 4, "of": 4, "particle_relative_error": 0.03, "particle_relative_error_std": 0.01,
          "eta_r_relative_error": -0.004, "eta_r_relative_error_std": 0.012,
-         "eta_r_by_phi": [{"phi": 0.1, "phi_min": 0.08, "phi_max": 0.12, "n": 2, "mean": 0.01, "std": 0.002},
-                          {"phi": 0.3, "phi_min": 0.28, "phi_max": 0.32, "n": 2, "mean": -0.02, "std": 0.01}]}
+         "eta_r_by_phi": [{"phi": 0.1, "phi_min": 0.08, "phi_max": 0.12, "n": 2, "mean": 0.01, "std": 0.002,
+                           "dev_mean": 0.02, "dev_std": 0.004},
+                          {"phi": 0.3, "phi_min": 0.28, "phi_max": 0.32, "n": 2, "mean": -0.02, "std": 0.01,
+                           "dev_mean": -0.01, "dev_std": 0.006}],
+         "settings": {"fdm_h_off": {"dev_A_mean": -0.003, "dev_A_std": 0.009}}}
     path = tmp_path / "pa.json"
     path.write_text(json.dumps(a))
     sysm = SR.systematic(str(path))
@@ -196,6 +199,9 @@ def test_systematic_error_follows_phi_between_the_bands_and_is_held_beyond(tmp_p
     m, sd = SR.systematic_at(sysm, 0.2)            # half-way: (0.01 - 0.02) / 2, (0.002 + 0.01) / 2
     assert abs(m + 0.005) < 1e-15 and abs(sd - 0.006) < 1e-15
     assert SR.systematic_at(sysm, 0.02)[0] == 0.01 and SR.systematic_at(sysm, 0.45)[0] == -0.02
+    dm, ds = SR.systematic_at(sysm, 0.25, "dev")     # 3/4 of the way: 0.02 - 0.75 * 0.03, 0.004 + 0.75 * 0.002
+    assert abs(dm + 0.0025) < 1e-15 and abs(ds - 0.0055) < 1e-15
+    assert SR.systematic_at(sysm, None, "dev") == (-0.003, 0.009)
     assert np.allclose(SR.systematic_bar(np.array([1.5, 2.0]), sysm, np.array([0.2, 0.3])), [0.0075, 0.04])
     assert SR.systematic_bar(2.0, sysm) == 0.008                  # no phi: the all-configuration mean
     row = {"phi": 0.45, "eta_r": 2.0}

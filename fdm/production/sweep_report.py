@@ -26,17 +26,25 @@ def systematic(path=SYSTEMATIC):
     return a["particle_relative_error"], a["particle_relative_error_std"], "particle", a
 
 
-def systematic_at(sysm, phi):
+def systematic_at(sysm, phi, quantity="eta_r"):
     """(mean, std) of the relative systematic error at area fraction `phi` (scalar or array):
     the production-accuracy case's per-band values (`eta_r_by_phi`, bands of phi in A)
     interpolated linearly between the bands' mean phi and held beyond them; the all-configuration
-    values where the case has no bands (or `phi` is None)."""
+    values where the case has no bands (or `phi` is None). quantity 'dev': the error of
+    sigma_xx - sigma_yy in A instead of eta_r (NaN where the case has not measured it)."""
     m, sd, of, a = sysm
     bands = a.get("eta_r_by_phi") if of == "eta_r" else None
-    if not bands or phi is None:
-        return m, sd
+    if quantity == "dev":
+        if not bands or phi is None or "dev_mean" not in bands[0]:
+            s = a.get("settings", {}).get("fdm_h_off", {})
+            return s.get("dev_A_mean", float("nan")), s.get("dev_A_std", float("nan"))
+        keys = ("dev_mean", "dev_std")
+    else:
+        if not bands or phi is None:
+            return m, sd
+        keys = ("mean", "std")
     x = [b["phi"] for b in bands]
-    return (np.interp(phi, x, [b["mean"] for b in bands]), np.interp(phi, x, [b["std"] for b in bands]))
+    return tuple(np.interp(phi, x, [b[k] for b in bands]) for k in keys)
 
 
 def systematic_bar(eta_r, sysm, phi=None):
@@ -66,12 +74,18 @@ def _systematic_text(sysm):
     return txt + "."
 
 
-def _systematic_cell(r, sysm):
-    """Signed systematic error of a run's eta_r (and its spread) at the run's phi."""
+def _systematic_cell(r, sysm, quantity="eta_r"):
+    """Signed systematic error of a run's eta_r (quantity 'dev': of its sigma_xx - sigma_yy) and
+    its spread, at the run's phi."""
     if sysm is None:
         return ""
-    m, sd = systematic_at(sysm, r["phi"])
-    scale = r["eta_r"] if sysm[2] == "eta_r" else r["eta_r"] - 1.0
+    m, sd = systematic_at(sysm, r["phi"], quantity)
+    if quantity == "dev":
+        scale = r.get("sdiff", float("nan"))
+    else:
+        scale = r["eta_r"] if sysm[2] == "eta_r" else r["eta_r"] - 1.0
+    if not np.isfinite(float(m) * scale):
+        return ""
     bands = sysm[3].get("eta_r_by_phi") if sysm[2] == "eta_r" else None
     out = f"{float(m) * scale:+.4f} +- {float(sd) * scale:.4f}"
     if bands and not bands[0]["phi_min"] <= r["phi"] <= bands[-1]["phi_max"]:
@@ -206,14 +220,15 @@ def write_report(sweep, results, command=None):
         L += ["Design (from the sweep file): " + " ".join(sweep.note.split()), ""]
     L += [
           "| run | disks | R | N_c | steps | stopped | phi | eta_r | systematic (fixed grid) | (eta_r - 1)/(2 phi) "
-          "| eps_eff | sxx - syy | d_h | d_v | overlaps/step | s/step |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+          "| eps_eff | sxx - syy | its systematic | d_h | d_v | overlaps/step | s/step |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(results, key=lambda r: ({150: 0, 225: 1}.get(r["n_particles"], 2), r["phi"])):
         L.append(f"| {r['run']} | {r['n_particles']} | {r['radius']:g} | {r.get('nc', '')} | {r['steps']} | "
                  f"{'yes' if r.get('stopped') else ''} | {r['phi']:.4f} +- {r['phi_se']:.4f} | "
                  f"{r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | {_systematic_cell(r, sysm)} | "
                  f"{(r['eta_r'] - 1) / (2 * r['phi']):.3f} | "
                  f"{r['eps_eff']:.4f} +- {r['eps_eff_se']:.4f} | {r.get('sdiff', float('nan')):.4f} | "
+                 f"{_systematic_cell(r, sysm, 'dev')} | "
                  f"{r.get('d_h', float('nan')):.4f} | {r.get('d_v', float('nan')):.4f} | "
                  f"{r.get('overlaps_per_step', float('nan')):.2f} | {r['s_per_step']:.2f} |")
     L += ["", "## Fits (finished runs, weighted by 1/SE^2)", ""]
