@@ -97,8 +97,16 @@ def _fdm_torques(res):
     return np.bincount(own, weights=rel[:, 0] * lam[:, 1] - rel[:, 1] * lam[:, 0], minlength=2)
 
 
-def row(r_h, g, alignments):
-    """fdm and reference measures of one (R/h, gap) in every alignment and mode."""
+def stored_refs(row_):
+    """The reference force of each mode of a stored row (its 0-degree value, before the
+    cos 2 alpha of the drive), so that a row can be re-measured without the reference solves."""
+    return {m: next(a["f_ref"] for a in row_[m] if a["angle"] == 0.0) for m in MODES}
+
+
+def row(r_h, g, alignments, refs=None):
+    """fdm and reference measures of one (R/h, gap) in every alignment and mode; `refs` (mode ->
+    reference force, `stored_refs`) skips the reference solves (a row re-measured for another
+    retraction band: the reference does not depend on it)."""
     import bfm_reference
     import fdm
     from fdm.lubrication import c_normal, c_tangential
@@ -110,11 +118,15 @@ def row(r_h, g, alignments):
     cn = float(c_normal(g * h, a_star, eta))
     ct = float(c_tangential(g * h, a_star, eta))
     d1 = radius * (1.0 + g * h / (2 * radius))
-    out = {"r_over_h": r_h, "gap_h": g, "grid": grid, "c_n": cn, "c_t": ct, **{m: [] for m in MODES}}
+    out = {"r_over_h": r_h, "gap_h": g, "grid": grid, "retract": RETRACT, "c_n": cn, "c_t": ct,
+           **{m: [] for m in MODES}}
     for mode in MODES:
-        sc0, n0, t0_ = pair(radius, g, 0.0, (0.0, 0.0), mode, grid_rings=False, grid=grid)
-        ref = bfm_reference.solve(sc0, h_surface=radius / REF["divisor"], order=REF["order"], estimate=False)
-        f_ref = _measure(mode, ref.info["particle_forces"], np.ravel(ref.info["particle_torques"]), n0, t0_)
+        if refs is not None:
+            f_ref = refs[mode]
+        else:
+            sc0, n0, t0_ = pair(radius, g, 0.0, (0.0, 0.0), mode, grid_rings=False, grid=grid)
+            ref = bfm_reference.solve(sc0, h_surface=radius / REF["divisor"], order=REF["order"], estimate=False)
+            f_ref = _measure(mode, ref.info["particle_forces"], np.ravel(ref.info["particle_torques"]), n0, t0_)
         for angle, offset in alignments:
             c2 = np.cos(np.radians(2 * angle))
             sc, n, t = pair(radius, g, angle, offset, mode, grid=grid)
@@ -143,6 +155,18 @@ def run(quick=False):
         if os.path.exists(path) and not quick:
             with open(path) as fh:
                 part = [r for r in json.load(fh) if r.get("grid", GRID) == grid_of(r_h)]
+        # rows measured with another retraction band (before the band was stored: 3 h) are
+        # measured again, fdm only, with their stored reference forces
+        stale = [r for r in part if r.get("retract", 3.0) != RETRACT]
+        if stale:
+            t0 = time.perf_counter()
+            fresh = [row(r_h, r["gap_h"], cfg["alignments"], refs=stored_refs(r)) for r in stale]
+            part = sorted([r for r in part if r not in stale] + fresh, key=lambda r: r["gap_h"])
+            with open(path + ".tmp", "w") as fh:
+                json.dump(part, fh)
+            os.replace(path + ".tmp", path)
+            print(f"near_contact_table: R/h {r_h:g}, {len(stale)} gaps re-measured for retract {RETRACT:g} h in "
+                  f"{time.perf_counter() - t0:.0f} s", flush=True)
         missing = [g for g in cfg["gaps"] if g not in {r["gap_h"] for r in part}]
         if missing:
             t0 = time.perf_counter()

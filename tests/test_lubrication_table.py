@@ -120,3 +120,29 @@ def test_table_model_stress_is_carried_by_the_multipliers(free_pair):
 #: |error| gates of the separation velocity (measured at this alignment: -0.8%, +1.4%, +0.5%, -1.0%;
 #: at the other alignments of reports/near_contact.md within 5.3%)
 GATES = {(0.03, 1.0): 0.03, (0.03, 0.25): 0.03, (0.05, 1.0): 0.03, (0.05, 0.25): 0.03}
+
+
+def test_a_row_measured_for_another_band_is_measured_again_with_its_stored_references(tmp_path, monkeypatch):
+    """`cases.near_contact_table.run` re-measures a stored row whose retraction band differs from
+    RETRACT (rows stored before the band was recorded count as 3 h) with fdm only: the reference
+    forces are kept, and the fdm forces are those of the new band (checked against a direct
+    solve of the same pair)."""
+    import cases.near_contact_table as T
+
+    store = tmp_path / "r_over_h3.json"
+    fake = {"r_over_h": 3.0, "gap_h": 1.0, "grid": 100, "c_n": 0.0, "c_t": 0.0,    # no 'retract': 3 h
+            **{m: [{"angle": 0.0, "offset": [0.0, 0.0], "f_fdm": 0.0, "f_ref": 10.0 + k, "value": 0.0,
+                    "fdm_s": 0.0}] for k, m in enumerate(T.MODES)}}
+    store.write_text(json.dumps([fake]))
+    for name, value in (("STORE", str(tmp_path)), ("RETRACT", 2.0), ("R_OVER_H", (3.0,)), ("GAPS", (1.0,)),
+                        ("ALIGNMENTS", T.ALIGNMENTS[:1])):
+        monkeypatch.setattr(T, name, value)
+    (r,) = T.run()["rows"]
+    assert r["retract"] == 2.0 and json.loads(store.read_text())[0]["retract"] == 2.0
+    for k, m in enumerate(T.MODES):
+        (a,) = r[m]
+        assert a["f_ref"] == 10.0 + k                       # kept, not solved again
+        sc, n, t = T.pair(0.03, 1.0, 0.0, (0.0, 0.0), m, grid=100)
+        assert sc.lubrication.retract == 2.0
+        res = fdm.solve(sc)
+        assert a["f_fdm"] == pytest.approx(T._measure(m, res.fields["forces"], T._fdm_torques(res), n, t), rel=1e-9)

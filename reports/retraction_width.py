@@ -1,0 +1,222 @@
+"""Ring-retraction band width of the table model at R/h = 3 (issue 15): an experiment, not the
+shipped table. For each width w (in h) the R/h = 3 row of the near-contact table is measured again
+with the rings retracted by w (fdm solves only: the reference forces are the stored ones of
+`runs/near_contact_table/r_over_h3.json`), put into a copy of the package table, and the table
+model built on it is evaluated where R/h = 3 matters:
+
+- the free pair R = 0.03 on 100x100 (line of centres 0, 90, 45 degrees, gaps 4 h - 0.1 h) against
+  the stored references of `runs/near_contact/rows.json` (the issue-15 target: 5%);
+- eta_r in A (Eqs. 28-29), the whole-domain particle part and bulk deviatoric stress on the 12
+  production configurations of `runs/production_accuracy/` against their reference P3.
+
+The shipped table (w = 3) is shown beside it from the stored results of those two cases.
+
+    .venv/bin/python reports/retraction_width.py 1.5 2 2.5     (about 5 minutes per width on 2 cores;
+                                                                 finished widths are kept in runs/retraction_width/)
+
+Writes reports/retraction_width.md.
+"""
+from __future__ import annotations
+
+import glob
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+STORE = os.path.join(ROOT, "runs", "retraction_width")
+R_H, RADIUS, GRID = 3.0, 0.03, 100
+CMD = ".venv/bin/python reports/retraction_width.py"
+
+
+def _dev(s):
+    return 0.5 * float(s[0, 0] - s[1, 1])
+
+
+def measure_row(w):
+    """The R/h = 3 row of the table (G, T, Gs, Gr and their spreads) with retraction w, from fdm
+    solves against the stored reference forces (as `cases.near_contact_table.row` computes them)."""
+    import cases.near_contact_table as T
+    import fdm
+    from cases import _common as C
+    from fdm.lubrication import c_normal, c_tangential
+
+    rows = json.load(open(os.path.join(ROOT, "runs", "near_contact_table", "r_over_h3.json")))
+    h, a_star, eta = 1.0 / GRID, RADIUS / 2, C.PAPER["eta"]
+    keep, T.RETRACT = T.RETRACT, w
+    out = {k: [] for k in T.KEYS.values()}
+    out.update({k + "_spread": [] for k in T.KEYS.values()})
+    try:
+        for r in rows:
+            g = r["gap_h"]
+            cn, ct = float(c_normal(g * h, a_star, eta)), float(c_tangential(g * h, a_star, eta))
+            d1 = RADIUS * (1.0 + g * h / (2 * RADIUS))
+            for mode, key in T.KEYS.items():
+                v = []
+                for a in r[mode]:
+                    c2 = np.cos(np.radians(2 * a["angle"]))
+                    sc, n, t = T.pair(RADIUS, g, a["angle"], tuple(a["offset"]), mode, grid=GRID)
+                    res = fdm.solve(sc)
+                    f, fr = T._measure(mode, res.fields["forces"], T._fdm_torques(res), n, t), a["f_ref"]
+                    v.append((a["angle"], {"squeeze": (cn - (fr - f)) * h / (eta * 2 * a_star),
+                                           "drive": (fr - f) / (eta * RADIUS * C.PAPER["eps"] * c2),
+                                           "shear": (ct - (fr - f)) / eta,
+                                           "roll": (ct - (fr - f) / (2 * d1 * d1)) / eta}[mode]))
+                use = [x for ang, x in v if mode != "drive" or ang == 0.0]   # as cases.near_contact_table.table
+                vals = [x for _, x in v]
+                out[key].append(float(np.mean(use)))
+                out[key + "_spread"].append(float(max(vals) - min(vals)))
+    finally:
+        T.RETRACT = keep
+    return [r["gap_h"] for r in rows], out
+
+
+def evaluate(w):
+    """All numbers of one width (dict, JSON-ready)."""
+    import fdm
+    import fdm.lubrication as L
+    import cases.near_contact as NC
+    from cases.production_accuracy import scene
+    from fdm.production.region import region_stress
+
+    t0 = time.perf_counter()
+    gaps, row = measure_row(w)
+    tab = json.load(open(L.TABLE_PATH))
+    i = tab["r_over_h"].index(R_H)
+    if tab["gap_over_h"] != gaps:
+        raise RuntimeError("the stored R/h = 3 row and the package table have different gaps")
+    for k, v in row.items():
+        tab[k][i] = v
+    tab["retract"] = w
+    os.makedirs(STORE, exist_ok=True)
+    path = os.path.join(STORE, f"table_w{w:g}.json")
+    with open(path, "w") as fh:
+        json.dump(tab, fh)
+    keep = L.GridTable._loaded
+    L.GridTable._loaded = L.GridTable(path)
+    try:
+        lub = L.Lubrication(model="table")
+        pair = []
+        for r in json.load(open(os.path.join(ROOT, "runs", "near_contact", "rows.json"))):
+            if r["radius"] != RADIUS or r["grid"] != GRID or r["gap_h"] <= 0 or "ref" not in r:
+                continue
+            res = fdm.solve(NC.scene(RADIUS, GRID, r["angle"], r["gap"], lubrication=lub), keep_fields=False)
+            k, rf = NC._kin(res.rigid, r["angle"]), r["ref"]
+            scale = np.hypot(rf["vn"], rf["vt"])
+            comp = "vt" if r["angle"] == 45.0 else "vn"
+            pair.append({"angle": r["angle"], "gap_h": r["gap_h"], "velocity": (k[comp] - rf[comp]) / scale,
+                         "velocity_w3": r["table"]["err_t" if r["angle"] == 45.0 else "err_n"],
+                         "pxx": (float(res.particle_stress[0, 0]) - rf["pxx"]) / rf["pxx"],
+                         "pxx_w3": r["table"]["err_p"]})
+        prod, solver = [], None
+        for f in sorted(glob.glob(os.path.join(ROOT, "runs", "production_accuracy", "*.json"))):
+            d = json.load(open(f))
+            ref = d["ref_P3"]
+            sc = scene(np.array(d["centres"]), nc=d["nc"], lubrication=lub)
+            if solver is None:
+                solver = fdm.Solver(sc)
+            res = solver.solve(sc, keep_fields=True)
+
+            def rel(x, key):
+                return x / ref[key] - 1.0
+            prod.append({"name": d["name"], "eta_r_A": region_stress(res).eta_r / ref["region"]["eta_r"] - 1.0,
+                         "particle": rel(_dev(res.particle_stress), "particle_dev"),
+                         "bulk": rel(_dev(res.bulk_stress), "bulk_dev"),
+                         **{f"{k}_{s}": (d[f"fdm_h_{s}"]["region"]["eta_r"] / ref["region"]["eta_r"] - 1.0
+                                         if k == "eta_r_A" else
+                                         rel(d[f"fdm_h_{s}"][k + "_dev"], k + "_dev"))
+                            for s in ("table", "off") for k in ("eta_r_A", "particle", "bulk")}})
+    finally:
+        L.GridTable._loaded = keep
+    return {"w": w, "row": row, "gaps": gaps, "pair": pair, "production": prod, "seconds": time.perf_counter() - t0}
+
+
+def write(results):
+    L = ["# Ring-retraction width of the table model at R/h = 3 (an experiment)\n",
+         f"Produced by: `{CMD} " + " ".join(f"{r['w']:g}" for r in results) + "` "
+         "(per width: the R/h = 3 row of the near-contact table re-measured with that band, fdm only against "
+         "the stored reference forces; the table model built on it against the stored references of the free "
+         "pair and of the 12 production configurations). The shipped table has w = 3 (its numbers here come from "
+         "the stored results of `fdm case near_contact` and `fdm case production_accuracy`).\n",
+         "## Summary\n",
+         "| w [h] | free pair R/h 3: worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | free pair: worst particle xx "
+         "| eta_r in A: mean +- std | mean of abs | phi 0.2 / 0.3 mean | whole-domain particle part | "
+         "whole-domain bulk deviatoric |",
+         "|---|---|---|---|---|---|---|---|"]
+
+    def line(w, pair, prod, suffix=""):
+        pv = {a: max(abs(p["velocity" + suffix]) for p in pair if p["angle"] == a) for a in (0.0, 90.0, 45.0)}
+        px = max(abs(p["pxx" + suffix]) for p in pair)
+        e = np.array([p["eta_r_A" + suffix] for p in prod])
+        pp = np.array([p["particle" + suffix] for p in prod])
+        b = np.array([p["bulk" + suffix] for p in prod])
+        s150 = np.array([p["eta_r_A" + suffix] for p in prod if p["name"].startswith("s150")])
+        s225 = np.array([p["eta_r_A" + suffix] for p in prod if p["name"].startswith("s225")])
+        return (f"| {w} | {100 * pv[0.0]:.2f}% / {100 * pv[90.0]:.2f}% / {100 * pv[45.0]:.2f}% | {100 * px:.1f}% | "
+                f"{100 * e.mean():+.2f}% +- {100 * e.std():.2f}% | {100 * np.abs(e).mean():.2f}% | "
+                f"{100 * s150.mean():+.2f}% / {100 * s225.mean():+.2f}% | {100 * pp.mean():+.2f}% +- {100 * pp.std():.2f}% | "
+                f"{100 * b.mean():+.2f}% +- {100 * b.std():.2f}% |")
+    r0 = results[0]
+    L.append(line("3 (shipped)", [{**p, "velocity": p["velocity_w3"], "pxx": p["pxx_w3"]} for p in r0["pair"]],
+                  [{k: p[k + "_table"] if k in ("eta_r_A", "particle", "bulk") else p[k] for k in
+                    ("name", "eta_r_A", "particle", "bulk")} for p in r0["production"]]))
+    for r in results:
+        L.append(line(f"{r['w']:g}", r["pair"], r["production"]))
+    off = [{k: p[k + "_off"] if k != "name" else p[k] for k in ("name", "eta_r_A", "particle", "bulk")}
+           for p in r0["production"]]
+    e = np.array([p["eta_r_A"] for p in off])
+    pp = np.array([p["particle"] for p in off])
+    b = np.array([p["bulk"] for p in off])
+    s150 = np.array([p["eta_r_A"] for p in off if p["name"].startswith("s150")])
+    s225 = np.array([p["eta_r_A"] for p in off if p["name"].startswith("s225")])
+    L.append(f"| paper's method (no correction) | | | {100 * e.mean():+.2f}% +- {100 * e.std():.2f}% | "
+             f"{100 * np.abs(e).mean():.2f}% | {100 * s150.mean():+.2f}% / {100 * s225.mean():+.2f}% | "
+             f"{100 * pp.mean():+.2f}% +- {100 * pp.std():.2f}% | {100 * b.mean():+.2f}% +- {100 * b.std():.2f}% |")
+    L += ["", "A narrower band leaves less of the pair resistance for the table to put back, and eta_r in A moves "
+          "up with a smaller spread; but between w and 3 h the grid's resistance depends on the alignment again "
+          "(the reason for the band), and the node-centred free pair drifts from the table's alignment mean. "
+          "A width is adopted only with the whole table re-measured (`fdm case near_contact_table`) and the "
+          "near-contact targets re-checked at every R/h.", ""]
+    for r in results:
+        L += [f"## w = {r['w']:g} h ({r['seconds']:.0f} s)", "",
+              "| angle | gap / h | velocity error | shipped table (w = 3) | particle xx error | shipped |", "|---|---|---|---|---|---|"]
+        L += [f"| {p['angle']:g} | {p['gap_h']:g} | {100 * p['velocity']:+.2f}% | {100 * p['velocity_w3']:+.2f}% | "
+              f"{100 * p['pxx']:+.2f}% | {100 * p['pxx_w3']:+.2f}% |" for p in r["pair"]]
+        L += ["", "| configuration | eta_r in A | shipped table | paper's method | particle part | bulk deviatoric |",
+              "|---|---|---|---|---|---|"]
+        L += [f"| {p['name']} | {100 * p['eta_r_A']:+.2f}% | {100 * p['eta_r_A_table']:+.2f}% | "
+              f"{100 * p['eta_r_A_off']:+.2f}% | {100 * p['particle']:+.2f}% | {100 * p['bulk']:+.2f}% |"
+              for p in r["production"]]
+        L += ["", "Re-measured row (G, T, Gs, Gr by gap / h " + ", ".join(f"{g:g}" for g in r["gaps"]) + "): G = "
+              + ", ".join(f"{x:.3g}" for x in r["row"]["G"]), ""]
+    with open(os.path.join(ROOT, "reports", "retraction_width.md"), "w") as fh:
+        fh.write("\n".join(L) + "\n")
+
+
+def main(argv):
+    if not argv:
+        raise SystemExit(f"usage: {CMD} W [W ...]   (band widths in h, e.g. 1.5 2 2.5)")
+    results = []
+    for w in (float(x) for x in argv):
+        path = os.path.join(STORE, f"w{w:g}.json")
+        if os.path.exists(path):
+            with open(path) as fh:
+                results.append(json.load(fh))
+            continue
+        r = evaluate(w)
+        os.makedirs(STORE, exist_ok=True)
+        with open(path, "w") as fh:
+            json.dump(r, fh)
+        print(f"retraction_width: w = {w:g} h done in {r['seconds']:.0f} s", flush=True)
+        results.append(r)
+    write(results)
+    print("wrote reports/retraction_width.md")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
