@@ -218,8 +218,7 @@ def write_report(sweep, results, command=None):
           "Systematic error of the fixed grid: " + _systematic_text(sysm), ""]
     if getattr(sweep, "note", ""):
         L += ["Design (from the sweep file): " + " ".join(sweep.note.split()), ""]
-    L += [
-          "| run | disks | R | N_c | steps | stopped | phi | eta_r | systematic (fixed grid) | (eta_r - 1)/(2 phi) "
+    L += ["| run | disks | R | N_c | steps | stopped | phi | eta_r | systematic (fixed grid) | (eta_r - 1)/(2 phi) "
           "| eps_eff | sxx - syy | its systematic | d_h | d_v | overlaps/step | s/step |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(results, key=lambda r: ({150: 0, 225: 1}.get(r["n_particles"], 2), r["phi"])):
