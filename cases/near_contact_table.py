@@ -157,15 +157,16 @@ def run(quick=False):
                 part = [r for r in json.load(fh) if r.get("grid", GRID) == grid_of(r_h)]
         # rows measured with another retraction band (before the band was stored: 3 h) are
         # measured again, fdm only, with their stored reference forces
-        stale = [r for r in part if r.get("retract", 3.0) != RETRACT]
-        if stale:
+        stale = [r["gap_h"] for r in part if r.get("retract", 3.0) != RETRACT]
+        for g in stale:                      # saved after each gap: resumable
             t0 = time.perf_counter()
-            fresh = [row(r_h, r["gap_h"], cfg["alignments"], refs=stored_refs(r)) for r in stale]
-            part = sorted([r for r in part if r not in stale] + fresh, key=lambda r: r["gap_h"])
+            old = next(r for r in part if r["gap_h"] == g)
+            part = sorted([r for r in part if r["gap_h"] != g]
+                          + [row(r_h, g, cfg["alignments"], refs=stored_refs(old))], key=lambda r: r["gap_h"])
             with open(path + ".tmp", "w") as fh:
                 json.dump(part, fh)
             os.replace(path + ".tmp", path)
-            print(f"near_contact_table: R/h {r_h:g}, {len(stale)} gaps re-measured for retract {RETRACT:g} h in "
+            print(f"near_contact_table: R/h {r_h:g}, gap {g:g} re-measured for retract {RETRACT:g} h in "
                   f"{time.perf_counter() - t0:.0f} s", flush=True)
         missing = [g for g in cfg["gaps"] if g not in {r["gap_h"] for r in part}]
         if missing:
