@@ -78,6 +78,10 @@ def errors(d, ref="ref_P3"):
     return out
 
 
+def _sci_or_dash(x):
+    return "-" if x is None or not np.isfinite(x) else f"{x:.1e}"
+
+
 def _observed_order(E, key, what):
     """One line: log2 |err(h)| / |err(h/2)| of `key` without correction, median and per
     configuration."""
@@ -172,7 +176,9 @@ def write(data, outdir, cmd, elapsed):
               "outside, and eps_eff = <D> over A. Reference: A's sides are edges of its mesh (exact region "
               "integrals); 'mesh check' is the change of the whole-domain particle stress between the reference "
               "meshes with and without those edges (two meshes of the same problem; it should stay near the "
-              "P2-P3 estimate).\n",
+              "P2-P3 estimate). 'ref estimate' needs P2 solved with A's edges too, done for the configurations "
+              "solved after the region integrals existed ('-' elsewhere: their whole-domain P2-P3 estimate is in "
+              "the first table); 'mesh check' exists for those whose first reference solve had no A edges.\n",
               f"{len(E_r)} of {len(E)} configurations have the reference's region integrals"
               + ("." if len(E_r) == len(E) else "; the others wait for their P3 re-solve (PARTIAL).") + "\n",
               "| configuration | phi in A | disks in A / crossing (centre in) / crossing (centre out) | ref eta_r in A | "
@@ -182,7 +188,7 @@ def write(data, outdir, cmd, elapsed):
             g = e["region"]
             L.append(f"| {d['name']} | {phi_A(d['centres']):.3f} | {g['n_int']} / {g['n_cint']} / {g['n_cext']} | "
                      f"{g['eta_r']:.4f} | "
-                     f"{e.get('region_est', float('nan')):.1e} | {e.get('plain_vs_embedded', float('nan')):.1e} | "
+                     f"{_sci_or_dash(e.get('region_est'))} | {_sci_or_dash(e.get('plain_vs_embedded'))} | "
                      + " | ".join(f"{100 * e[k]['eta_r_A']:+.2f}%" for k in rk)
                      + f" | {100 * e['fdm_h_off']['eps_eff_A']:+.2f}% |")
         L += ["", "| setting | eta_r in A: mean | std | min | max | mean of abs | (sigma_xx - sigma_yy) in A: mean | std |",
