@@ -104,12 +104,16 @@ def write(data, outdir, cmd, elapsed):
     keys = [k for k in E[0] if k.startswith("fdm_") and all(k in e for e in E)] if E else []
     png = os.path.join(outdir, "production_accuracy.png")
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
-    for k, m in zip(keys, "o^svD"):
-        g = np.concatenate([np.array(d["gap_over_h"]) for d in cfgs])
-        ax[0].loglog(np.maximum(g, 1e-2), np.maximum(np.concatenate([e[k]["du"] for e in E]), 1e-6), m, ms=2.5,
-                     alpha=0.6, label=k[4:])
-        ax[1].loglog(np.maximum(g, 1e-2), np.maximum(np.concatenate([e[k]["dw"] for e in E]), 1e-7), m, ms=2.5,
-                     alpha=0.6, label=k[4:])
+    g = np.concatenate([np.array(d["gap_over_h"]) for d in cfgs]) if cfgs else np.zeros(0)
+    edges = np.array([0.0, 0.15, 0.25, 0.5, 1.0, 2.0, 4.0, np.inf])       # medians per gap bin: the lines
+    for (k, m), col in zip(zip(keys, "o^svD"), ("C0", "C1", "C2", "C3", "C4")):
+        for a, q, floor in ((ax[0], "du", 1e-6), (ax[1], "dw", 1e-7)):
+            v = np.concatenate([e[k][q] for e in E])
+            a.loglog(np.maximum(g, 1e-2), np.maximum(v, floor), m, ms=2.0, color=col, alpha=0.25)
+            b = np.digitize(g, edges) - 1
+            x = [np.median(g[b == i]) for i in range(edges.size - 1) if (b == i).sum() >= 5]
+            y = [np.median(v[b == i]) for i in range(edges.size - 1) if (b == i).sum() >= 5]
+            a.loglog(np.maximum(x, 1e-2), y, "-" + m, color=col, ms=5, lw=1.6, label=f"{k[4:]} (median per gap bin)")
     ax[0].set(xlabel="smallest gap / h", ylabel="|U_fdm - U_ref| / max |U_ref|", title="rigid velocity error")
     ax[1].set(xlabel="smallest gap / h", ylabel="|omega_fdm - omega_ref|", title="rotation rate error")
     for a in ax:
