@@ -278,3 +278,26 @@ def test_eta_r_error_is_banded_by_the_area_fraction_in_A():
     assert np.allclose([x["std"] for x in b], [0.001, 0.002, 0.0], atol=1e-15)
     assert np.allclose([x["dev_mean"] for x in b], [0.004, 0.0, -0.04], atol=1e-15)
     assert np.allclose([x["phi"] for x in b], [np.mean(phis[:2]), np.mean(phis[2:4]), phis[4]], rtol=1e-12)
+
+
+def test_production_accuracy_report_from_the_stored_configurations(tmp_path):
+    """The report half on the committed results (no solve): every configuration, the phi bands
+    in the JSON that the viscosity-curve report reads, and one eta_r-in-A error recomputed here
+    from the raw stored numbers."""
+    import json
+
+    from cases.production_accuracy import stored, write
+
+    data = stored()
+    assert len(data["configs"]) == data["total"] == 12
+    write(data, str(tmp_path), "cmd", 0.0)
+    text = (tmp_path / "production_accuracy.md").read_text()
+    assert "All 12 configurations done." in text and "12 of 12 configurations have the reference's region" in text
+    d = next(c for c in data["configs"] if c["name"] == "s225_step300")
+    e = d["fdm_h_off"]["region"]["eta_r"] / d["ref_P3"]["region"]["eta_r"] - 1.0
+    row = next(line for line in text.splitlines() if line.startswith("| s225_step300 | 0."))
+    assert f"{100 * e:+.2f}%" in row.split("|")[7]
+    js = json.loads((tmp_path / "production_accuracy.json").read_text())
+    assert js["eta_r_A_configurations"] == 12 and len(js["eta_r_by_phi"]) == 3
+    assert [b["n"] for b in js["eta_r_by_phi"]] == [3, 4, 5]
+    assert (tmp_path / "production_accuracy.png").exists()
