@@ -38,16 +38,17 @@ def _dev(s):
     return 0.5 * float(s[0, 0] - s[1, 1])
 
 
-def measure_row(w):
-    """The R/h = 3 row of the table (G, T, Gs, Gr and their spreads) with retraction w, from fdm
-    solves against the stored reference forces (as `cases.near_contact_table.row` computes them)."""
+def measure_row(w, r_h=R_H, radius=RADIUS):
+    """The R/h = `r_h` row of the table (G, T, Gs, Gr and their spreads) with retraction w, from
+    fdm solves against the stored reference forces (as `cases.near_contact_table.row` computes
+    them), for the pair of radius `radius` on GRID x GRID."""
     import cases.near_contact_table as T
     import fdm
     from cases import _common as C
     from fdm.lubrication import c_normal, c_tangential
 
-    rows = json.load(open(os.path.join(ROOT, "runs", "near_contact_table", "r_over_h3.json")))
-    h, a_star, eta = 1.0 / GRID, RADIUS / 2, C.PAPER["eta"]
+    rows = json.load(open(os.path.join(ROOT, "runs", "near_contact_table", f"r_over_h{r_h:g}.json")))
+    h, a_star, eta = 1.0 / GRID, radius / 2, C.PAPER["eta"]
     keep, T.RETRACT = T.RETRACT, w
     out = {k: [] for k in T.KEYS.values()}
     out.update({k + "_spread": [] for k in T.KEYS.values()})
@@ -55,16 +56,16 @@ def measure_row(w):
         for r in rows:
             g = r["gap_h"]
             cn, ct = float(c_normal(g * h, a_star, eta)), float(c_tangential(g * h, a_star, eta))
-            d1 = RADIUS * (1.0 + g * h / (2 * RADIUS))
+            d1 = radius * (1.0 + g * h / (2 * radius))
             for mode, key in T.KEYS.items():
                 v = []
                 for a in r[mode]:
                     c2 = np.cos(np.radians(2 * a["angle"]))
-                    sc, n, t = T.pair(RADIUS, g, a["angle"], tuple(a["offset"]), mode, grid=GRID)
+                    sc, n, t = T.pair(radius, g, a["angle"], tuple(a["offset"]), mode, grid=GRID)
                     res = fdm.solve(sc)
                     f, fr = T._measure(mode, res.fields["forces"], T._fdm_torques(res), n, t), a["f_ref"]
                     v.append((a["angle"], {"squeeze": (cn - (fr - f)) * h / (eta * 2 * a_star),
-                                           "drive": (fr - f) / (eta * RADIUS * C.PAPER["eps"] * c2),
+                                           "drive": (fr - f) / (eta * radius * C.PAPER["eps"] * c2),
                                            "shear": (ct - (fr - f)) / eta,
                                            "roll": (ct - (fr - f) / (2 * d1 * d1)) / eta}[mode]))
                 use = [x for ang, x in v if mode != "drive" or ang == 0.0]   # as cases.near_contact_table.table
@@ -76,43 +77,79 @@ def measure_row(w):
     return [r["gap_h"] for r in rows], out
 
 
+def free_pairs(lub, radius):
+    """The free pair of `radius` on GRID x GRID at every stored gap and angle of
+    `runs/near_contact/rows.json` with correction `lub`, against the stored reference (and the
+    shipped table's stored errors)."""
+    import fdm
+    import cases.near_contact as NC
+
+    out = []
+    for r in json.load(open(os.path.join(ROOT, "runs", "near_contact", "rows.json"))):
+        if r["radius"] != radius or r["grid"] != GRID or r["gap_h"] <= 0 or "ref" not in r:
+            continue
+        res = fdm.solve(NC.scene(radius, GRID, r["angle"], r["gap"], lubrication=lub), keep_fields=False)
+        k, rf = NC._kin(res.rigid, r["angle"]), r["ref"]
+        scale = np.hypot(rf["vn"], rf["vt"])
+        comp = "vt" if r["angle"] == 45.0 else "vn"
+        out.append({"angle": r["angle"], "gap_h": r["gap_h"], "velocity": (k[comp] - rf[comp]) / scale,
+                    "velocity_w3": r["table"]["err_t" if r["angle"] == 45.0 else "err_n"],
+                    "pxx": (float(res.particle_stress[0, 0]) - rf["pxx"]) / rf["pxx"],
+                    "pxx_w3": r["table"]["err_p"]})
+    return out
+
+
+def _table_with(rows_by_r_h, w, name):
+    """A copy of the package table with the given rows replaced and retract w, written to STORE."""
+    import fdm.lubrication as L
+
+    tab = json.load(open(L.TABLE_PATH))
+    for r_h, (gaps, row) in rows_by_r_h.items():
+        if tab["gap_over_h"] != gaps:
+            raise RuntimeError(f"the stored R/h = {r_h:g} row and the package table have different gaps")
+        i = tab["r_over_h"].index(r_h)
+        for k, v in row.items():
+            tab[k][i] = v
+    tab["retract"] = w
+    os.makedirs(STORE, exist_ok=True)
+    path = os.path.join(STORE, name)
+    with open(path, "w") as fh:
+        json.dump(tab, fh)
+    return path
+
+
+def evaluate_r5(w):
+    """The R/h = 5 check of one width: its row re-measured (R = 0.05 on GRID x GRID) and the free
+    pair of that radius with the table built on it."""
+    import fdm.lubrication as L
+
+    t0 = time.perf_counter()
+    gaps, row = measure_row(w, 5.0, 0.05)
+    path = _table_with({5.0: (gaps, row)}, w, f"table_w{w:g}_rh5.json")
+    keep = L.GridTable._loaded
+    L.GridTable._loaded = L.GridTable(path)
+    try:
+        pair = free_pairs(L.Lubrication(model="table"), 0.05)
+    finally:
+        L.GridTable._loaded = keep
+    return {"w": w, "r_over_h": 5.0, "row": row, "gaps": gaps, "pair": pair, "seconds": time.perf_counter() - t0}
+
+
 def evaluate(w):
     """All numbers of one width (dict, JSON-ready)."""
     import fdm
     import fdm.lubrication as L
-    import cases.near_contact as NC
     from cases.production_accuracy import scene
     from fdm.production.region import region_stress
 
     t0 = time.perf_counter()
     gaps, row = measure_row(w)
-    tab = json.load(open(L.TABLE_PATH))
-    i = tab["r_over_h"].index(R_H)
-    if tab["gap_over_h"] != gaps:
-        raise RuntimeError("the stored R/h = 3 row and the package table have different gaps")
-    for k, v in row.items():
-        tab[k][i] = v
-    tab["retract"] = w
-    os.makedirs(STORE, exist_ok=True)
-    path = os.path.join(STORE, f"table_w{w:g}.json")
-    with open(path, "w") as fh:
-        json.dump(tab, fh)
+    path = _table_with({R_H: (gaps, row)}, w, f"table_w{w:g}.json")
     keep = L.GridTable._loaded
     L.GridTable._loaded = L.GridTable(path)
     try:
         lub = L.Lubrication(model="table")
-        pair = []
-        for r in json.load(open(os.path.join(ROOT, "runs", "near_contact", "rows.json"))):
-            if r["radius"] != RADIUS or r["grid"] != GRID or r["gap_h"] <= 0 or "ref" not in r:
-                continue
-            res = fdm.solve(NC.scene(RADIUS, GRID, r["angle"], r["gap"], lubrication=lub), keep_fields=False)
-            k, rf = NC._kin(res.rigid, r["angle"]), r["ref"]
-            scale = np.hypot(rf["vn"], rf["vt"])
-            comp = "vt" if r["angle"] == 45.0 else "vn"
-            pair.append({"angle": r["angle"], "gap_h": r["gap_h"], "velocity": (k[comp] - rf[comp]) / scale,
-                         "velocity_w3": r["table"]["err_t" if r["angle"] == 45.0 else "err_n"],
-                         "pxx": (float(res.particle_stress[0, 0]) - rf["pxx"]) / rf["pxx"],
-                         "pxx_w3": r["table"]["err_p"]})
+        pair = free_pairs(lub, RADIUS)
         prod, solver = [], None
         for f in sorted(glob.glob(os.path.join(ROOT, "runs", "production_accuracy", "*.json"))):
             d = json.load(open(f))
@@ -136,7 +173,7 @@ def evaluate(w):
     return {"w": w, "row": row, "gaps": gaps, "pair": pair, "production": prod, "seconds": time.perf_counter() - t0}
 
 
-def write(results):
+def write(results, checks5=()):
     L = ["# Ring-retraction width of the table model at R/h = 3 (an experiment)\n",
          f"Produced by: `{CMD} " + " ".join(f"{r['w']:g}" for r in results) + "` "
          "(per width: the R/h = 3 row of the near-contact table re-measured with that band, fdm only against "
@@ -194,27 +231,51 @@ def write(results):
               for p in r["production"]]
         L += ["", "Re-measured row (G, T, Gs, Gr by gap / h " + ", ".join(f"{g:g}" for g in r["gaps"]) + "): G = "
               + ", ".join(f"{x:.3g}" for x in r["row"]["G"]), ""]
+    if checks5:
+        L += ["## R/h = 5 (R = 0.05 on 100x100): the free pair with the R/h = 5 row re-measured at the same width",
+              "", f"`{CMD} --r-over-h5 " + " ".join(f"{r['w']:g}" for r in checks5) + "`", "",
+              "| w [h] | worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | shipped table (w = 3) | "
+              "worst particle xx | shipped |", "|---|---|---|---|---|"]
+        for r in checks5:
+            p = r["pair"]
+            wv = [max(abs(x["velocity"]) for x in p if x["angle"] == a) for a in (0.0, 90.0, 45.0)]
+            w3 = [max(abs(x["velocity_w3"]) for x in p if x["angle"] == a) for a in (0.0, 90.0, 45.0)]
+            L.append(f"| {r['w']:g} | " + " / ".join(f"{100 * v:.2f}%" for v in wv) + " | "
+                     + " / ".join(f"{100 * v:.2f}%" for v in w3) + f" | {100 * max(abs(x['pxx']) for x in p):.1f}% | "
+                     f"{100 * max(abs(x['pxx_w3']) for x in p):.1f}% |")
+        L.append("")
     with open(os.path.join(ROOT, "reports", "retraction_width.md"), "w") as fh:
         fh.write("\n".join(L) + "\n")
 
 
+def _stored_or(path, make):
+    if os.path.exists(path):
+        with open(path) as fh:
+            return json.load(fh)
+    r = make()
+    os.makedirs(STORE, exist_ok=True)
+    with open(path, "w") as fh:
+        json.dump(r, fh)
+    print(f"retraction_width: {os.path.basename(path)} done in {r['seconds']:.0f} s", flush=True)
+    return r
+
+
 def main(argv):
-    if not argv:
-        raise SystemExit(f"usage: {CMD} W [W ...]   (band widths in h, e.g. 1.5 2 2.5)")
-    results = []
-    for w in (float(x) for x in argv):
-        path = os.path.join(STORE, f"w{w:g}.json")
-        if os.path.exists(path):
-            with open(path) as fh:
-                results.append(json.load(fh))
-            continue
-        r = evaluate(w)
-        os.makedirs(STORE, exist_ok=True)
-        with open(path, "w") as fh:
-            json.dump(r, fh)
-        print(f"retraction_width: w = {w:g} h done in {r['seconds']:.0f} s", flush=True)
-        results.append(r)
-    write(results)
+    """`W [W ...]`: the R/h = 3 experiment per width; `--r-over-h5 W [W ...]`: the R/h = 5 check
+    of those widths (free pair only). The report holds every width stored so far."""
+    r5 = bool(argv) and argv[0] == "--r-over-h5"
+    widths = [float(x) for x in (argv[1:] if r5 else argv)]
+    if not widths:
+        raise SystemExit(f"usage: {CMD} [--r-over-h5] W [W ...]   (band widths in h, e.g. 1.5 2 2.5)")
+    for w in widths:
+        if r5:
+            _stored_or(os.path.join(STORE, f"w{w:g}_rh5.json"), lambda: evaluate_r5(w))
+        else:
+            _stored_or(os.path.join(STORE, f"w{w:g}.json"), lambda: evaluate(w))
+    stored = sorted(glob.glob(os.path.join(STORE, "w*.json")))
+    results = [json.load(open(p)) for p in stored if not p.endswith("_rh5.json")]
+    checks5 = [json.load(open(p)) for p in stored if p.endswith("_rh5.json")]
+    write(sorted(results, key=lambda r: -r["w"]), sorted(checks5, key=lambda r: -r["w"]))
     print("wrote reports/retraction_width.md")
 
 
