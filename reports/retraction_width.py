@@ -10,6 +10,8 @@ model built on it is evaluated where R/h = 3 matters:
   production configurations of `runs/production_accuracy/` against their reference P3.
 
 The shipped table (w = 3) is shown beside it from the stored results of those two cases.
+`--r-over-h5 W ...` checks the same widths at R/h = 5 (its row re-measured, the free pair R = 0.05
+on 100x100 against its stored references).
 
     .venv/bin/python reports/retraction_width.py 1.5 2 2.5     (about 5 minutes per width on 2 cores;
                                                                  finished widths are kept in runs/retraction_width/)
