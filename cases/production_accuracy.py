@@ -25,6 +25,7 @@ resumes where it stopped (about 7 minutes per 150-disk configuration here).
 """
 from __future__ import annotations
 
+import functools
 import json
 import os
 import time
@@ -163,16 +164,10 @@ def fdm_solve(c, nc, lev, lub, solvers):
     return out
 
 
-def _table():
+def _table(drive=True):
     from fdm.lubrication import Lubrication
 
-    return Lubrication(model="table")
-
-
-def _table_nodrive():
-    from fdm.lubrication import Lubrication
-
-    return Lubrication(model="table", drive=False)
+    return Lubrication(model="table", drive=drive)
 
 
 def _grid():
@@ -187,7 +182,7 @@ def _grid():
 #: table's forces have to make up). Settings added later are solved for the stored
 #: configurations on the next run.
 SETTINGS = (("h", "off", False), ("h", "lub", True), ("h/2", "off", False), ("h/2", "lub", True),
-            ("h", "table", _table), ("h", "table_nodrive", _table_nodrive), ("h", "grid", _grid))
+            ("h", "table", _table), ("h", "table_nodrive", functools.partial(_table, drive=False)), ("h", "grid", _grid))
 
 
 def _save(path, d):

@@ -24,11 +24,12 @@ def phi_A(centres):
     return area_fraction(np.asarray(centres, float), R, half_A(ThreeLayer()))
 
 
-def by_phi(cfgs, E, key="fdm_h_off"):
+def by_phi(cfgs, E, key="fdm_h_off", phis=None):
     """The eta_r-in-A error of setting `key` per band of `PHI_BANDS`: a list of
     {phi, phi_min, phi_max, n, mean, std, dev_mean, dev_std} for the bands holding
-    configurations (dev: the error of sigma_xx - sigma_yy in A, where the errors carry it)."""
-    phis = np.array([phi_A(d["centres"]) for d in cfgs])
+    configurations (dev: the error of sigma_xx - sigma_yy in A, where the errors carry it).
+    `phis`: the configurations' phi_A when the caller has them already."""
+    phis = np.array([phi_A(d["centres"]) for d in cfgs]) if phis is None else np.asarray(phis)
     q = np.array([e[key]["eta_r_A"] for e in E])
     v = np.array([e[key].get("dev_A", np.nan) for e in E])
     out = []
@@ -188,9 +189,10 @@ def write(data, outdir, cmd, elapsed):
               "| configuration | phi in A | disks in A / crossing (centre in) / crossing (centre out) | ref eta_r in A | "
               "ref estimate (P2 vs P3) | mesh check | " + " | ".join(k[4:] for k in rk) + " | eps_eff, h off |",
               "|---|---|---|---|---|---|" + "---|" * len(rk) + "---|"]
-        for d, e in zip(cfgs_r, E_r):
+        phis = [phi_A(d["centres"]) for d in cfgs_r]        # once, for the table and the bands
+        for d, e, ph in zip(cfgs_r, E_r, phis):
             g = e["region"]
-            L.append(f"| {d['name']} | {phi_A(d['centres']):.3f} | {g['n_int']} / {g['n_cint']} / {g['n_cext']} | "
+            L.append(f"| {d['name']} | {ph:.3f} | {g['n_int']} / {g['n_cint']} / {g['n_cext']} | "
                      f"{g['eta_r']:.4f} | "
                      f"{_sci_or_dash(e.get('region_est'))} | {_sci_or_dash(e.get('plain_vs_embedded'))} | "
                      + " | ".join(f"{100 * e[k]['eta_r_A']:+.2f}%" for k in rk)
@@ -207,7 +209,7 @@ def write(data, outdir, cmd, elapsed):
                      f"{100 * v.std():.2f}% |")
         if "fdm_h/2_off" in rk:
             L += ["", _observed_order(E_r, "eta_r_A", "eta_r in A")]
-        bands = {k: by_phi(cfgs_r, E_r, k) for k in rk}
+        bands = {k: by_phi(cfgs_r, E_r, k, phis) for k in rk}
         agg["fdm_h_off"]["eta_r_A_by_phi"] = bands.get("fdm_h_off", [])
         L += ["", "### eta_r in A by area fraction (mean +- std over the configurations of each band)\n",
               "The error depends on the concentration: the production error bar of a run is the one of its "

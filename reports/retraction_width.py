@@ -36,68 +36,39 @@ R_H, RADIUS, GRID = 3.0, 0.03, 100
 CMD = ".venv/bin/python reports/retraction_width.py"
 
 
-def _dev(s):
-    return 0.5 * float(s[0, 0] - s[1, 1])
-
-
-def measure_row(w, r_h=R_H, radius=RADIUS):
-    """The R/h = `r_h` row of the table (G, T, Gs, Gr and their spreads) with retraction w, from
-    fdm solves against the stored reference forces (as `cases.near_contact_table.row` computes
-    them), for the pair of radius `radius` on GRID x GRID."""
+def measure_row(w, r_h=R_H):
+    """The R/h = `r_h` row of the table (G, T, Gs, Gr and their spreads) with retraction w:
+    `cases.near_contact_table.row` with the stored reference forces (fdm solves only) and its
+    `table` means, in the alignments the row was stored with."""
     import cases.near_contact_table as T
-    import fdm
-    from cases import _common as C
-    from fdm.lubrication import c_normal, c_tangential
 
-    rows = json.load(open(os.path.join(ROOT, "runs", "near_contact_table", f"r_over_h{r_h:g}.json")))
-    h, a_star, eta = 1.0 / GRID, radius / 2, C.PAPER["eta"]
+    stored = json.load(open(os.path.join(ROOT, "runs", "near_contact_table", f"r_over_h{r_h:g}.json")))
     keep, T.RETRACT = T.RETRACT, w
-    out = {k: [] for k in T.KEYS.values()}
-    out.update({k + "_spread": [] for k in T.KEYS.values()})
     try:
-        for r in rows:
-            g = r["gap_h"]
-            cn, ct = float(c_normal(g * h, a_star, eta)), float(c_tangential(g * h, a_star, eta))
-            d1 = radius * (1.0 + g * h / (2 * radius))
-            for mode, key in T.KEYS.items():
-                v = []
-                for a in r[mode]:
-                    c2 = np.cos(np.radians(2 * a["angle"]))
-                    sc, n, t = T.pair(radius, g, a["angle"], tuple(a["offset"]), mode, grid=GRID)
-                    res = fdm.solve(sc)
-                    f, fr = T._measure(mode, res.fields["forces"], T._fdm_torques(res), n, t), a["f_ref"]
-                    v.append((a["angle"], {"squeeze": (cn - (fr - f)) * h / (eta * 2 * a_star),
-                                           "drive": (fr - f) / (eta * radius * C.PAPER["eps"] * c2),
-                                           "shear": (ct - (fr - f)) / eta,
-                                           "roll": (ct - (fr - f) / (2 * d1 * d1)) / eta}[mode]))
-                use = [x for ang, x in v if mode != "drive" or ang == 0.0]   # as cases.near_contact_table.table
-                vals = [x for _, x in v]
-                out[key].append(float(np.mean(use)))
-                out[key + "_spread"].append(float(max(vals) - min(vals)))
+        rows = [T.row(r_h, r["gap_h"], [(a["angle"], tuple(a["offset"])) for a in r["squeeze"]],
+                      refs=T.stored_refs(r)) for r in stored]
     finally:
         T.RETRACT = keep
-    return [r["gap_h"] for r in rows], out
+    gaps = [r["gap_h"] for r in rows]
+    tab = T.table({"rows": rows, "r_over_h": [r_h], "gaps": gaps})
+    return gaps, {k: tab[k][0] for base in T.KEYS.values() for k in (base, base + "_spread")}
 
 
-def free_pairs(lub, radius):
+def free_pairs(radius):
     """The free pair of `radius` on GRID x GRID at every stored gap and angle of
-    `runs/near_contact/rows.json` with correction `lub`, against the stored reference (and the
-    shipped table's stored errors)."""
-    import fdm
+    `runs/near_contact/rows.json`, the 'table' setting solved again (`cases.near_contact.one`, with
+    whatever table is loaded) against the stored reference, beside the shipped table's stored
+    errors."""
     import cases.near_contact as NC
 
     out = []
     for r in json.load(open(os.path.join(ROOT, "runs", "near_contact", "rows.json"))):
         if r["radius"] != radius or r["grid"] != GRID or r["gap_h"] <= 0 or "ref" not in r:
             continue
-        res = fdm.solve(NC.scene(radius, GRID, r["angle"], r["gap"], lubrication=lub), keep_fields=False)
-        k, rf = NC._kin(res.rigid, r["angle"]), r["ref"]
-        scale = np.hypot(rf["vn"], rf["vt"])
-        comp = "vt" if r["angle"] == 45.0 else "vn"
-        out.append({"angle": r["angle"], "gap_h": r["gap_h"], "velocity": (k[comp] - rf[comp]) / scale,
-                    "velocity_w3": r["table"]["err_t" if r["angle"] == 45.0 else "err_n"],
-                    "pxx": (float(res.particle_stress[0, 0]) - rf["pxx"]) / rf["pxx"],
-                    "pxx_w3": r["table"]["err_p"]})
+        new = NC.one(radius, GRID, r["angle"], r["gap_h"], row=r, only=("table",))["table"]
+        err = "err_t" if r["angle"] == 45.0 else "err_n"
+        out.append({"angle": r["angle"], "gap_h": r["gap_h"], "velocity": new[err], "velocity_w3": r["table"][err],
+                    "pxx": new["err_p"], "pxx_w3": r["table"]["err_p"]})
     return out
 
 
@@ -126,12 +97,12 @@ def evaluate_r5(w):
     import fdm.lubrication as L
 
     t0 = time.perf_counter()
-    gaps, row = measure_row(w, 5.0, 0.05)
+    gaps, row = measure_row(w, 5.0)
     path = _table_with({5.0: (gaps, row)}, w, f"table_w{w:g}_rh5.json")
     keep = L.GridTable._loaded
     L.GridTable._loaded = L.GridTable(path)
     try:
-        pair = free_pairs(L.Lubrication(model="table"), 0.05)
+        pair = free_pairs(0.05)
     finally:
         L.GridTable._loaded = keep
     return {"w": w, "r_over_h": 5.0, "row": row, "gaps": gaps, "pair": pair, "seconds": time.perf_counter() - t0}
@@ -141,7 +112,7 @@ def evaluate(w):
     """All numbers of one width (dict, JSON-ready)."""
     import fdm
     import fdm.lubrication as L
-    from cases.production_accuracy import scene
+    from cases.production_accuracy import _dev, scene
     from fdm.production.region import region_stress
 
     t0 = time.perf_counter()
@@ -151,7 +122,7 @@ def evaluate(w):
     L.GridTable._loaded = L.GridTable(path)
     try:
         lub = L.Lubrication(model="table")
-        pair = free_pairs(lub, RADIUS)
+        pair = free_pairs(RADIUS)
         prod, solver = [], None
         for f in sorted(glob.glob(os.path.join(ROOT, "runs", "production_accuracy", "*.json"))):
             d = json.load(open(f))
@@ -188,34 +159,26 @@ def write(results, checks5=()):
          "whole-domain bulk deviatoric |",
          "|---|---|---|---|---|---|---|---|"]
 
-    def line(w, pair, prod, suffix=""):
-        pv = {a: max(abs(p["velocity" + suffix]) for p in pair if p["angle"] == a) for a in (0.0, 90.0, 45.0)}
-        px = max(abs(p["pxx" + suffix]) for p in pair)
-        e = np.array([p["eta_r_A" + suffix] for p in prod])
-        pp = np.array([p["particle" + suffix] for p in prod])
-        b = np.array([p["bulk" + suffix] for p in prod])
-        s150 = np.array([p["eta_r_A" + suffix] for p in prod if p["name"].startswith("s150")])
-        s225 = np.array([p["eta_r_A" + suffix] for p in prod if p["name"].startswith("s225")])
-        return (f"| {w} | {100 * pv[0.0]:.2f}% / {100 * pv[90.0]:.2f}% / {100 * pv[45.0]:.2f}% | {100 * px:.1f}% | "
-                f"{100 * e.mean():+.2f}% +- {100 * e.std():.2f}% | {100 * np.abs(e).mean():.2f}% | "
-                f"{100 * s150.mean():+.2f}% / {100 * s225.mean():+.2f}% | {100 * pp.mean():+.2f}% +- {100 * pp.std():.2f}% | "
-                f"{100 * b.mean():+.2f}% +- {100 * b.std():.2f}% |")
+    def pair_cells(pair, suffix):
+        if not pair:
+            return " | "
+        pv = [max(abs(p["velocity" + suffix]) for p in pair if p["angle"] == a) for a in (0.0, 90.0, 45.0)]
+        return " / ".join(f"{100 * v:.2f}%" for v in pv) + f" | {100 * max(abs(p['pxx' + suffix]) for p in pair):.1f}%"
+
+    def prod_cells(prod, suffix):
+        def col(k, prefix=""):
+            return np.array([p[k + suffix] for p in prod if p["name"].startswith(prefix)])
+        e, pp, b = col("eta_r_A"), col("particle"), col("bulk")
+        return (f"{100 * e.mean():+.2f}% +- {100 * e.std():.2f}% | {100 * np.abs(e).mean():.2f}% | "
+                f"{100 * col('eta_r_A', 's150').mean():+.2f}% / {100 * col('eta_r_A', 's225').mean():+.2f}% | "
+                f"{100 * pp.mean():+.2f}% +- {100 * pp.std():.2f}% | {100 * b.mean():+.2f}% +- {100 * b.std():.2f}%")
+
     r0 = results[0]
-    L.append(line("3 (shipped)", [{**p, "velocity": p["velocity_w3"], "pxx": p["pxx_w3"]} for p in r0["pair"]],
-                  [{k: p[k + "_table"] if k in ("eta_r_A", "particle", "bulk") else p[k] for k in
-                    ("name", "eta_r_A", "particle", "bulk")} for p in r0["production"]]))
+    # the shipped table and the paper's method from the stored results kept beside each width
+    L.append(f"| 3 (shipped) | {pair_cells(r0['pair'], '_w3')} | {prod_cells(r0['production'], '_table')} |")
     for r in results:
-        L.append(line(f"{r['w']:g}", r["pair"], r["production"]))
-    off = [{k: p[k + "_off"] if k != "name" else p[k] for k in ("name", "eta_r_A", "particle", "bulk")}
-           for p in r0["production"]]
-    e = np.array([p["eta_r_A"] for p in off])
-    pp = np.array([p["particle"] for p in off])
-    b = np.array([p["bulk"] for p in off])
-    s150 = np.array([p["eta_r_A"] for p in off if p["name"].startswith("s150")])
-    s225 = np.array([p["eta_r_A"] for p in off if p["name"].startswith("s225")])
-    L.append(f"| paper's method (no correction) | | | {100 * e.mean():+.2f}% +- {100 * e.std():.2f}% | "
-             f"{100 * np.abs(e).mean():.2f}% | {100 * s150.mean():+.2f}% / {100 * s225.mean():+.2f}% | "
-             f"{100 * pp.mean():+.2f}% +- {100 * pp.std():.2f}% | {100 * b.mean():+.2f}% +- {100 * b.std():.2f}% |")
+        L.append(f"| {r['w']:g} | {pair_cells(r['pair'], '')} | {prod_cells(r['production'], '')} |")
+    L.append(f"| paper's method (no correction) | {pair_cells([], '')} | {prod_cells(r0['production'], '_off')} |")
     L += ["", "A narrower band leaves less of the pair resistance for the table to put back, and eta_r in A moves "
           "up with a smaller spread; but between w and 3 h the grid's resistance depends on the alignment again "
           "(the reason for the band), and the node-centred free pair drifts from the table's alignment mean. "

@@ -14,6 +14,7 @@ sys.path.insert(0, ROOT)
 
 from fdm.production.run import read_series  # noqa: E402
 from fdm.production.statistics import stat, summarize  # noqa: E402
+from fdm.production.sweep import SUMMARY_KEYS  # noqa: E402
 
 CMD = ".venv/bin/python reports/suspension_compare.py"
 RUNS = (("150 disks, R = 0.03, N_c 19", "reports/suspension_150"), ("225 disks, R = 0.03, N_c 20", "reports/suspension_225"))
@@ -41,7 +42,7 @@ def block():
         s["sdiff"] = s["sxx"] - s["syy"]
         # the averaging window of the viscosity-curve table (fdm.production.sweep.summarize_run), so
         # that both reports give the same means; sigma_xy, not in that table, uses the same window
-        _, disc = summarize(s, ["phi", "eta_r", "eps_eff", "sxx", "syy", "sdiff", "d_h", "d_v"], min_blocks=8)
+        _, disc = summarize(s, list(SUMMARY_KEYS), min_blocks=8)
         st = {k: stat(s[k], discard=disc, min_blocks=8) for _, k, _ in ROWS}
         n = int(s["step"].size)
         cols.append((name, n, disc, float(np.mean(s["n_overlap"])), int((s["n_overlap"] > 0).sum()),

@@ -51,6 +51,8 @@ OVERRIDES = {"n_particles": "int>0", "radius": "float>0", "seed": "int>=0", "run
 SWEEP_KEYS = {"name": "str", "base": "str", "output": "str", "report": "str", "n_steps": "int>0", "workers": "int>0",
               "min_steps": "int>0", "stop_se": "float>0", "chunk": "int>0", "note": "str"}
 STOP_FILE = "stopped.json"
+#: the series a run is summarised by (one common MSER window over them: `summarize_run`)
+SUMMARY_KEYS = ("phi", "eta_r", "eps_eff", "sxx", "syy", "sdiff", "d_h", "d_v")
 #: seconds to wait for an existing dask scheduler (`--scheduler`) before giving up
 CONNECT_TIMEOUT = 5
 RESULT_COLUMNS = ["run", "n_particles", "radius", "nc", "seed", "steps", "stopped", "discarded", "phi", "phi_se",
@@ -243,7 +245,7 @@ def summarize_run(case, case_dict, ran=0, wall=0.0):
 
     cols = read_series(os.path.join(case.run["output"], "series.csv"))
     cols["sdiff"] = cols["sxx"] - cols["syy"]
-    keys = ["phi", "eta_r", "eps_eff", "sxx", "syy", "sdiff", "d_h", "d_v"]
+    keys = list(SUMMARY_KEYS)
     stats, disc = summarize(cols, keys, min_blocks=8)
     out = {"run": case.run["name"], "n_particles": len(case.scene.particles),
            "radius": float(case.scene.particles[0].radius), "nc": case.scene.nc_of(0),
