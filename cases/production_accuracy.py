@@ -161,7 +161,17 @@ def fdm_solve(c, nc, lev, lub, solvers):
     sec = time.perf_counter() - t0
     out = {**_summary(r, region_stress(r)), "seconds": sec}
     out["region"]["gap_tractions"] = True     # Eq. 28 with the pairs' gap tractions (stored before: redone)
+    out["band_split"] = True                  # retracted rings: the unheld band counted as fluid (redone)
     return out
+
+
+def _stale(entry, lub):
+    """A stored fdm entry made before the Eq. 28 gap tractions, or (retracted rings) before the
+    fluid/particle split left the unheld band to the fluid (`fdm.stress.interior_integrals`)."""
+    if not entry.get("region", {}).get("gap_tractions"):
+        return True
+    lub = lub() if callable(lub) else lub
+    return getattr(lub, "ring_retraction", None) is not None and not entry.get("band_split")
 
 
 def _table(drive=True):
@@ -219,7 +229,7 @@ def run(quick=False, stored_only=False):
         t0, added = time.perf_counter(), []
         for lev, name_, lub in SETTINGS:
             key = f"fdm_{lev}_{name_}"
-            if key not in d or not d[key].get("region", {}).get("gap_tractions"):
+            if key not in d or _stale(d[key], lub):
                 d[key] = fdm_solve(c_, nc, lev, lub, solvers)
                 added.append(key)
         # configurations stored before the reference had region integrals: redo the highest order

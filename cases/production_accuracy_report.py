@@ -145,15 +145,21 @@ def write(data, outdir, cmd, elapsed):
                    f"{100 * e.get('fdm_h_lub', {}).get('bulk_dev', np.nan):+.2f}% |")
     agg = {}
     if E:
-        L += ["", "| setting | particle part: mean | std | min | max | whole-domain bulk deviatoric (a whole-domain eta_r): mean | std |",
-              "|---|---|---|---|---|---|---|"]
+        L += ["", "| setting | particle part: mean | std | min | max | mean of abs | closer than h_off in | "
+              "whole-domain bulk deviatoric (a whole-domain eta_r): mean | std |",
+              "|---|---|---|---|---|---|---|---|---|"]
+        p_off = np.array([e["fdm_h_off"]["particle_dev"] for e in E]) if "fdm_h_off" in keys else None
         for k in keys:
             p = np.array([e[k]["particle_dev"] for e in E])
             b = np.array([e[k]["bulk_dev"] for e in E])
-            agg[k] = {"particle_mean": float(p.mean()), "particle_std": float(p.std()), "bulk_mean": float(b.mean()),
+            agg[k] = {"particle_mean": float(p.mean()), "particle_std": float(p.std()),
+                      "particle_mean_abs": float(np.abs(p).mean()), "bulk_mean": float(b.mean()),
                       "bulk_std": float(b.std())}
+            closer = "-" if p_off is None or k == "fdm_h_off" else \
+                f"{int((np.abs(p) < np.abs(p_off)).sum())} of {len(p)}"
             L.append(f"| {k[4:]} | {100 * p.mean():+.2f}% | {100 * p.std():.2f}% | {100 * p.min():+.2f}% | "
-                     f"{100 * p.max():+.2f}% | {100 * b.mean():+.2f}% | {100 * b.std():.2f}% |")
+                     f"{100 * p.max():+.2f}% | {100 * np.abs(p).mean():.2f}% | {closer} | {100 * b.mean():+.2f}% | "
+                     f"{100 * b.std():.2f}% |")
         if "fdm_h/2_off" in keys:
             L += ["", _observed_order(E, "particle_dev", "the particle part")]
         L += ["", "## Rigid-velocity and omega errors by the particle's smallest gap\n",

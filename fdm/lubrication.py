@@ -73,7 +73,11 @@ side; pairs of two fixed particles are left out (nothing moves).
 Bulk stress: the lubrication forces are non-zero net forces on the resolved particles, so the
 multipliers carry -F_lub and Eq. (25) already contains their pair stresslet; `pair_stresslet`
 computes it separately, (1/A) sum over pairs r_ij F_ij, reported as ``result.lubrication_stress``
-(a part of the bulk stress, not added to it again).
+(a part of the bulk stress, not added to it again). With retracted rings ('table', 'grid') the
+fluid/particle split leaves the unheld band of each disk to the fluid part
+(`fdm.stress.interior_integrals`): counted as particle, it raised the table's particle part by
+about 3% (a free pair at R/h 3 and 5: +1.4..+4.4% against now +0.8..+1.6%; the 12 production
+configurations: +2.81% against now +0.04% +- 2.05%).
 """
 from __future__ import annotations
 

@@ -13,6 +13,9 @@ import numpy as np
 
 from .geometry import pair_gaps
 
+#: the innermost radius (in R) a retracted point moves to (`retract_points`)
+R_MIN = 0.5
+
 
 @dataclass(frozen=True)
 class Ring:
@@ -69,7 +72,21 @@ def ring(scene, drop_covered=False, min_keep=3, retract=None):
     return Ring(points=rg.points[keep], owner=owner, offsets=offsets)
 
 
-def retract_points(scene, rg, width, r_min=0.5):
+def retraction_pairs(scene, width):
+    """Ordered pairs (i, j) of particles closer than w = `width` h and that w (at the pair's
+    midpoint), (m,) each: the bands of `retract_points` (i's points near j's surface)."""
+    c, r = scene.centres, scene.radii
+    g = pair_gaps(c, r)
+    i, j = np.nonzero(g < width * scene.domain.h_max)          # ordered pairs, both directions
+    if not i.size:
+        return i, j, np.zeros(0)
+    mid = 0.5 * (c[i] + c[j])
+    w = width * np.array([scene.domain.h_at(*m) for m in mid])
+    near = g[i, j] < w
+    return i[near], j[near], w[near]
+
+
+def retract_points(scene, rg, width, r_min=R_MIN):
     """Move every point of particle i that lies closer than w = `width` h to the surface of a
     neighbour j radially inwards, to where its distance from that surface is w (at most to
     `r_min` R_i); the fictitious fluid inside a disk moves rigidly, so an interior point is as
@@ -80,17 +97,12 @@ def retract_points(scene, rg, width, r_min=0.5):
     pair, reports/near_contact_table.md); with the points kept w apart it sees every gap below w
     as a gap of about w, resolved to within a few per cent whatever the alignment, and
     `fdm.lubrication` adds the rest as a measured function of gap and R/h. The move is continuous
-    in the positions (zero where the distance reaches w), so the dynamics stay smooth."""
+    in the positions (zero where the distance reaches w), so the dynamics stay smooth.
+
+    The part of disk i that the moved points no longer hold (`in_band`) is fluid-like: the grid
+    resolves the gap flow there, and the fluid/particle split counts it as fluid."""
     c, r = scene.centres, scene.radii
-    g = pair_gaps(c, r)
-    cand = g < width * scene.domain.h_max
-    if not cand.any():
-        return rg
-    i, j = np.nonzero(cand)                                  # ordered pairs, both directions
-    mid = 0.5 * (c[i] + c[j])
-    w = width * np.array([scene.domain.h_at(*m) for m in mid])
-    near = g[i, j] < w
-    i, j, w = i[near], j[near], w[near]
+    i, j, w = retraction_pairs(scene, width)
     if not i.size:
         return rg
     counts = rg.offsets[i + 1] - rg.offsets[i]
@@ -113,6 +125,26 @@ def retract_points(scene, rg, width, r_min=0.5):
     rad_all = np.hypot(rel_all[:, 0], rel_all[:, 1])
     scale = np.where(moved, np.minimum(1.0, target / rad_all), 1.0)
     return Ring(points=c[rg.owner] + rel_all * scale[:, None], owner=rg.owner, offsets=rg.offsets)
+
+
+def in_band(scene, width, points, owner, r_min=R_MIN):
+    """True for each point x of particle `owner` inside the part of its disk that
+    `retract_points` leaves unheld: |x - X_j| < R_j + w for a band pair (i, j) and
+    |x - X_i| > r_min R_i (the points stop at r_min R_i). Vectorised over (point, pair)."""
+    c, r = scene.centres, scene.radii
+    out = np.zeros(len(owner), bool)
+    i, j, w = retraction_pairs(scene, width)
+    if not i.size:
+        return out
+    order = np.argsort(owner, kind="stable")
+    start = np.searchsorted(owner[order], np.arange(len(r) + 1))
+    counts = start[i + 1] - start[i]
+    k = order[np.repeat(start[i] - (np.cumsum(counts) - counts), counts) + np.arange(counts.sum())]
+    pi, pj, pw = np.repeat(i, counts), np.repeat(j, counts), np.repeat(w, counts)
+    x = points[k]
+    hit = (np.hypot(*(x - c[pj]).T) < r[pj] + pw) & (np.hypot(*(x - c[pi]).T) > r_min * r[pi])
+    out[k[hit]] = True
+    return out
 
 
 def covered(scene, rg):

@@ -232,7 +232,8 @@ def _split(fs, scene, u, p, bulk, mom, info):
     if not scene.particles:
         return bulk.copy(), np.zeros((2, 2))
     A = fs.area
-    ip, iD = interior_integrals(fs, scene, u, p)
+    lub = scene.lubrication
+    ip, iD = interior_integrals(fs, scene, u, p, retract=None if lub is None else lub.ring_retraction)
     particle = (mom - ip.sum() * np.eye(2) + 2.0 * fs.eta * iD.sum(axis=0)) / A
     info["interior_pressure"] = ip.sum() / A
     info["interior_D"] = (iD.sum(axis=0) / A).tolist()

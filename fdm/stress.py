@@ -4,7 +4,9 @@
   whole domain of -p I + 2 eta D (exact quadrature, precomputed functionals).
 - Eqs. (23)-(24), (26): particle part (1/A)[<lambda, x> + int_P sigma_hat] and fluid part
   <sigma_hat> - (1/A) int_P sigma_hat, with the interior integrals of p and D by the
-  deterministic rule of `fdm.quadrature` (only when the scene asks for the split).
+  deterministic rule of `fdm.quadrature` (only when the scene asks for the split); with
+  retracted rings (near-contact model 'table' or 'grid') P leaves out the unheld band next to a
+  close neighbour (`interior_integrals`).
 
 The sign of lambda is the one of Eq. (15) (+<v, lambda> in the momentum equation); with it,
 Eq. (23) reads int t x ds = <lambda, x> + int_P sigma_hat dA (derived in the docs and checked by
@@ -15,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .quadrature import disk_rule, evaluate
+from .rigid_ring import in_band
 
 
 def domain_average(fs, u, p):
@@ -30,8 +33,14 @@ def multiplier_moment(lam, points):
     return np.einsum("ki,kj->ij", lam, points)
 
 
-def interior_integrals(fs, scene, u, p, n_outer=6):
-    """int_P p dA and int_P D dA of every particle, (n,) and (n, 2, 2), by `disk_rule`."""
+def interior_integrals(fs, scene, u, p, n_outer=6, retract=None):
+    """int_P p dA and int_P D dA of every particle, (n,) and (n, 2, 2), by `disk_rule`.
+
+    With `retract` (the band width in h of a retracting near-contact model, `fdm.lubrication`),
+    P is the part of the disk its retracted ring still holds rigid: the band next to a close
+    neighbour (`fdm.rigid_ring.in_band`), where the grid resolves the gap flow, is left to the
+    fluid part (issue 15: counted as particle it put 3% of the particle part of a phi 0.2
+    configuration in the wrong part; the bulk stress is unchanged)."""
     n = len(scene.particles)
     pts, wts, own = [], [], []
     for i, part in enumerate(scene.particles):
@@ -40,6 +49,8 @@ def interior_integrals(fs, scene, u, p, n_outer=6):
         wts.append(W)
         own.append(np.full(W.size, i))
     P, W, own = np.concatenate(pts), np.concatenate(wts), np.concatenate(own)
+    if retract is not None and n > 1:
+        W = np.where(in_band(scene, retract, P, own), 0.0, W)
     pv, grad = evaluate(fs, u, p, P)
     ip = np.bincount(own, weights=W * pv, minlength=n)
     ig = np.stack([[np.bincount(own, weights=W * grad[i, j], minlength=n) for j in range(2)]

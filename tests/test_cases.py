@@ -297,6 +297,11 @@ def test_production_accuracy_report_from_the_stored_configurations(tmp_path):
     e = d["fdm_h_off"]["region"]["eta_r"] / d["ref_P3"]["region"]["eta_r"] - 1.0
     row = next(line for line in text.splitlines() if line.startswith("| s225_step300 | 0."))
     assert f"{100 * e:+.2f}%" in row.split("|")[7]
+    err = {k: [abs(c[k]["particle_dev"] / c["ref_P3"]["particle_dev"] - 1) for c in data["configs"]]
+           for k in ("fdm_h_off", "fdm_h_table")}
+    closer = sum(t < o for t, o in zip(err["fdm_h_table"], err["fdm_h_off"]))
+    row = next(line for line in text.splitlines() if line.startswith("| h_table | ") and "of 12" in line)
+    assert row.split("|")[7].strip() == f"{closer} of 12"
     js = json.loads((tmp_path / "production_accuracy.json").read_text())
     assert js["eta_r_A_configurations"] == 12 and len(js["eta_r_by_phi"]) == 3
     assert [b["n"] for b in js["eta_r_by_phi"]] == [3, 4, 5]

@@ -24,7 +24,7 @@ def _pair(radius, gap_h, lub, grid=100):
     h = 1.0 / grid
     n = np.array([np.cos(np.radians(ANGLE)), np.sin(np.radians(ANGLE))])
     m, d = np.array(OFFSET) * h, radius + 0.5 * gap_h * h
-    return Scene(domain=Box(nx=grid, ny=grid), eps=0.5, compute=("bulk",), lubrication=lub,
+    return Scene(domain=Box(nx=grid, ny=grid), eps=0.5, compute=("bulk", "split"), lubrication=lub,
                  particles=(Particle(centre=tuple(m - d * n), radius=radius, free=True),
                             Particle(centre=tuple(m + d * n), radius=radius, free=True))), n
 
@@ -104,6 +104,15 @@ def test_table_model_separation_velocity_against_the_reference(free_pair):
     e_off, e_tab = v_off / v_ref - 1, v_tab / v_ref - 1
     assert abs(e_tab) < abs(e_off), (e_off, e_tab)  # the paper's rings: -6% to +270% here
     assert abs(e_tab) < GATES[(radius, gap_h)], (e_off, e_tab)
+
+
+def test_table_model_particle_stress_against_the_reference(free_pair):
+    """The particle part of P_xx - P_yy (Eq. 23) with the unheld bands of the retracted rings
+    counted as fluid: measured +1.48%, +1.59%, +1.04%, +0.75% (counted as particle, as before:
+    +4.42%, +3.12%, +2.20%, +1.40%; the paper's rings +2.91%, -1.80%, +0.01%, -3.64%)."""
+    _, d = free_pair
+    dev = [float(d[k].particle_stress[0, 0] - d[k].particle_stress[1, 1]) for k in ("ref", "table")]
+    assert abs(dev[1] / dev[0] - 1) < 0.02, dev
 
 
 def test_table_model_stress_is_carried_by_the_multipliers(free_pair):

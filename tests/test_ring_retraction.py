@@ -8,7 +8,7 @@ import pytest
 
 import fdm
 from fdm.lubrication import Lubrication
-from fdm.rigid_ring import ring
+from fdm.rigid_ring import in_band, ring
 from fdm.scene import Box, Particle, Scene
 
 R, H = 0.03, 0.01
@@ -41,6 +41,31 @@ def test_only_points_within_the_band_move_inwards_and_stay_inside():
         new = np.hypot(*(b.points[own][moved[own]] - c[j]).T) - R
         assert np.all((new >= w * H * (1 - 1e-9)) | np.isclose(rb[moved[own]], 0.5 * R))
     assert np.array_equal(ring(_scene(3.5 * H)).points, ring(_scene(3.5 * H), retract=w).points)
+
+
+def test_the_unheld_band_is_where_the_points_moved_and_has_the_lens_area():
+    """`in_band` (a distance test) marks the circle points `retract_points` (a ray intersection)
+    moves, and the masked disk rule of the fluid/particle split integrates the lens
+    P_0 cap {|x - X_1| < R + w} (circle-circle intersection area) within 1% (measured
+    -0.1% at 2 h, +0.5% at 1.6 h; the lens stays outside 0.5 R there)."""
+    from fdm.quadrature import disk_rule
+
+    for gap in (0.5, 1.6, 2.0):
+        sc = _scene(gap * H)
+        a, b = ring(sc), ring(sc, retract=3.0)
+        moved = np.hypot(*(a.points - b.points).T) > 0
+        assert moved.any() and np.array_equal(in_band(sc, 3.0, a.points, a.owner), moved)
+    for gap in (1.6, 2.0):
+        sc = _scene(gap * H)
+        fs = fdm.Solver(sc).fixed
+        P, W = disk_rule(fs.grid.xlines, fs.grid.ylines, sc.centres[0], R)
+        m = in_band(sc, 3.0, P, np.zeros(len(W), int))
+        r1, r2, d = R, R + 3.0 * H, 2 * R + gap * H
+        lens = (r1 ** 2 * np.arccos((d * d + r1 * r1 - r2 * r2) / (2 * d * r1))
+                + r2 ** 2 * np.arccos((d * d + r2 * r2 - r1 * r1) / (2 * d * r2))
+                - 0.5 * np.sqrt((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2)))
+        assert W[m].sum() == pytest.approx(lens, rel=0.01)
+    assert not in_band(_scene(3.5 * H), 3.0, a.points, a.owner).any()
 
 
 def test_retraction_is_continuous_in_the_gap():
