@@ -62,15 +62,20 @@ def _kin(rigid, angle):
     return {"vn": float(du @ n), "vt": float(du @ t), "w1": float(rigid[0, 2]), "w2": float(rigid[1, 2])}
 
 
+#: what else the 'table' setting's numbers depend on: the split that leaves the unheld bands of
+#: the retracted rings to the fluid (fdm.stress.interior_integrals)
+TABLE_SPLIT = b"unheld band counted as fluid"
+
+
 def table_sha():
-    """Fingerprint of the shipped near-contact table (a stored row's 'table' entry is redone
-    when the table changed)."""
+    """Fingerprint of the shipped near-contact table and of `TABLE_SPLIT` (a stored row's
+    'table' entry is redone when either changed)."""
     import hashlib
 
     from fdm.lubrication import TABLE_PATH
 
     with open(TABLE_PATH, "rb") as fh:
-        return hashlib.sha256(fh.read()).hexdigest()[:16]
+        return hashlib.sha256(fh.read() + TABLE_SPLIT).hexdigest()[:16]
 
 
 def one(radius, grid, angle, g, row=None, only=None):
