@@ -3,7 +3,7 @@ two equal disks in the paper's box (L = 1, eta = 1) on a 100x100 grid (200x200 f
 that R <= 0.05 = R/L everywhere: at R = 0.1 the walls change the single-disk drag error that the
 antisymmetric forces carry at the larger gaps), radius R = (R/h) h for R/h = 1.5-10, at surface gaps 0.1 h to 8 h, in four grid alignments (line of centres at 0, 30
 and 60 degrees, the pair's midpoint on a node or shifted by a fraction of h), fdm with the rings
-retracted from the neighbour by RETRACT h (`Lubrication(model='grid')`,
+retracted from the neighbour by max(RETRACT h, RETRACT_R R) (`band_of`, `Lubrication(model='grid')`,
 `fdm.rigid_ring.retract_points`) against the boundary-fitted reference (P3, h_surface = R/10,
 the gap refined to gap/2). Four modes, each giving what the grid resolves or misses:
 
@@ -49,6 +49,14 @@ QUICK = {"r_over_h": (3.0,), "gaps": (1.0, 0.25), "alignments": ALIGNMENTS[:2]}
 REF = {"order": 3, "divisor": 10}
 #: band width (in h) of the ring retraction the table is measured with (fdm.rigid_ring.retract_points)
 RETRACT = 3.0
+#: ... or this fraction of R where that is wider (R/h = 10: 5 h; measured at 4 h there, the four
+#: alignments' squeeze forces spread by 11.4% of the reference with 3 h, 2.8% with 5 h)
+RETRACT_R = 0.5
+
+
+def band_of(r_h):
+    """The retraction band (in h) the row R/h is measured with: max(RETRACT, RETRACT_R R/h)."""
+    return float(max(RETRACT, RETRACT_R * r_h))
 STORE = os.path.join("runs", "near_contact_table")
 TABLE = os.path.join(C.REPO, "fdm", "data", "near_contact_table.json")
 
@@ -74,7 +82,7 @@ def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID):
     v, w1, w2, eps = {"squeeze": (0.5 * n, 0.0, 0.0, 0.0), "drive": (0.0 * n, 0.0, 0.0, C.PAPER["eps"]),
                       "shear": (0.5 * t, 0.0, 0.0, 0.0), "roll": (0.0 * n, 1.0, -1.0, 0.0)}[mode]
     sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"],
-               lubrication=Lubrication(model="grid", retract=RETRACT) if grid_rings else None,
+               lubrication=Lubrication(model="grid", retract=band_of(round(radius * grid, 9))) if grid_rings else None,
                particles=(Particle(centre=tuple(m - d * n), radius=radius, velocity=tuple(v), omega=w1),
                           Particle(centre=tuple(m + d * n), radius=radius, velocity=tuple(-v), omega=w2)))
     return sc, n, t
@@ -118,7 +126,7 @@ def row(r_h, g, alignments, refs=None):
     cn = float(c_normal(g * h, a_star, eta))
     ct = float(c_tangential(g * h, a_star, eta))
     d1 = radius * (1.0 + g * h / (2 * radius))
-    out = {"r_over_h": r_h, "gap_h": g, "grid": grid, "retract": RETRACT, "c_n": cn, "c_t": ct,
+    out = {"r_over_h": r_h, "gap_h": g, "grid": grid, "retract": band_of(r_h), "c_n": cn, "c_t": ct,
            **{m: [] for m in MODES}}
     for mode in MODES:
         if refs is not None:
@@ -157,7 +165,7 @@ def run(quick=False):
                 part = [r for r in json.load(fh) if r.get("grid", GRID) == grid_of(r_h)]
         # rows measured with another retraction band (before the band was stored: 3 h) are
         # measured again, fdm only, with their stored reference forces
-        stale = [r["gap_h"] for r in part if r.get("retract", 3.0) != RETRACT]
+        stale = [r["gap_h"] for r in part if r.get("retract", 3.0) != band_of(r_h)]
         for g in stale:                      # saved after each gap: resumable
             t0 = time.perf_counter()
             old = next(r for r in part if r["gap_h"] == g)
@@ -166,7 +174,7 @@ def run(quick=False):
             with open(path + ".tmp", "w") as fh:
                 json.dump(part, fh)
             os.replace(path + ".tmp", path)
-            print(f"near_contact_table: R/h {r_h:g}, gap {g:g} re-measured for retract {RETRACT:g} h in "
+            print(f"near_contact_table: R/h {r_h:g}, gap {g:g} re-measured for retract {band_of(r_h):g} h in "
                   f"{time.perf_counter() - t0:.0f} s", flush=True)
         missing = [g for g in cfg["gaps"] if g not in {r["gap_h"] for r in part}]
         if missing:
@@ -203,11 +211,11 @@ def table(data):
         out[key], out[key + "_spread"] = m.tolist(), sp.tolist()
     return {"grid": [grid_of(r_h) for r_h in data["r_over_h"]],
             "about": "grid-resolved near-contact resistance of fdm (Q2-Q1, default N_c, rings retracted by "
-                     f"{RETRACT:g} h) on a uniform grid, from cases/near_contact_table.py: G = c_n - (F_ref - F_fdm) "
+                     f"max({RETRACT:g} h, {RETRACT_R:g} R)) on a uniform grid, from cases/near_contact_table.py: G = c_n - (F_ref - F_fdm) "
                      "of a squeezed pair in units of eta 2 a* / h; T = (F_ref - F_fdm) / (eta R eps cos 2 alpha) of a "
                      "held pair in elongation (mean of the 0-degree alignments); Gs, Gr = c_t - missing shear / roll resistance, units eta; mean "
                      "(and max - min) over 4 grid alignments",
-            "command": C.command("near_contact_table"), "retract": RETRACT,
+            "command": C.command("near_contact_table"), "retract": RETRACT, "retract_radius": RETRACT_R,
             "r_over_h": data["r_over_h"], "gap_over_h": data["gaps"], **out}
 
 
@@ -243,7 +251,7 @@ def write(data, outdir, cmd, elapsed):
     grids = ", ".join(f"R/h {r_h:g}: {grid_of(r_h)}x{grid_of(r_h)}" for r_h in tab["r_over_h"])
     body = [f"Grids ({grids}), R = (R/h) h, alignments (angle, midpoint offset in h): "
             + "; ".join(f"({a:g} deg, {o})" for a, o in ALIGNMENTS) + f". Reference bfm P{REF['order']}, "
-            f"h_surface = R/{REF['divisor']}; fdm rings retracted by {RETRACT:g} h. The table below is written to `fdm/data/near_contact_table.json` "
+            f"h_surface = R/{REF['divisor']}; fdm rings retracted by max({RETRACT:g} h, {RETRACT_R:g} R) (R/h = 10: {band_of(10.0):g} h). The table below is written to `fdm/data/near_contact_table.json` "
             "(mean +- half the spread over the alignments).",
             f"![table]({os.path.basename(png)})",
             "### G: grid-resolved squeeze resistance, units eta 2 a* / h", grid_table("G"),

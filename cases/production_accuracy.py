@@ -183,7 +183,7 @@ def _table(drive=True):
 def _grid():
     from fdm.lubrication import Lubrication
 
-    return Lubrication(model="grid", retract=Lubrication(model="table").ring_retraction)
+    return Lubrication(model="grid")            # the table's band (RETRACT, RETRACT_R)
 
 
 #: (level, name, lubrication) of the fdm solves per configuration: 'lub' is the default cut-off

@@ -99,8 +99,10 @@ SERIES_RANGE = 8.0
 #: the grid's measured near-contact resistance (model 'table'; cases/near_contact_table.py)
 TABLE_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "near_contact_table.json")
 MODELS = ("cutoff", "series", "table", "grid")
-#: default band width (in h) of the ring retraction of models 'table' and 'grid'
+#: default band of the ring retraction of models 'table' and 'grid': max(RETRACT h, RETRACT_R R)
+#: (`fdm.rigid_ring.Band`; the shipped table is measured with it)
 RETRACT = 3.0
+RETRACT_R = 0.5
 
 
 @dataclass(frozen=True)
@@ -147,8 +149,8 @@ class Lubrication:
         Model 'table' only: also add the driving force the grid misses on a close pair in the
         imposed elongation (needs the flow of Eq. 5, not a custom boundary velocity).
     retract : float or None
-        Models 'table' and 'grid': band width w (in h) of the ring retraction. None: the width
-        the table was measured with ('table'), `RETRACT` ('grid').
+        Models 'table' and 'grid': a fixed band width w (in h) of the ring retraction. None: the
+        band the table was measured with ('table'), max(`RETRACT` h, `RETRACT_R` R) ('grid').
     """
 
     model: str = "cutoff"
@@ -161,12 +163,14 @@ class Lubrication:
 
     @property
     def ring_retraction(self):
-        """Band width (in h) of the ring retraction, or None (the paper's rings)."""
-        if self.model == "table":
-            return GridTable.load().retract if self.retract is None else float(self.retract)
-        if self.model == "grid":
-            return RETRACT if self.retract is None else float(self.retract)
-        return None
+        """The ring retraction band (`fdm.rigid_ring.Band`), or None (the paper's rings)."""
+        from .rigid_ring import Band
+
+        if self.model not in ("table", "grid"):
+            return None
+        if self.retract is not None:
+            return Band(h=float(self.retract))
+        return GridTable.load().band if self.model == "table" else Band(h=RETRACT, radius=RETRACT_R)
 
     def __post_init__(self):
         if self.model not in MODELS:
@@ -199,7 +203,10 @@ class GridTable:
         self.r_over_h = np.asarray(d["r_over_h"], float)
         self.gap_over_h = np.asarray(d["gap_over_h"], float)
         self.values = {k: np.asarray(d[k], float) for k in self.KEYS}
+        from .rigid_ring import Band
+
         self.retract = float(d["retract"])
+        self.band = Band(h=self.retract, radius=float(d.get("retract_radius", 0.0)))
         if not all(np.all(np.isfinite(v)) for v in self.values.values()):
             raise SceneError(f"{path}: the near-contact table has missing entries; regenerate it with "
                              f"{d.get('command', 'fdm case near_contact_table')}")
@@ -247,9 +254,10 @@ def check_scene(scene):
     if lub is None or lub.model != "table" or not scene.particles:
         return
     tab = GridTable.load()
-    if lub.retract is not None and abs(lub.retract - tab.retract) > 1e-12:
+    if lub.retract is not None and lub.ring_retraction != tab.band:
         raise SceneError(f"Lubrication(model='table', retract={lub.retract!r}): the table was measured with "
-                         f"retract = {tab.retract:g} h; regenerate it (fdm case near_contact_table) to change it")
+                         f"the band max({tab.band.h:g} h, {tab.band.radius:g} R); regenerate it "
+                         "(fdm case near_contact_table) to change it")
     r = scene.radii
     h = np.array([scene.domain.h_at(*c) for c in scene.centres])
     tab.check(r / h, "a particle")

@@ -18,6 +18,23 @@ R_MIN = 0.5
 
 
 @dataclass(frozen=True)
+class Band:
+    """Width of the retraction band of a close pair: max(`h` element sizes, `radius` times the
+    pair's 2 a* = 2 R_i R_j / (R_i + R_j), i.e. R for equal disks). A float means Band(h=float)."""
+
+    h: float
+    radius: float = 0.0
+
+    @classmethod
+    def of(cls, x):
+        return x if isinstance(x, cls) else cls(h=float(x))
+
+    def width(self, r_over_h):
+        """The band in element sizes h for a pair whose 2 a* / h is `r_over_h`."""
+        return np.maximum(self.h, self.radius * np.asarray(r_over_h, float))
+
+
+@dataclass(frozen=True)
 class Ring:
     """All collocation points of a scene.
 
@@ -48,9 +65,10 @@ def ring(scene, drop_covered=False, min_keep=3, retract=None):
         would keep fewer than `min_keep` points keeps all of them (its rigid unknowns need
         rows). Without overlaps the result is the same as with False.
     min_keep : int
-    retract : float or None
-        Band width w in element sizes h (`retract_points`; the near-contact model 'table' of
-        `fdm.lubrication`); None (default, the paper's ring) leaves the points on the circles.
+    retract : float, Band or None
+        Band width w in element sizes h, or a `Band` rule (`retract_points`; the near-contact
+        model 'table' of `fdm.lubrication`); None (default, the paper's ring) leaves the points
+        on the circles.
 
     Returns
     -------
@@ -73,21 +91,24 @@ def ring(scene, drop_covered=False, min_keep=3, retract=None):
 
 
 def retraction_pairs(scene, width):
-    """Ordered pairs (i, j) of particles closer than w = `width` h and that w (at the pair's
-    midpoint), (m,) each: the bands of `retract_points` (i's points near j's surface)."""
+    """Ordered pairs (i, j) of particles closer than their band w (`width`: a `Band` or a width in
+    h; h at the pair's midpoint) and that w, (m,) each: the bands of `retract_points` (i's points
+    near j's surface)."""
+    band = Band.of(width)
     c, r = scene.centres, scene.radii
     g = pair_gaps(c, r)
-    i, j = np.nonzero(g < width * scene.domain.h_max)          # ordered pairs, both directions
-    if not i.size:
+    i, j = np.nonzero(g < np.maximum(band.h * scene.domain.h_max, band.radius * np.maximum.outer(r, r)))
+    if not i.size:                                            # ordered pairs, both directions
         return i, j, np.zeros(0)
     mid = 0.5 * (c[i] + c[j])
-    w = width * np.array([scene.domain.h_at(*m) for m in mid])
+    h = np.array([scene.domain.h_at(*m) for m in mid])
+    w = band.width(2 * r[i] * r[j] / (r[i] + r[j]) / h) * h
     near = g[i, j] < w
     return i[near], j[near], w[near]
 
 
 def retract_points(scene, rg, width, r_min=R_MIN):
-    """Move every point of particle i that lies closer than w = `width` h to the surface of a
+    """Move every point of particle i that lies closer than the band w (`width` h, or a `Band`) to the surface of a
     neighbour j radially inwards, to where its distance from that surface is w (at most to
     `r_min` R_i); the fictitious fluid inside a disk moves rigidly, so an interior point is as
     valid a rigid constraint as one on the circle (issue 15; not in the paper).

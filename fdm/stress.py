@@ -36,7 +36,7 @@ def multiplier_moment(lam, points):
 def interior_integrals(fs, scene, u, p, n_outer=6, retract=None):
     """int_P p dA and int_P D dA of every particle, (n,) and (n, 2, 2), by `disk_rule`.
 
-    With `retract` (the band width in h of a retracting near-contact model, `fdm.lubrication`),
+    With `retract` (the band, `fdm.rigid_ring.Band`, of a retracting near-contact model),
     P is the part of the disk its retracted ring still holds rigid: the band next to a close
     neighbour (`fdm.rigid_ring.in_band`), where the grid resolves the gap flow, is left to the
     fluid part (issue 15: counted as particle it put 3% of the particle part of a phi 0.2

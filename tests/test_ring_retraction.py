@@ -68,6 +68,23 @@ def test_the_unheld_band_is_where_the_points_moved_and_has_the_lens_area():
     assert not in_band(_scene(3.5 * H), 3.0, a.points, a.owner).any()
 
 
+def test_the_band_widens_with_the_radius_where_half_a_radius_exceeds_3_h():
+    """Band(3, 0.5) = max(3 h, R / 2): at R/h = 10 (R = 0.05 on 200x200) a pair 4 h apart is
+    retracted (band 5 h), with a fixed 3 h band it is not; at R/h = 3 both are 3 h."""
+    from fdm.rigid_ring import Band
+
+    h = 1.0 / 200
+    d = 0.05 + 2.0 * h
+    sc = Scene(domain=Box(nx=200, ny=200), eps=0.5, particles=(Particle(centre=(-d, 0.0), radius=0.05),
+                                                              Particle(centre=(d, 0.0), radius=0.05)))
+    base = ring(sc).points
+    assert np.array_equal(ring(sc, retract=3.0).points, base)
+    moved = np.hypot(*(ring(sc, retract=Band(3.0, 0.5)).points - base).T) > 0
+    assert moved.sum() >= 2
+    assert Lubrication(model="grid").ring_retraction == Band(3.0, 0.5)
+    assert Band(3.0, 0.5).width(3.0) == 3.0 and Band(3.0, 0.5).width(10.0) == 5.0
+
+
 def test_retraction_is_continuous_in_the_gap():
     gaps = np.linspace(3.2, 2.8, 9) * H              # across the band edge w = 3 h
     pts = [ring(_scene(g, third=False), retract=3.0).points for g in gaps]
