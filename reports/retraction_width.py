@@ -110,19 +110,36 @@ def evaluate_r5(w):
 
 def evaluate(w):
     """All numbers of one width (dict, JSON-ready)."""
+    t0 = time.perf_counter()
+    gaps, row = measure_row(w)
+    path = _table_with({R_H: (gaps, row)}, w, f"table_w{w:g}.json")
+    pair = _with_table(path, lambda: free_pairs(RADIUS))
+    return {"w": w, "row": row, "gaps": gaps, "pair": pair, "production": production(path),
+            "band_split": True, "seconds": time.perf_counter() - t0}
+
+
+def _with_table(path, fn):
+    """fn() with the table model reading the table at `path`."""
+    import fdm.lubrication as L
+
+    keep = L.GridTable._loaded
+    L.GridTable._loaded = L.GridTable(path)
+    try:
+        return fn()
+    finally:
+        L.GridTable._loaded = keep
+
+
+def production(path):
+    """The table model of the table at `path` on the 12 production configurations against their
+    reference P3, beside the stored 'table' (shipped) and 'off' results of the same case."""
     import fdm
     import fdm.lubrication as L
     from cases.production_accuracy import _dev, scene
     from fdm.production.region import region_stress
 
-    t0 = time.perf_counter()
-    gaps, row = measure_row(w)
-    path = _table_with({R_H: (gaps, row)}, w, f"table_w{w:g}.json")
-    keep = L.GridTable._loaded
-    L.GridTable._loaded = L.GridTable(path)
-    try:
+    def solve_all():
         lub = L.Lubrication(model="table")
-        pair = free_pairs(RADIUS)
         prod, solver = [], None
         for f in sorted(glob.glob(os.path.join(ROOT, "runs", "production_accuracy", "*.json"))):
             d = json.load(open(f))
@@ -141,9 +158,8 @@ def evaluate(w):
                                          if k == "eta_r_A" else
                                          rel(d[f"fdm_h_{s}"][k + "_dev"], k + "_dev"))
                             for s in ("table", "off") for k in ("eta_r_A", "particle", "bulk")}})
-    finally:
-        L.GridTable._loaded = keep
-    return {"w": w, "row": row, "gaps": gaps, "pair": pair, "production": prod, "seconds": time.perf_counter() - t0}
+        return prod
+    return _with_table(path, solve_all)
 
 
 def write(results, checks5=()):
@@ -154,16 +170,16 @@ def write(results, checks5=()):
          "pair and of the 12 production configurations). The shipped table has w = 3 (its numbers here come from "
          "the stored results of `fdm case near_contact` and `fdm case production_accuracy`).\n",
          "## Summary\n",
-         "| w [h] | free pair R/h 3: worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | free pair: worst particle xx "
-         "| eta_r in A: mean +- std | mean of abs | phi 0.2 / 0.3 mean | whole-domain particle part | "
+         "| w [h] | free pair R/h 3: worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) "
+         "| eta_r in A: mean +- std | mean of abs | phi 0.2 / 0.3 mean | whole-domain particle part (deviatoric) | "
          "whole-domain bulk deviatoric |",
-         "|---|---|---|---|---|---|---|---|"]
+         "|---|---|---|---|---|---|---|"]
 
     def pair_cells(pair, suffix):
         if not pair:
-            return " | "
+            return " "
         pv = [max(abs(p["velocity" + suffix]) for p in pair if p["angle"] == a) for a in (0.0, 90.0, 45.0)]
-        return " / ".join(f"{100 * v:.2f}%" for v in pv) + f" | {100 * max(abs(p['pxx' + suffix]) for p in pair):.1f}%"
+        return " / ".join(f"{100 * v:.2f}%" for v in pv)
 
     def prod_cells(prod, suffix):
         def col(k, prefix=""):
@@ -183,12 +199,14 @@ def write(results, checks5=()):
           "up with a smaller spread; but between w and 3 h the grid's resistance depends on the alignment again "
           "(the reason for the band), and the node-centred free pair drifts from the table's alignment mean. "
           "A width is adopted only with the whole table re-measured (`fdm case near_contact_table`) and the "
-          "near-contact targets re-checked at every R/h.", ""]
+          "near-contact targets re-checked at every R/h. The particle part is the deviatoric one, with the unheld "
+          "bands of the retracted rings counted as fluid (`fdm.stress.interior_integrals`); the free pair's "
+          "particle xx, whose isotropic part moves with that split, is not shown.", ""]
     for r in results:
         L += [f"## w = {r['w']:g} h ({r['seconds']:.0f} s)", "",
-              "| angle | gap / h | velocity error | shipped table (w = 3) | particle xx error | shipped |", "|---|---|---|---|---|---|"]
-        L += [f"| {p['angle']:g} | {p['gap_h']:g} | {100 * p['velocity']:+.2f}% | {100 * p['velocity_w3']:+.2f}% | "
-              f"{100 * p['pxx']:+.2f}% | {100 * p['pxx_w3']:+.2f}% |" for p in r["pair"]]
+              "| angle | gap / h | velocity error | shipped table (w = 3) |", "|---|---|---|---|"]
+        L += [f"| {p['angle']:g} | {p['gap_h']:g} | {100 * p['velocity']:+.2f}% | {100 * p['velocity_w3']:+.2f}% |"
+              for p in r["pair"]]
         L += ["", "| configuration | eta_r in A | shipped table | paper's method | particle part | bulk deviatoric |",
               "|---|---|---|---|---|---|"]
         L += [f"| {p['name']} | {100 * p['eta_r_A']:+.2f}% | {100 * p['eta_r_A_table']:+.2f}% | "
@@ -199,15 +217,14 @@ def write(results, checks5=()):
     if checks5:
         L += ["## R/h = 5 (R = 0.05 on 100x100): the free pair with the R/h = 5 row re-measured at the same width",
               "", f"`{CMD} --r-over-h5 " + " ".join(f"{r['w']:g}" for r in checks5) + "`", "",
-              "| w [h] | worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | shipped table (w = 3) | "
-              "worst particle xx | shipped |", "|---|---|---|---|---|"]
+              "| w [h] | worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | shipped table (w = 3) |",
+              "|---|---|---|"]
         for r in checks5:
             p = r["pair"]
             wv = [max(abs(x["velocity"]) for x in p if x["angle"] == a) for a in (0.0, 90.0, 45.0)]
             w3 = [max(abs(x["velocity_w3"]) for x in p if x["angle"] == a) for a in (0.0, 90.0, 45.0)]
             L.append(f"| {r['w']:g} | " + " / ".join(f"{100 * v:.2f}%" for v in wv) + " | "
-                     + " / ".join(f"{100 * v:.2f}%" for v in w3) + f" | {100 * max(abs(x['pxx']) for x in p):.1f}% | "
-                     f"{100 * max(abs(x['pxx_w3']) for x in p):.1f}% |")
+                     + " / ".join(f"{100 * v:.2f}%" for v in w3) + " |")
         L.append("")
     with open(os.path.join(ROOT, "reports", "retraction_width.md"), "w") as fh:
         fh.write("\n".join(L) + "\n")
@@ -237,6 +254,19 @@ def main(argv):
             _stored_or(os.path.join(STORE, f"w{w:g}_rh5.json"), lambda: evaluate_r5(w))
         else:
             _stored_or(os.path.join(STORE, f"w{w:g}.json"), lambda: evaluate(w))
+    for path in sorted(glob.glob(os.path.join(STORE, "w*.json"))):
+        r = json.load(open(path))
+        if path.endswith("_rh5.json") or r.get("band_split"):
+            continue
+        # stored before the fluid/particle split left the unheld bands to the fluid: the production
+        # part again (its table is kept beside it), the free pairs' velocities do not depend on it
+        t0 = time.perf_counter()
+        r["production"] = production(os.path.join(STORE, f"table_w{r['w']:g}.json"))
+        r["band_split"] = True
+        with open(path, "w") as fh:
+            json.dump(r, fh)
+        print(f"retraction_width: {os.path.basename(path)} production part redone in {time.perf_counter() - t0:.0f} s",
+              flush=True)
     stored = sorted(glob.glob(os.path.join(STORE, "w*.json")))
     results = [json.load(open(p)) for p in stored if not p.endswith("_rh5.json")]
     checks5 = [json.load(open(p)) for p in stored if p.endswith("_rh5.json")]
