@@ -108,8 +108,8 @@ def retraction_pairs(scene, width):
 
 
 def retract_points(scene, rg, width, r_min=R_MIN):
-    """Move every point of particle i that lies closer than the band w (`width` h, or a `Band`) to the surface of a
-    neighbour j radially inwards, to where its distance from that surface is w (at most to
+    """Move every point of particle i that lies closer than the band w (`width` h, or a `Band`)
+    to the surface of a neighbour j radially inwards, to where its distance from that surface is w (at most to
     `r_min` R_i); the fictitious fluid inside a disk moves rigidly, so an interior point is as
     valid a rigid constraint as one on the circle (issue 15; not in the paper).
 
