@@ -34,24 +34,25 @@ import time
 
 import numpy as np
 
+from fdm.lubrication import RETRACT, RETRACT_R
+
 from . import _common as C
 
 TITLE = "The grid's own near-contact resistance (the table of Lubrication(model='table'))"
 GRID = 100
 #: largest R/L measured on GRID x GRID; above it the grid is refined (`grid_of`)
 MAX_R_OVER_L = 0.05
-R_OVER_H = (1.5, 2.0, 3.0, 4.0, 5.0, 10.0)
+R_OVER_H = (1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 10.0)
 GAPS = (0.1, 0.2, 0.35, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)     # in h
 #: (angle of the line of centres [deg], midpoint offset [h])
 ALIGNMENTS = ((0.0, (0.0, 0.0)), (0.0, (0.37, 0.21)), (30.0, (0.19, 0.43)), (60.0, (0.41, 0.07)))
 MODES = ("squeeze", "drive", "shear", "roll")
 QUICK = {"r_over_h": (3.0,), "gaps": (1.0, 0.25), "alignments": ALIGNMENTS[:2]}
 REF = {"order": 3, "divisor": 10}
-#: band width (in h) of the ring retraction the table is measured with (fdm.rigid_ring.retract_points)
-RETRACT = 3.0
-#: ... or this fraction of R where that is wider (R/h = 10: 5 h; measured at 4 h there, the four
-#: alignments' squeeze forces spread by 11.4% of the reference with 3 h, 2.8% with 5 h)
-RETRACT_R = 0.5
+#: the ring retraction band the table is measured with is max(RETRACT h, RETRACT_R R) (`band_of`;
+#: fdm.lubrication's defaults: 2.5 h from reports/retraction_width.md, R/2 because at R/h = 10 the
+#: four alignments' squeeze forces at 4 h spread by 11.4% of the reference with a 3 h band, 2.8%
+#: with 5 h)
 
 
 def band_of(r_h):

@@ -162,16 +162,25 @@ def fdm_solve(c, nc, lev, lub, solvers):
     out = {**_summary(r, region_stress(r)), "seconds": sec}
     out["region"]["gap_tractions"] = True     # Eq. 28 with the pairs' gap tractions (stored before: redone)
     out["band_split"] = True                  # retracted rings: the unheld band counted as fluid (redone)
+    out["band"] = _band(lub)
     return out
+
+
+def _band(lub):
+    """[h, radius] of the ring retraction band of `lub` (`fdm.rigid_ring.Band`), None without."""
+    b = getattr(lub, "ring_retraction", None)
+    return None if b is None else [b.h, b.radius]
 
 
 def _stale(entry, lub):
     """A stored fdm entry made before the Eq. 28 gap tractions, or (retracted rings) before the
-    fluid/particle split left the unheld band to the fluid (`fdm.stress.interior_integrals`)."""
+    fluid/particle split left the unheld band to the fluid (`fdm.stress.interior_integrals`) or
+    with another retraction band."""
     if not entry.get("region", {}).get("gap_tractions"):
         return True
     lub = lub() if callable(lub) else lub
-    return getattr(lub, "ring_retraction", None) is not None and not entry.get("band_split")
+    band = _band(lub)
+    return band is not None and (not entry.get("band_split") or entry.get("band") != band)
 
 
 def _table(drive=True):

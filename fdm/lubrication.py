@@ -101,8 +101,10 @@ SERIES_RANGE = 8.0
 TABLE_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "near_contact_table.json")
 MODELS = ("cutoff", "series", "table", "grid")
 #: default band of the ring retraction of models 'table' and 'grid': max(RETRACT h, RETRACT_R R)
-#: (`fdm.rigid_ring.Band`; the shipped table is measured with it)
-RETRACT = 3.0
+#: (`fdm.rigid_ring.Band`; the shipped table is measured with it). 2.5 h: at R/h = 3 against 3 h,
+#: eta_r in A of the production configurations -0.47% +- 0.94% instead of -0.93% +- 1.30% and the
+#: free pair's worst error 3.7% instead of 2.8% (reports/retraction_width.md)
+RETRACT = 2.5
 RETRACT_R = 0.5
 
 
