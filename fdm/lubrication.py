@@ -58,7 +58,7 @@ pairs in the same table; E the imposed rate of Eq. 5: in a suspension the local 
 Because the grid's own resistance at sub-element gaps depends on where the nodes and ring points
 fall (up to a factor 4 between alignments of one pair at 0.1 h), the 'table' model also retracts
 the collocation points from close neighbours (`fdm.rigid_ring.retract_points`, band
-`GridTable.band` = max(3 h, R/2): at R/h = 10 a 3 h band left the alignment spread of the
+`GridTable.band` = max(2.5 h, R/2): at R/h = 10 a 3 h band left the alignment spread of the
 squeeze force at 4 h at 11% of the reference, R/2 = 5 h brings it to 3%): the grid then resolves every gap below that width like one of about that
 width, the same within a few per cent in any alignment, and the table (measured with the same
 retraction) restores the squeeze, shear (Delta) and roll (S) resistance the rings no longer

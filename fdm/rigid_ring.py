@@ -127,8 +127,7 @@ def retract_points(scene, rg, width, r_min=R_MIN):
     if not i.size:
         return rg
     counts = rg.offsets[i + 1] - rg.offsets[i]
-    first = np.repeat(rg.offsets[i] - (np.cumsum(counts) - counts), counts)
-    k = np.arange(counts.sum()) + first                      # point index of each (pair, point)
+    k = _ranges(rg.offsets[i], counts)                       # point index of each (pair, point)
     pi, pj, pw = np.repeat(i, counts), np.repeat(j, counts), np.repeat(w, counts)
     rel = rg.points[k] - c[pi]
     rad = np.hypot(rel[:, 0], rel[:, 1])
@@ -160,12 +159,17 @@ def in_band(scene, width, points, owner, r_min=R_MIN):
     order = np.argsort(owner, kind="stable")
     start = np.searchsorted(owner[order], np.arange(len(r) + 1))
     counts = start[i + 1] - start[i]
-    k = order[np.repeat(start[i] - (np.cumsum(counts) - counts), counts) + np.arange(counts.sum())]
+    k = order[_ranges(start[i], counts)]
     pi, pj, pw = np.repeat(i, counts), np.repeat(j, counts), np.repeat(w, counts)
     x = points[k]
     hit = (np.hypot(*(x - c[pj]).T) < r[pj] + pw) & (np.hypot(*(x - c[pi]).T) > r_min * r[pi])
     out[k[hit]] = True
     return out
+
+
+def _ranges(start, count):
+    """The ranges start[m] ... start[m] + count[m] - 1, concatenated (vectorised)."""
+    return np.repeat(start - (np.cumsum(count) - count), count) + np.arange(count.sum())
 
 
 def covered(scene, rg):

@@ -105,7 +105,7 @@ def _squeeze_force(gap, angle, offset, lub):
 def test_retracted_rings_resolve_a_close_pair_alike_in_every_alignment(gap_h):
     """Measured (reports/near_contact_table.md): with the paper's rings the squeeze force of one
     pair at 0.25 h differs by 11% of the reference between these two alignments (80.8 vs 106.5,
-    F_ref 224), at 0.1 h by 25% of it; retracted by 3 h, by under 1%."""
+    F_ref 224), at 0.1 h by 25% of it; retracted (by 3 h, and by the default 2.5 h), by under 1%."""
     import bfm_reference
 
     ref = bfm_reference.solve(_scene(gap_h * H, third=False, squeeze=True), h_surface=R / 10, order=3,
