@@ -293,9 +293,11 @@ def write(data, outdir, cmd, elapsed):
             f"P{REF['order']}, h_surface = R/{REF['divisor']}, gap refined to gap/2. 'off' = the paper's method; "
             "'series' = `Lubrication(model='series')` (same beta, range 8 h); 'table' = "
             "`Lubrication(model='table')` (issue 15: analytic minus the grid-resolved squeeze resistance "
-            "of `fdm/data/near_contact_table.json`, plus the missing drive; the table is measured on "
-            "100x100 over four grid alignments, two of which, 0 and 45 degrees with the pair centred on "
-            "a node, are the 100x100 rows below: the 50x50 and 200x200 rows test its transfer in R/h).",
+            "of `fdm/data/near_contact_table.json`, plus the missing drive, on rings retracted by "
+            "max(2.5 h, R/2); the table is measured for R/h 1.5, 2, 3, 4, 5 on 100x100 and 6, 10 on 200x200, "
+            "in four grid alignments, one of which, the line of centres along x with the pair centred on "
+            "a node, is that of the 0- and 90-degree rows below; the 45-degree rows and R/h 2.5 are outside "
+            "what it was measured on).",
             "### Worst error over gaps 4 h - 0.1 h (the issue-15 targets)",
             summary(rows),
             "Errors of the relative velocity are divided by |U2 - U1| of the reference (so the 45-degree "
