@@ -118,9 +118,11 @@ class Lubrication:
     is itself 7-11% low there). For R = 0.03 it over-corrects by 7-23% on 100x100; at R/h < 2
     (R = 0.03 on 50x50) the uncorrected grid is already too slow and the correction makes it
     worse: not advised there. Model 'table' (issue 15): a free pair's separation velocity within
-    5.3% of the reference at every gap 4 h - 0.1 h for R/h = 3 and 5 in six grid alignments (two
-    of them not in the table), against up to -24% (cutoff) and +1000% (paper's rings); the
-    near-contact report gives R/h = 1.5-10.
+    3.7%, 4.3% and 2.2% of the reference at every gap 4 h - 0.1 h for R/h = 3, 5 and 10 (7.1% at
+    R/h 1.5), against up to -24% (cutoff) and +1500% (paper's rings); at R/h 10, 4 h, within 3.3%
+    over nine positions of the pair on the grid (reports/near_contact_offsets.md). On the 12
+    production configurations (R/h 3, reports/production_accuracy.md) eta_r in A -0.47% +- 0.94%
+    (paper's method -0.60% +- 1.05%), the particle part +0.92% +- 1.46% (+1.01% +- 1.39%).
 
     Parameters
     ----------

@@ -108,8 +108,9 @@ def test_table_model_separation_velocity_against_the_reference(free_pair):
 
 def test_table_model_particle_stress_against_the_reference(free_pair):
     """The particle part of P_xx - P_yy (Eq. 23) with the unheld bands of the retracted rings
-    counted as fluid: measured +1.48%, +1.59%, +1.04%, +0.75% (counted as particle, as before:
-    +4.42%, +3.12%, +2.20%, +1.40%; the paper's rings +2.91%, -1.80%, +0.01%, -3.64%)."""
+    counted as fluid: measured +1.30%, +1.70%, +0.82%, +0.79% (with the 3 h band counted as
+    particle, as before: +4.42%, +3.12%, +2.20%, +1.40%; the paper's rings +2.91%, -1.80%, +0.01%,
+    -3.64%)."""
     _, d = free_pair
     dev = [float(d[k].particle_stress[0, 0] - d[k].particle_stress[1, 1]) for k in ("ref", "table")]
     assert abs(dev[1] / dev[0] - 1) < 0.02, dev
@@ -126,9 +127,11 @@ def test_table_model_stress_is_carried_by_the_multipliers(free_pair):
     assert np.allclose(F[0, :2], -F[1, :2])       # equal and opposite forces (torques need not be)
 
 
-#: |error| gates of the separation velocity (measured at this alignment: -0.8%, +1.4%, +0.5%, -1.0%;
-#: at the other alignments of reports/near_contact.md within 5.3%)
-GATES = {(0.03, 1.0): 0.03, (0.03, 0.25): 0.03, (0.05, 1.0): 0.03, (0.05, 0.25): 0.03}
+#: |error| gates of the separation velocity (measured at this alignment with the band max(2.5 h, R/2):
+#: -0.3%, +0.8%, +3.8%, +1.4%; R/h 5 at gap h was +0.5% with the 3 h band, and its gate is the
+#: issue-15 target 5%: the narrower band trades it for eta_r of the production configurations,
+#: reports/retraction_width.md; at the alignments of reports/near_contact.md within 4.3%)
+GATES = {(0.03, 1.0): 0.02, (0.03, 0.25): 0.02, (0.05, 1.0): 0.05, (0.05, 0.25): 0.03}
 
 
 def test_a_row_measured_for_another_band_is_measured_again_with_its_stored_references(tmp_path, monkeypatch):
