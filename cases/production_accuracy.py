@@ -95,11 +95,11 @@ def separate(centres, radius=R, min_gap=MIN_GAP, max_iter=200, half=(0.75, 0.75)
     raise RuntimeError(f"could not separate the disks to a gap of {min_gap} in {max_iter} sweeps")
 
 
-def scene(centres, nc=None, fine=False, lubrication=False, split=True):
+def scene(centres, nc=None, fine=False, lubrication=False, split=True, radius=R):
     from fdm.scene import Particle, Scene, ThreeLayer
 
     dom = ThreeLayer(**FINE) if fine else ThreeLayer()
-    return Scene(domain=dom, particles=tuple(Particle(centre=tuple(x), radius=R, nc=nc, free=True) for x in centres),
+    return Scene(domain=dom, particles=tuple(Particle(centre=tuple(x), radius=radius, nc=nc, free=True) for x in centres),
                  eps=0.5, eta=1.0, compute=("bulk", "split") if split else ("bulk",), allow_overlap=True,
                  lubrication=lubrication)
 
@@ -121,12 +121,12 @@ def _summary(res, region=None):
     return out
 
 
-def ref_solve(c, o):
-    """The reference at P`o`, h_surface = R/10, with the Eq. 28 region integrals."""
+def ref_solve(c, o, radius=R):
+    """The reference at P`o`, h_surface = radius/10, with the Eq. 28 region integrals."""
     import bfm_reference
 
     t0 = time.perf_counter()
-    r = bfm_reference.solve(scene(c), h_surface=R / 10, order=o, estimate=False, region=True)
+    r = bfm_reference.solve(scene(c, radius=radius), h_surface=radius / 10, order=o, estimate=False, region=True)
     return {**_summary(r, r.info["region"]), "seconds": time.perf_counter() - t0, "ndof": r.info["ndof"]}
 
 

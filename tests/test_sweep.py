@@ -142,10 +142,16 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
 
     phi = np.array([0.08, 0.13, 0.19, 0.26, 0.33])
     se = np.full(phi.size, 0.005)
-    p, dp = SR.fit(phi, SR.kd(phi, 0.62), se, SR.kd)
-    assert abs(p - 0.62) < 1e-4 and dp < 0.05
-    b, db = SR.fit(phi, SR.expo(phi, 7.0), se, SR.expo)
+    p, dp, chi2, dp_stat = SR.fit(phi, SR.kd(phi, 0.62), se, SR.kd)
+    assert abs(p - 0.62) < 1e-4 and dp < 0.05 and chi2 < 1e-6 and dp == dp_stat   # exact points: no inflation
+    b, db, _, _ = SR.fit(phi, SR.expo(phi, 7.0), se, SR.expo)
     assert abs(b - 7.0) < 1e-3
+    # points off the curve by +-2 SE alternately: chi^2/dof near 4 n/(n - 1), the SE inflated by its root
+    off = SR.expo(phi, 7.0) + 2 * se * np.array([1, -1, 1, -1, 1])
+    q = SR.fit(phi, off, se, SR.expo)
+    resid = (off - SR.expo(phi, q.value)) / se
+    assert abs(q.chi2_dof - resid @ resid / 4) < 1e-9 and 3.0 < q.chi2_dof < 5.5
+    assert abs(q.se - q.se_stat * np.sqrt(q.chi2_dof)) < 1e-12
 
     def row(n, ph, steps):
         return {"run": f"n{n}_phi{ph}", "n_particles": n, "radius": 0.03, "nc": 20, "steps": steps, "stopped": False,
@@ -161,7 +167,8 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
     assert "Design (from the sweep file): N_c by the paper's rule." in text
     import re
 
-    assert re.search(r"n225_phi0.3: .*difference / SE = [+-]0\.0 \(consistent at 2 SE\)", text)   # on the 150-disk curve
+    # on the 150-disk curve: consistent with the fit, and with the chord between phi 0.26 and (none above: outside)
+    assert re.search(r"\| n225_phi0.3 \| .* = [+-]0\.0 \(consistent\) \| outside the 150-disk range \|", text)
     # eps_eff = 0.5 - 0.05 phi exactly: the line is recovered, 0.5 - 0.05 * 0.277 = 0.48615 at the paper's phi
     assert "eps_eff = (0.5000 +- " in text and "(-0.0500 +- " in text
     done = [r for r in results if r["steps"] >= 2000]
@@ -175,6 +182,14 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
     d0, se0 = SR.versus_fit({**r, "phi_se": 0.0}, (0.62, 0.0))
     assert abs(se0 - 0.005) < 1e-12            # no phi SE, exact fit: the run's SE alone
     assert (tmp_path / "vc.png").exists()
+    # the model-free comparison, by hand: ln eta_r on the chord between two points
+    a = {"phi": 0.1, "eta_r": 1.2, "eta_r_se": 0.01, "phi_se": 0.0}
+    b_ = {"phi": 0.2, "eta_r": 1.5, "eta_r_se": 0.02, "phi_se": 0.0}
+    q = {"phi": 0.125, "eta_r": 1.3, "eta_r_se": 0.005, "phi_se": 0.0}
+    e, d, s_, width = SR.versus_local(q, [b_, a])
+    assert abs(e - 1.2 ** 0.75 * 1.5 ** 0.25) < 1e-12 and abs(d - (1.3 - e)) < 1e-12 and abs(width - 0.1) < 1e-12
+    assert abs(s_ - np.hypot(0.005, e * np.hypot(0.75 * 0.01 / 1.2, 0.25 * 0.02 / 1.5))) < 1e-12
+    assert SR.versus_local({**q, "phi": 0.25}, [a, b_]) is None
 
 
 def test_systematic_error_follows_phi_between_the_bands_and_is_held_beyond(tmp_path):

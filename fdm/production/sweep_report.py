@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+from typing import NamedTuple
 
 import numpy as np
 
@@ -103,8 +104,18 @@ def expo(phi, b):
     return np.exp(2.0 * phi + b * phi * phi)
 
 
+class Fit(NamedTuple):
+    """A one-parameter fit: the value, its standard error (inflated by the Birge ratio
+    sqrt(chi^2/dof) when that exceeds 1: the model misses the points by more than their SEs),
+    chi^2/dof, and the statistical SE alone (the points' SEs taken as exact)."""
+    value: float
+    se: float
+    chi2_dof: float
+    se_stat: float
+
+
 def fit(phi, eta, se, model):
-    """Weighted least-squares fit of one parameter; returns (value, standard error) or None."""
+    """Weighted least-squares fit of one parameter (`Fit`), or None with fewer than two points."""
     from scipy.optimize import curve_fit
 
     if len(phi) < 2:
@@ -114,19 +125,45 @@ def fit(phi, eta, se, model):
         p, cov = curve_fit(model, phi, eta, p0=p0, sigma=se, absolute_sigma=True, bounds=bounds)
     except (RuntimeError, ValueError):
         return None
-    return float(p[0]), float(np.sqrt(cov[0, 0]))
+    chi2 = float(np.sum(((eta - model(phi, p[0])) / se) ** 2)) / (len(phi) - 1)
+    s = float(np.sqrt(cov[0, 0]))
+    return Fit(float(p[0]), s * max(1.0, np.sqrt(chi2)), chi2, s)
 
 
 def versus_fit(r, f150):
     """(difference, combined SE) of run `r`'s eta_r against the 150-disk KD fit (phi_m, its SE):
     the run's SE, its phi SE through the fit's slope and the fit's own SE at that phi, in
     quadrature (derivatives by central differences)."""
-    phi, (pm, spm) = r["phi"], f150
+    phi, (pm, spm) = r["phi"], tuple(f150)[:2]
     dphi, dpm = 1e-6, 1e-6 * pm
     slope = (kd(phi + dphi, pm) - kd(phi - dphi, pm)) / (2 * dphi)
     dfit = (kd(phi, pm + dpm) - kd(phi, pm - dpm)) / (2 * dpm)
     se = np.sqrt(r["eta_r_se"] ** 2 + (slope * r.get("phi_se", 0.0)) ** 2 + (dfit * spm) ** 2)
     return float(r["eta_r"] - kd(phi, pm)), float(se)
+
+
+def versus_local(r, runs):
+    """Model-free comparison of run `r` with the curve of `runs` (the 150-disk points): ln eta_r
+    interpolated linearly in phi between the two points that bracket r's phi. Returns
+    (interpolated eta_r, difference, combined SE, bracket width in phi) or None when r's phi is
+    outside their range.
+    The SE combines r's eta_r SE, the two points' eta_r SEs (weights 1 - t, t), and the phi SEs
+    of all three through the chord's slope. The chord misses a curve ln eta = 2 phi + b phi^2 by
+    at most b (Delta phi)^2 / 4 (relative; the report prints it with the fitted b)."""
+    rs = sorted(runs, key=lambda q: q["phi"])
+    phi = r["phi"]
+    for a, b in zip(rs, rs[1:]):
+        if a["phi"] <= phi <= b["phi"]:
+            t = (phi - a["phi"]) / (b["phi"] - a["phi"])
+            la, lb = np.log(a["eta_r"]), np.log(b["eta_r"])
+            e = float(np.exp((1 - t) * la + t * lb))
+            slope = (lb - la) / (b["phi"] - a["phi"])          # of ln eta_r
+            var_l = ((1 - t) * a["eta_r_se"] / a["eta_r"]) ** 2 + (t * b["eta_r_se"] / b["eta_r"]) ** 2 \
+                + (slope * r.get("phi_se", 0.0)) ** 2 + (slope * (1 - t) * a.get("phi_se", 0.0)) ** 2 \
+                + (slope * t * b.get("phi_se", 0.0)) ** 2
+            se = float(np.sqrt(r["eta_r_se"] ** 2 + e * e * var_l))
+            return e, float(r["eta_r"] - e), se, float(b["phi"] - a["phi"])
+    return None
 
 
 def eps_eff_trend(runs, at=0.277):
@@ -144,6 +181,11 @@ def eps_eff_trend(runs, at=0.277):
     v = np.array([1.0, at])
     return (float(b), float(np.sqrt(cov[1, 1]))), (float(a), float(np.sqrt(cov[0, 0]))), \
         (float(a + b * at), float(np.sqrt(v @ cov @ v)))
+
+
+def _fit_text(p, name):
+    infl = f", inflated by the Birge ratio {np.sqrt(p.chi2_dof):.2f} from {p.se_stat:.4f}" if p.chi2_dof > 1 else ""
+    return f"{name} = {p.value:.4f} +- {p.se:.4f} (chi^2/dof {p.chi2_dof:.2f}{infl})"
 
 
 def _groups(results):
@@ -232,20 +274,36 @@ def write_report(sweep, results, command=None):
                  f"{r.get('overlaps_per_step', float('nan')):.2f} | {r['s_per_step']:.2f} |")
     L += ["", "## Fits (finished runs, weighted by 1/SE^2)", ""]
     for name, (f, p) in fits.items():
-        L.append(f"- {name}: " + (f"{'phi_m' if f is kd else 'b'} = {p[0]:.4f} +- {p[1]:.4f}" if p else
-                                   "not enough finished points"))
+        L.append(f"- {name}: " + (_fit_text(p, "phi_m" if f is kd else "b") if p else "not enough finished points"))
     L += ["", "## 225 against 150", ""]
     p150 = [r for r in groups.get(150, []) if r in done]
     p225 = [r for r in groups.get(225, []) if r in done]
     f150 = fit(np.array([r["phi"] for r in p150]), np.array([r["eta_r"] for r in p150]),
                np.array([r["eta_r_se"] for r in p150]), kd) if len(p150) >= 2 else None
     if f150 and p225:
-        for r in p225:
+        L.append(f"The 150-disk points alone, Krieger-Dougherty: {_fit_text(f150, 'phi_m')}. Residuals of the "
+                 "150-disk points against it, in their SEs: " + ", ".join(
+                     f"{(r['eta_r'] - kd(r['phi'], f150.value)) / r['eta_r_se']:+.1f} (phi {r['phi']:.3f})"
+                     for r in sorted(p150, key=lambda q: q["phi"])) + ".")
+        L.append("")
+        fb = fits["exponential exp(2 phi + b phi^2)"][1]
+        L += ["| 225-disk run | phi | eta_r | 150 KD fit | difference / combined SE | 150 points, ln eta_r "
+              "interpolated | difference / combined SE |", "|---|---|---|---|---|---|---|"]
+        for r in sorted(p225, key=lambda q: q["phi"]):
             d, se = versus_fit(r, f150)
-            L.append(f"- {r['run']}: eta_r {r['eta_r']:.4f} against the 150-disk KD fit {kd(r['phi'], f150[0]):.4f} "
-                     f"at phi {r['phi']:.4f}: difference {d:+.4f}, combined SE {se:.4f} (the run's SE, its phi SE "
-                     f"through the fit's slope, the fit's own), difference / SE = {d / se:+.1f}"
-                     f" ({'consistent' if abs(d / se) < 2 else 'different'} at 2 SE)")
+            loc = versus_local(r, p150)
+            cell = "outside the 150-disk range"
+            if loc is not None:
+                e, dl, sl, width = loc
+                cell = (f"{e:.4f} | {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({'consistent' if abs(dl / sl) < 2 else 'different'}"
+                        + (f"; chord bound {100 * fb.value * width ** 2 / 4:.2f}%" if fb else "") + ")")
+            L.append(f"| {r['run']} | {r['phi']:.4f} | {r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | "
+                     f"{kd(r['phi'], f150.value):.4f} | {d:+.4f} / {se:.4f} = {d / se:+.1f} "
+                     f"({'consistent' if abs(d / se) < 2 else 'different'}) | {cell} |")
+        L += ["", "Combined SE: the run's SE, its phi SE through the curve's slope and the curve's own SE (the fit's, "
+              "inflated by its Birge ratio; or the two bracketing points'); 'consistent' below 2 SE. The interpolation "
+              "column is model-free; its chord bound is the most a chord of ln eta = 2 phi + b phi^2 (fitted b) "
+              "can miss the curve between the bracketing points."]
     else:
         L.append("Not yet decidable: it needs at least two finished 150-disk points and one finished 225-disk point "
                  f"(now {len(p150)} and {len(p225)}).")
