@@ -306,3 +306,29 @@ def test_production_accuracy_report_from_the_stored_configurations(tmp_path):
     assert js["eta_r_A_configurations"] == 12 and len(js["eta_r_by_phi"]) == 3
     assert [b["n"] for b in js["eta_r_by_phi"]] == [3, 4, 5]
     assert (tmp_path / "production_accuracy.png").exists()
+
+
+def test_radius_accuracy_report_from_the_stored_configurations(tmp_path):
+    """The fixed-grid error at the other Fig. 23 radii (cases.radius_accuracy), from the committed
+    results (no solve): one eta_r-in-A error recomputed here from the raw stored numbers, the
+    rows of the JSON the viscosity-curve report reads."""
+    import json
+    import shutil
+
+    from cases.radius_accuracy import RUNS, stored, write
+
+    cfgs = stored()
+    assert 1 <= len(cfgs) <= len(RUNS)
+    shutil.copy(os.path.join("reports", "production_accuracy.json"), tmp_path)
+    write(cfgs, str(tmp_path))
+    text = (tmp_path / "radius_accuracy.md").read_text()
+    d = cfgs[0]
+    e = d["fdm_h_off"]["region"]["eta_r"] / d["ref_P3"]["region"]["eta_r"] - 1.0
+    row = next(line for line in text.splitlines() if line.startswith(f"| {d['name']} |"))
+    assert f"{100 * e:+.2f}%" in row.split("|")[11]
+    with open(os.path.join("reports", "production_accuracy.json")) as f:
+        b = json.load(f)["eta_r_by_phi"][-1]                  # the R = 0.03 bands beside
+    assert f"phi {b['phi_min']:.2f}-{b['phi_max']:.2f}: {100 * b['mean']:+.2f}%" in text
+    js = json.loads((tmp_path / "radius_accuracy.json").read_text())
+    assert [c["name"] for c in js["configs"]] == [c["name"] for c in cfgs]
+    assert abs(js["configs"][0]["eta_r_A"] - e) < 1e-15

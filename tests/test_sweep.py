@@ -146,6 +146,8 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
     assert abs(p - 0.62) < 1e-4 and dp < 0.05 and chi2 < 1e-6 and dp == dp_stat   # exact points: no inflation
     b, db, _, _ = SR.fit(phi, SR.expo(phi, 7.0), se, SR.expo)
     assert abs(b - 7.0) < 1e-3
+    (pm, _), (k, sk), c2 = SR.fit_kd_free(phi, (1 - phi / 0.62) ** (-2.4 * 0.62), se)
+    assert abs(pm - 0.62) < 1e-4 and abs(k - 2.4) < 1e-3 and c2 < 1e-6 and sk > 0
     # points off the curve by +-2 SE alternately: chi^2/dof near 4 n/(n - 1), the SE inflated by its root
     off = SR.expo(phi, 7.0) + 2 * se * np.array([1, -1, 1, -1, 1])
     q = SR.fit(phi, off, se, SR.expo)
@@ -222,6 +224,19 @@ def test_systematic_error_follows_phi_between_the_bands_and_is_held_beyond(tmp_p
     row = {"phi": 0.45, "eta_r": 2.0}
     assert SR._systematic_cell(row, sysm) == "-0.0400 +- 0.0200 (extrapolated)"
     assert "extrapolated" not in SR._systematic_cell({"phi": 0.29, "eta_r": 2.0}, sysm)
+    # a run whose own configuration was measured (cases.radius_accuracy): its error, the band spread
+    mpath = tmp_path / "ra.json"
+    mpath.write_text(json.dumps({"h": 0.01, "configs": [{"name": "r02", "radius": 0.02, "eta_r_A": -0.015,
+                                                          "dev_A": -0.012}]}))
+    meas = SR.measured_by_run(str(mpath))
+    own = {"run": "r02", "phi": 0.2, "eta_r": 1.5, "eta_r_se": 0.004}
+    assert SR.run_systematic(own, sysm, meas) == (-0.015, 0.006, "measured at R = 0.02")
+    assert SR.run_systematic(own, sysm, meas, "dev")[0] == -0.012
+    assert SR._systematic_cell(own, sysm, measured=meas) == "-0.0225 +- 0.0090 (measured at R = 0.02)"
+    assert SR.run_systematic({**own, "run": "other"}, sysm, meas)[:2] == SR.systematic_at(sysm, 0.2)
+    c = SR.corrected(own, sysm, meas)                              # 1.5 / 0.985, SE with 0.006 of it
+    assert abs(c["eta_r"] - 1.5 / 0.985) < 1e-14 and abs(c["eta_r_se"] - np.hypot(0.004, 0.006 * 1.5 / 0.985)) < 1e-14
+    assert SR.measured_by_run(str(tmp_path / "none.json")) == {}
     del a["eta_r_by_phi"]
     a["eta_r_relative_error"] = None                               # partial region references
     path.write_text(json.dumps(a))

@@ -11,6 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 SYSTEMATIC = os.path.join("reports", "production_accuracy.json")
+BY_RADIUS = os.path.join("reports", "radius_accuracy.json")
 
 
 def systematic(path=SYSTEMATIC):
@@ -25,6 +26,30 @@ def systematic(path=SYSTEMATIC):
     if a.get("eta_r_relative_error") is not None:
         return a["eta_r_relative_error"], a["eta_r_relative_error_std"], "eta_r", a
     return a["particle_relative_error"], a["particle_relative_error_std"], "particle", a
+
+
+def measured_by_run(path=BY_RADIUS):
+    """{run name: {eta_r_A, dev_A, radius, ...}} of the runs whose own last configuration was
+    solved by the reference (`cases.radius_accuracy`: the radii other than 0.03), or {}."""
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return {c["name"]: c for c in json.load(f)["configs"]}
+
+
+def run_systematic(r, sysm, measured=None, quantity="eta_r"):
+    """(mean, spread, tag) of the relative systematic error of run `r`: its own configuration's
+    error where `measured` (`measured_by_run`) has it (tag 'measured at R = ...'; the spread is
+    then the R = 0.03 snapshot-to-snapshot spread at r's phi, since one snapshot has none of its
+    own), else the R = 0.03 value at r's phi (`systematic_at`; tag 'extrapolated' beyond the
+    bands, '' inside)."""
+    m, sd = systematic_at(sysm, r["phi"], quantity)
+    own = (measured or {}).get(r.get("run"))
+    if own is not None and sysm[2] == "eta_r":
+        return own["eta_r_A" if quantity == "eta_r" else "dev_A"], sd, f"measured at R = {own['radius']:g}"
+    bands = sysm[3].get("eta_r_by_phi") if sysm[2] == "eta_r" else None
+    out = bands and not bands[0]["phi_min"] <= r["phi"] <= bands[-1]["phi_max"]
+    return m, sd, "extrapolated" if out else ""
 
 
 def systematic_at(sysm, phi, quantity="eta_r"):
@@ -75,23 +100,27 @@ def _systematic_text(sysm):
     return txt + "."
 
 
-def _systematic_cell(r, sysm, quantity="eta_r"):
+def _systematic_cell(r, sysm, quantity="eta_r", measured=None):
     """Signed systematic error of a run's eta_r (quantity 'dev': of its sigma_xx - sigma_yy) and
-    its spread, at the run's phi."""
+    its spread (`run_systematic`)."""
     if sysm is None:
         return ""
-    m, sd = systematic_at(sysm, r["phi"], quantity)
+    m, sd, tag = run_systematic(r, sysm, measured, quantity)
     if quantity == "dev":
         scale = r.get("sdiff", float("nan"))
     else:
         scale = r["eta_r"] if sysm[2] == "eta_r" else r["eta_r"] - 1.0
     if not np.isfinite(float(m) * scale):
         return ""
-    bands = sysm[3].get("eta_r_by_phi") if sysm[2] == "eta_r" else None
-    out = f"{float(m) * scale:+.4f} +- {float(sd) * scale:.4f}"
-    if bands and not bands[0]["phi_min"] <= r["phi"] <= bands[-1]["phi_max"]:
-        out += " (extrapolated)"
-    return out
+    return f"{float(m) * scale:+.4f} +- {float(sd) * scale:.4f}" + (f" ({tag})" if tag else "")
+
+
+def corrected(r, sysm, measured=None):
+    """Run `r` with the fixed grid's systematic error of eta_r removed (`run_systematic`): eta_r
+    divided by 1 + mean, its SE combined with the spread."""
+    m, sd, _ = run_systematic(r, sysm, measured)
+    e = r["eta_r"] / (1.0 + m)
+    return {**r, "eta_r": e, "eta_r_se": float(np.hypot(r["eta_r_se"], sd * e))}
 
 
 def kd(phi, phi_m):
@@ -128,6 +157,25 @@ def fit(phi, eta, se, model):
     chi2 = float(np.sum(((eta - model(phi, p[0])) / se) ** 2)) / (len(phi) - 1)
     s = float(np.sqrt(cov[0, 0]))
     return Fit(float(p[0]), s * max(1.0, np.sqrt(chi2)), chi2, s)
+
+
+def fit_kd_free(phi, eta, se):
+    """Krieger-Dougherty with the intrinsic viscosity k free as well, (1 - phi/phi_m)^(-k phi_m)
+    (k = 2 is Einstein's 2D value): ((phi_m, SE), (k, SE), chi^2/dof), SEs inflated by the Birge
+    ratio as in `fit`; None with fewer than three points."""
+    from scipy.optimize import curve_fit
+
+    if len(phi) < 3:
+        return None
+    f = lambda x, pm, k: (1.0 - x / pm) ** (-k * pm)        # noqa: E731
+    try:
+        p, cov = curve_fit(f, phi, eta, p0=(0.7, 2.0), sigma=se, absolute_sigma=True,
+                           bounds=((np.max(phi) * 1.01, 0.5), (1.0, 10.0)))
+    except (RuntimeError, ValueError):
+        return None
+    chi2 = float(np.sum(((eta - f(phi, *p)) / se) ** 2)) / max(1, len(phi) - 2)
+    s = np.sqrt(np.diag(cov)) * max(1.0, np.sqrt(chi2))
+    return (float(p[0]), float(s[0])), (float(p[1]), float(s[1])), chi2
 
 
 def versus_fit(r, f150):
@@ -209,6 +257,7 @@ def write_report(sweep, results, command=None):
     target = getattr(sweep, "target_steps", sweep.n_steps)
     done = [r for r in results if r["steps"] >= target or r.get("stopped")]
     sysm = systematic()
+    measured = measured_by_run() if sysm is not None else {}
     groups = _groups(results)
     style = {150: ("o", "C0", "150 disks"), 225: ("s", "C1", "225 disks"), "dilute": ("^", "C2", "dilute (20-60 disks)")}
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
@@ -224,7 +273,9 @@ def write_report(sweep, results, command=None):
         if (~fin).any():
             ax.plot(phi[~fin], eta[~fin], m, color=c, mfc="none", alpha=0.45, label=f"{lab}, PARTIAL")
         if sysm is not None:
-            ax.errorbar(phi, eta, yerr=systematic_bar(eta, sysm, phi), fmt="none", ecolor="gray", capsize=6, lw=0.6)
+            bar = np.array([abs(run_systematic(r, sysm, measured)[0]) for r in rs])
+            ax.errorbar(phi, eta, yerr=bar * (eta if sysm[2] == "eta_r" else eta - 1.0), fmt="none", ecolor="gray",
+                        capsize=6, lw=0.6)
     allp = np.array([r["phi"] for r in results]) if results else np.array([0.3])
     x = np.linspace(0, max(0.05, float(np.nanmax(allp)) * 1.1), 200)
     ax.plot(x, 1 + 2 * x, "k--", lw=1, label="Einstein 2D: 1 + 2 phi")
@@ -257,7 +308,10 @@ def write_report(sweep, results, command=None):
           "(correlation-aware). Einstein 2D: eta_r = 1 + 2 phi." +
           (f" Early stop: a run may end at >= {stop['min_steps']} steps once SE(eta_r) <= "
            f"{100 * stop['stop_se']:.1f}% of eta_r (column 'stopped')." if stop else ""), "",
-          "Systematic error of the fixed grid: " + _systematic_text(sysm), ""]
+          "Systematic error of the fixed grid: " + _systematic_text(sysm)
+          + (f" Measured at the run's own radius ({', '.join(sorted(measured))}; `reports/radius_accuracy.md`): "
+             "that run's last configuration against the reference, tagged 'measured at R = ...'; the R = 0.03 "
+             "values elsewhere." if measured else ""), ""]
     if getattr(sweep, "note", ""):
         L += ["Design (from the sweep file): " + " ".join(sweep.note.split()), ""]
     L += ["| run | disks | R | N_c | steps | stopped | phi | eta_r | systematic (fixed grid) | (eta_r - 1)/(2 phi) "
@@ -266,15 +320,29 @@ def write_report(sweep, results, command=None):
     for r in sorted(results, key=lambda r: ({150: 0, 225: 1}.get(r["n_particles"], 2), r["phi"])):
         L.append(f"| {r['run']} | {r['n_particles']} | {r['radius']:g} | {r.get('nc', '')} | {r['steps']} | "
                  f"{'yes' if r.get('stopped') else ''} | {r['phi']:.4f} +- {r['phi_se']:.4f} | "
-                 f"{r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | {_systematic_cell(r, sysm)} | "
+                 f"{r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | {_systematic_cell(r, sysm, measured=measured)} | "
                  f"{(r['eta_r'] - 1) / (2 * r['phi']):.3f} | "
                  f"{r['eps_eff']:.4f} +- {r['eps_eff_se']:.4f} | {r.get('sdiff', float('nan')):.4f} | "
-                 f"{_systematic_cell(r, sysm, 'dev')} | "
+                 f"{_systematic_cell(r, sysm, 'dev', measured)} | "
                  f"{r.get('d_h', float('nan')):.4f} | {r.get('d_v', float('nan')):.4f} | "
                  f"{r.get('overlaps_per_step', float('nan')):.2f} | {r['s_per_step']:.2f} |")
     L += ["", "## Fits (finished runs, weighted by 1/SE^2)", ""]
     for name, (f, p) in fits.items():
         L.append(f"- {name}: " + (_fit_text(p, "phi_m" if f is kd else "b") if p else "not enough finished points"))
+    free = fit_kd_free(phi_u, eta_u, se_u)
+    if free:
+        (pm, spm), (k, sk), chi2 = free
+        L.append(f"- Krieger-Dougherty with the intrinsic viscosity free, (1 - phi/phi_m)^(-k phi_m) (a diagnosis, "
+                 f"not drawn): phi_m = {pm:.4f} +- {spm:.4f}, k = {k:.3f} +- {sk:.3f} (chi^2/dof {chi2:.2f}; "
+                 "Einstein's 2D k is 2).")
+    if sysm is not None and len(use) >= 2:
+        cu = [corrected(r, sysm, measured) for r in use]
+        ce = np.array([r["eta_r"] for r in cu])
+        cs = np.array([r["eta_r_se"] for r in cu])
+        parts = [("KD " if f is kd else "exponential ") + _fit_text(q, "phi_m" if f is kd else "b")
+                 for f, q in ((kd, fit(phi_u, ce, cs, kd)), (expo, fit(phi_u, ce, cs, expo))) if q]
+        L.append("- The same two fits with each point's fixed-grid systematic removed (divided by 1 + the column "
+                 "'systematic', SE combined with its spread; not drawn): " + "; ".join(parts) + ".")
     L += ["", "## 225 against 150", ""]
     p150 = [r for r in groups.get(150, []) if r in done]
     p225 = [r for r in groups.get(225, []) if r in done]
@@ -288,7 +356,8 @@ def write_report(sweep, results, command=None):
         L.append("")
         fb = fits["exponential exp(2 phi + b phi^2)"][1]
         L += ["| 225-disk run | phi | eta_r | 150 KD fit | difference / combined SE | 150 points, ln eta_r "
-              "interpolated | difference / combined SE |", "|---|---|---|---|---|---|---|"]
+              "interpolated | difference / combined SE | the same, fixed-grid systematic removed from all |",
+              "|---|---|---|---|---|---|---|---|"]
         for r in sorted(p225, key=lambda q: q["phi"]):
             d, se = versus_fit(r, f150)
             loc = versus_local(r, p150)
@@ -297,13 +366,22 @@ def write_report(sweep, results, command=None):
                 e, dl, sl, width = loc
                 cell = (f"{e:.4f} | {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({'consistent' if abs(dl / sl) < 2 else 'different'}"
                         + (f"; chord bound {100 * fb.value * width ** 2 / 4:.2f}%" if fb else "") + ")")
+            cor = ""
+            loc_c = None if sysm is None else versus_local(corrected(r, sysm, measured),
+                                                           [corrected(q, sysm, measured) for q in p150])
+            if loc_c is not None:
+                e, dl, sl, _ = loc_c
+                cor = f"{e:.4f}: {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({'consistent' if abs(dl / sl) < 2 else 'different'})"
             L.append(f"| {r['run']} | {r['phi']:.4f} | {r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | "
                      f"{kd(r['phi'], f150.value):.4f} | {d:+.4f} / {se:.4f} = {d / se:+.1f} "
-                     f"({'consistent' if abs(d / se) < 2 else 'different'}) | {cell} |")
+                     f"({'consistent' if abs(d / se) < 2 else 'different'}) | {cell} | {cor} |")
         L += ["", "Combined SE: the run's SE, its phi SE through the curve's slope and the curve's own SE (the fit's, "
               "inflated by its Birge ratio; or the two bracketing points'); 'consistent' below 2 SE. The interpolation "
               "column is model-free; its chord bound is the most a chord of ln eta = 2 phi + b phi^2 (fitted b) "
-              "can miss the curve between the bracketing points."]
+              "can miss the curve between the bracketing points. Last column: every point divided by 1 + its "
+              "systematic error (column 'systematic'; measured at the run's own radius where it is), its SE "
+              "combined with that error's spread; a point with a systematic of its own moves relative to its "
+              "neighbours only there."]
     else:
         L.append("Not yet decidable: it needs at least two finished 150-disk points and one finished 225-disk point "
                  f"(now {len(p150)} and {len(p225)}).")
