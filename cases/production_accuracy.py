@@ -26,6 +26,7 @@ resumes where it stopped (about 7 minutes per 150-disk configuration here).
 from __future__ import annotations
 
 import functools
+import glob
 import json
 import os
 import time
@@ -61,6 +62,14 @@ def sources():
         if hit.size:
             out["225"].append((f"s225_step{s}", p225["centres"][int(hit[0])].astype(float), None))
     for n in (60, 40, 20):
+        # the dilute runs go on (Fig. 23 sweep): a configuration solved once stays pinned to its
+        # stored centres (already separated: `separate` leaves them), not to the newest checkpoint
+        kept = sorted(glob.glob(os.path.join(STORE, f"n{n}_step*.json")))
+        if kept:
+            with open(kept[0]) as f:
+                c = np.array(json.load(f)["centres"], float)
+            out["dilute"].append((os.path.basename(kept[0])[:-5], c, 19))
+            continue
         st, _ = load(f"runs/viscosity_curve/n_particles{n}_radius0.03/checkpoint.npz")
         out["dilute"].append((f"n{n}_step{st.step}", st.centres.copy(), 19))
     order = []

@@ -347,8 +347,9 @@ def test_version_1_checkpoint_resumes_with_a_warning_and_gets_the_record(run_dir
 
 
 def test_committed_version_1_runs_pass_the_resume_checks(tmp_path, caplog):
-    """reports/suspension_150 and runs/viscosity_curve (version 1) against their case files,
-    on copies and without solving (the checks of a resume: checkpoint, physics, series)."""
+    """reports/suspension_150, runs/viscosity_curve and a frozen copy of one of its version-1
+    checkpoints against their case files, on copies and without solving (the checks of a resume:
+    checkpoint, physics, series)."""
     points = [(read_case(os.path.join(ROOT, "cases", "suspension_150.toml")),
                os.path.join(ROOT, "reports", "suspension_150"))]
     sweep_file = os.path.join(ROOT, "cases", "viscosity_curve.toml")
@@ -361,6 +362,10 @@ def test_committed_version_1_runs_pass_the_resume_checks(tmp_path, caplog):
     for _, d in sweep.runs:
         case = case_from_dict(d)
         points.append((case, os.path.join(ROOT, case.run["output"])))
+        if case.run["output"].endswith("n_particles40_radius0.03"):
+            # a frozen copy of this point's version-1 checkpoint (step 80): the sweep resumes the run
+            # itself with today's code, which rewrites its checkpoint as version 2
+            points.append((case, os.path.join(ROOT, "tests", "data", "version1_n40")))
     checked = 0
     for i, (case, folder) in enumerate(points):
         if not os.path.exists(os.path.join(folder, "checkpoint.npz")):
@@ -380,7 +385,7 @@ def test_committed_version_1_runs_pass_the_resume_checks(tmp_path, caplog):
         assert len(read_series(str(copy / "series.csv"))["step"]) == state.step > 0
         assert positions.steps == []
         checked += 1
-    assert checked >= 4   # suspension_150 and the three dilute points of runs/viscosity_curve
+    assert checked >= 2   # suspension_150 (finished) and the frozen n40 copy, and any dilute point not yet resumed
 
 
 # ------------------------------------------------------------------ positions log, case record, fsync
