@@ -273,9 +273,12 @@ def write_report(sweep, results, command=None):
         if (~fin).any():
             ax.plot(phi[~fin], eta[~fin], m, color=c, mfc="none", alpha=0.45, label=f"{lab}, PARTIAL")
         if sysm is not None:
-            bar = np.array([abs(run_systematic(r, sysm, measured)[0]) for r in rs])
-            ax.errorbar(phi, eta, yerr=bar * (eta if sysm[2] == "eta_r" else eta - 1.0), fmt="none", ecolor="gray",
-                        capsize=6, lw=0.6)
+            m_ = np.array([run_systematic(r, sysm, measured)[0] for r in rs])
+            ax.errorbar(phi, eta, yerr=np.abs(m_) * (eta if sysm[2] == "eta_r" else eta - 1.0), fmt="none",
+                        ecolor="gray", capsize=6, lw=0.6)
+            if sysm[2] == "eta_r":
+                ax.plot(phi, eta / (1.0 + m_), "x", color="gray", ms=4,
+                        label="systematic removed" if g == next(iter(groups)) else None)
     allp = np.array([r["phi"] for r in results]) if results else np.array([0.3])
     x = np.linspace(0, max(0.05, float(np.nanmax(allp)) * 1.1), 200)
     ax.plot(x, 1 + 2 * x, "k--", lw=1, label="Einstein 2D: 1 + 2 phi")
