@@ -2,7 +2,8 @@
 
 `cases.production_accuracy` measured the systematic error of eta_r in A at R = 0.03 only
 (R/h = 3). The viscosity curve also runs R = 0.02 (R/h = 2, N_c 10), 0.025, 0.035 and 0.04
-(R/h = 4, N_c 26). Here: the last checkpoint of each finished sweep run at those radii, solved
+(R/h = 4, N_c 26). Here: the last checkpoint of each sweep run at those radii (its step is
+recorded; a run resumed later keeps the snapshot measured), solved
 by fdm as in production (Table 1 mesh, h = 0.01, the run's N_c, the paper's method) and by the
 boundary-fitted reference at P3, h_surface = R/10, with the Eq. 28 region integrals (A's sides
 as mesh edges). Overlapping or touching pairs are pushed apart to a gap of 0.1 h first, as in
@@ -28,7 +29,8 @@ from .production_accuracy import H, _save, ref_solve, scene, separate
 STORE = os.path.join("runs", "radius_accuracy")
 SWEEP = os.path.join("runs", "viscosity_curve")
 #: (disks, R, N_c) of the sweep runs measured, in the order they are solved
-RUNS = ((225, 0.02, 10), (150, 0.02, 10), (150, 0.04, 26), (150, 0.025, 16), (150, 0.035, 22))
+RUNS = ((225, 0.02, 10), (150, 0.02, 10), (150, 0.04, 26), (150, 0.025, 16), (150, 0.035, 22),
+        (225, 0.025, 16), (225, 0.035, 22))
 COMMAND = ".venv/bin/python -m cases.radius_accuracy"
 
 
