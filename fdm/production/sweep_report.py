@@ -375,6 +375,14 @@ def write_report(sweep, results, command=None):
             if loc_c is not None:
                 e, dl, sl, _ = loc_c
                 cor = f"{e:.4f}: {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({'consistent' if abs(dl / sl) < 2 else 'different'})"
+            elif sysm is not None:          # outside the 150 range: against the KD fit of the corrected 150 points
+                c150 = [corrected(q, sysm, measured) for q in p150]
+                fc = fit(np.array([q["phi"] for q in c150]), np.array([q["eta_r"] for q in c150]),
+                         np.array([q["eta_r_se"] for q in c150]), kd)
+                if fc:
+                    dc, sc = versus_fit(corrected(r, sysm, measured), fc)
+                    cor = (f"KD fit {kd(r['phi'], fc.value):.4f}: {dc:+.4f} / {sc:.4f} = {dc / sc:+.1f} "
+                           f"({'consistent' if abs(dc / sc) < 2 else 'different'})")
             L.append(f"| {r['run']} | {r['phi']:.4f} | {r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | "
                      f"{kd(r['phi'], f150.value):.4f} | {d:+.4f} / {se:.4f} = {d / se:+.1f} "
                      f"({'consistent' if abs(d / se) < 2 else 'different'}) | {cell} | {cor} |")
@@ -384,7 +392,8 @@ def write_report(sweep, results, command=None):
               "can miss the curve between the bracketing points. Last column: every point divided by 1 + its "
               "systematic error (column 'systematic'; measured at the run's own radius where it is), its SE "
               "combined with that error's spread; a point with a systematic of its own moves relative to its "
-              "neighbours only there."]
+              "neighbours only there; a point outside the 150-disk range is compared with the KD fit of the "
+              "corrected 150-disk points."]
     else:
         L.append("Not yet decidable: it needs at least two finished 150-disk points and one finished 225-disk point "
                  f"(now {len(p150)} and {len(p225)}).")
