@@ -14,14 +14,16 @@ BINS = ((0.0, 0.25), (0.25, 1.0), (1.0, 2.0), (2.0, np.inf))
 PHI_BANDS = ((0.0, 0.12), (0.12, 0.25), (0.25, 1.0))
 
 
-def phi_A(centres):
-    """Area fraction in region A (Eq. 27) of a configuration on the Table 1 domain."""
+def phi_A(centres, radius=None):
+    """Area fraction in region A (Eq. 27) of a configuration on the Table 1 domain (disks of
+    `radius`, default the case's R)."""
     from fdm.production.region import area_fraction, half_A
     from fdm.scene import ThreeLayer
 
     from .production_accuracy import R
 
-    return area_fraction(np.asarray(centres, float), R, half_A(ThreeLayer()))
+    c = np.asarray(centres, float)
+    return area_fraction(c, np.full(len(c), R if radius is None else radius), half_A(ThreeLayer()))
 
 
 def by_phi(cfgs, E, key="fdm_h_off", phis=None):

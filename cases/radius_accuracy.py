@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 from .production_accuracy import H, _save, ref_solve, scene, separate
+from .production_accuracy_report import phi_A
 
 STORE = os.path.join("runs", "radius_accuracy")
 SWEEP = os.path.join("runs", "viscosity_curve")
@@ -36,14 +37,6 @@ COMMAND = ".venv/bin/python -m cases.radius_accuracy"
 
 def name_of(n, R, nc):
     return f"n_particles{n}_radius{R:g}_nc{nc}"
-
-
-def phi_A(centres, R):
-    from fdm.production.region import area_fraction, half_A
-    from fdm.scene import ThreeLayer
-
-    c = np.asarray(centres, float)
-    return area_fraction(c, np.full(len(c), R), half_A(ThreeLayer()))
 
 
 def one(n, R, nc):

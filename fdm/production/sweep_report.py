@@ -231,6 +231,10 @@ def eps_eff_trend(runs, at=0.277):
         (float(a + b * at), float(np.sqrt(v @ cov @ v)))
 
 
+def _verdict(z):
+    return "consistent" if abs(z) < 2 else "different"
+
+
 def _fit_text(p, name):
     infl = f", inflated by the Birge ratio {np.sqrt(p.chi2_dof):.2f} from {p.se_stat:.4f}" if p.chi2_dof > 1 else ""
     return f"{name} = {p.value:.4f} +- {p.se:.4f} (chi^2/dof {p.chi2_dof:.2f}{infl})"
@@ -361,31 +365,28 @@ def write_report(sweep, results, command=None):
         L += ["| 225-disk run | phi | eta_r | 150 KD fit | difference / combined SE | 150 points, ln eta_r "
               "interpolated | difference / combined SE | the same, fixed-grid systematic removed from all |",
               "|---|---|---|---|---|---|---|---|"]
+        c150 = [] if sysm is None else [corrected(q, sysm, measured) for q in p150]
+        fc = fit(np.array([q["phi"] for q in c150]), np.array([q["eta_r"] for q in c150]),
+                 np.array([q["eta_r_se"] for q in c150]), kd) if c150 else None
         for r in sorted(p225, key=lambda q: q["phi"]):
             d, se = versus_fit(r, f150)
             loc = versus_local(r, p150)
             cell = "outside the 150-disk range"
             if loc is not None:
                 e, dl, sl, width = loc
-                cell = (f"{e:.4f} | {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({'consistent' if abs(dl / sl) < 2 else 'different'}"
+                cell = (f"{e:.4f} | {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({_verdict(dl / sl)}"
                         + (f"; chord bound {100 * fb.value * width ** 2 / 4:.2f}%" if fb else "") + ")")
             cor = ""
-            loc_c = None if sysm is None else versus_local(corrected(r, sysm, measured),
-                                                           [corrected(q, sysm, measured) for q in p150])
+            loc_c = None if sysm is None else versus_local(corrected(r, sysm, measured), c150)
             if loc_c is not None:
                 e, dl, sl, _ = loc_c
-                cor = f"{e:.4f}: {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({'consistent' if abs(dl / sl) < 2 else 'different'})"
-            elif sysm is not None:          # outside the 150 range: against the KD fit of the corrected 150 points
-                c150 = [corrected(q, sysm, measured) for q in p150]
-                fc = fit(np.array([q["phi"] for q in c150]), np.array([q["eta_r"] for q in c150]),
-                         np.array([q["eta_r_se"] for q in c150]), kd)
-                if fc:
-                    dc, sc = versus_fit(corrected(r, sysm, measured), fc)
-                    cor = (f"KD fit {kd(r['phi'], fc.value):.4f}: {dc:+.4f} / {sc:.4f} = {dc / sc:+.1f} "
-                           f"({'consistent' if abs(dc / sc) < 2 else 'different'})")
+                cor = f"{e:.4f}: {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({_verdict(dl / sl)})"
+            elif fc:                        # outside the 150 range: against the KD fit of the corrected 150 points
+                dc, sc = versus_fit(corrected(r, sysm, measured), fc)
+                cor = f"KD fit {kd(r['phi'], fc.value):.4f}: {dc:+.4f} / {sc:.4f} = {dc / sc:+.1f} ({_verdict(dc / sc)})"
             L.append(f"| {r['run']} | {r['phi']:.4f} | {r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | "
                      f"{kd(r['phi'], f150.value):.4f} | {d:+.4f} / {se:.4f} = {d / se:+.1f} "
-                     f"({'consistent' if abs(d / se) < 2 else 'different'}) | {cell} | {cor} |")
+                     f"({_verdict(d / se)}) | {cell} | {cor} |")
         L += ["", "Combined SE: the run's SE, its phi SE through the curve's slope and the curve's own SE (the fit's, "
               "inflated by its Birge ratio; or the two bracketing points'); 'consistent' below 2 SE. The interpolation "
               "column is model-free; its chord bound is the most a chord of ln eta = 2 phi + b phi^2 (fitted b) "
