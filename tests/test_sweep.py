@@ -230,13 +230,24 @@ def test_systematic_error_follows_phi_between_the_bands_and_is_held_beyond(tmp_p
                                                           "dev_A": -0.012}]}))
     meas = SR.measured_by_run(str(mpath))
     own = {"run": "r02", "phi": 0.2, "eta_r": 1.5, "eta_r_se": 0.004}
-    assert SR.run_systematic(own, sysm, meas) == (-0.015, 0.006, "measured at R = 0.02")
+    assert SR.run_systematic(own, sysm, meas) == (-0.015, 0.006, "measured at R = 0.02, 1 snapshot")
     assert SR.run_systematic(own, sysm, meas, "dev")[0] == -0.012
-    assert SR._systematic_cell(own, sysm, measured=meas) == "-0.0225 +- 0.0090 (measured at R = 0.02)"
+    assert SR._systematic_cell(own, sysm, measured=meas) == "-0.0225 +- 0.0090 (measured at R = 0.02, 1 snapshot)"
     assert SR.run_systematic({**own, "run": "other"}, sysm, meas)[:2] == SR.systematic_at(sysm, 0.2)
     c = SR.corrected(own, sysm, meas)                              # 1.5 / 0.985, SE with 0.006 of it
     assert abs(c["eta_r"] - 1.5 / 0.985) < 1e-14 and abs(c["eta_r_se"] - np.hypot(0.004, 0.006 * 1.5 / 0.985)) < 1e-14
     assert SR.measured_by_run(str(tmp_path / "none.json")) == {}
+    # several snapshots of the run (the 'runs' entry): their mean, and their own spread
+    mpath.write_text(json.dumps({"h": 0.01, "configs": [], "runs": [
+        {"name": "r02", "radius": 0.02, "snapshots": 3, "eta_r_A": -0.02, "eta_r_A_std": 0.004,
+         "dev_A": -0.018, "dev_A_std": 0.003},
+        {"name": "r04", "radius": 0.04, "snapshots": 1, "eta_r_A": -0.03, "eta_r_A_std": None,
+         "dev_A": -0.02, "dev_A_std": None}]}))
+    meas = SR.measured_by_run(str(mpath))
+    assert SR.run_systematic(own, sysm, meas) == (-0.02, 0.004, "measured at R = 0.02, 3 snapshots")
+    assert SR.run_systematic(own, sysm, meas, "dev")[:2] == (-0.018, 0.003)
+    one_ = SR.run_systematic({**own, "run": "r04"}, sysm, meas)    # one snapshot: the band spread at phi 0.2
+    assert one_ == (-0.03, 0.006, "measured at R = 0.04, 1 snapshot")
     del a["eta_r_by_phi"]
     a["eta_r_relative_error"] = None                               # partial region references
     path.write_text(json.dumps(a))

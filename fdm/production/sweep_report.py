@@ -29,24 +29,33 @@ def systematic(path=SYSTEMATIC):
 
 
 def measured_by_run(path=BY_RADIUS):
-    """{run name: {eta_r_A, dev_A, radius, ...}} of the runs whose own last configuration was
-    solved by the reference (`cases.radius_accuracy`: the radii other than 0.03), or {}."""
+    """{run name: {eta_r_A, dev_A, their _std, snapshots, radius, ...}} of the runs whose own
+    configurations were solved by the reference (`cases.radius_accuracy`: the radii other than
+    0.03; mean and spread over the run's snapshots), or {}. A file of one snapshot per run (no
+    'runs' entry) reads as such, without a spread."""
     if not os.path.exists(path):
         return {}
     with open(path) as f:
-        return {c["name"]: c for c in json.load(f)["configs"]}
+        a = json.load(f)
+    if "runs" in a:
+        return {r["name"]: r for r in a["runs"]}
+    return {c["name"]: {**c, "snapshots": 1} for c in a["configs"]}
 
 
 def run_systematic(r, sysm, measured=None, quantity="eta_r"):
-    """(mean, spread, tag) of the relative systematic error of run `r`: its own configuration's
-    error where `measured` (`measured_by_run`) has it (tag 'measured at R = ...'; the spread is
-    then the R = 0.03 snapshot-to-snapshot spread at r's phi, since one snapshot has none of its
-    own), else the R = 0.03 value at r's phi (`systematic_at`; tag 'extrapolated' beyond the
-    bands, '' inside)."""
+    """(mean, spread, tag) of the relative systematic error of run `r`: its own configurations'
+    mean error where `measured` (`measured_by_run`) has it (tag 'measured at R = ..., k
+    snapshots'; the spread is the std over those snapshots, or the R = 0.03 snapshot-to-snapshot
+    spread at r's phi where one snapshot has none of its own), else the R = 0.03 value at r's phi
+    (`systematic_at`; tag 'extrapolated' beyond the bands, '' inside)."""
     m, sd = systematic_at(sysm, r["phi"], quantity)
     own = (measured or {}).get(r.get("run"))
     if own is not None and sysm[2] == "eta_r":
-        return own["eta_r_A" if quantity == "eta_r" else "dev_A"], sd, f"measured at R = {own['radius']:g}"
+        k = "eta_r_A" if quantity == "eta_r" else "dev_A"
+        n = own.get("snapshots", 1)
+        own_sd = own.get(k + "_std")
+        return (own[k], own_sd if own_sd is not None else sd,
+                f"measured at R = {own['radius']:g}, {n} snapshot{'s' if n > 1 else ''}")
     bands = sysm[3].get("eta_r_by_phi") if sysm[2] == "eta_r" else None
     out = bands and not bands[0]["phi_min"] <= r["phi"] <= bands[-1]["phi_max"]
     return m, sd, "extrapolated" if out else ""
@@ -317,8 +326,9 @@ def write_report(sweep, results, command=None):
            f"{100 * stop['stop_se']:.1f}% of eta_r (column 'stopped')." if stop else ""), "",
           "Systematic error of the fixed grid: " + _systematic_text(sysm)
           + (f" Measured at the run's own radius ({', '.join(sorted(measured))}; `reports/radius_accuracy.md`): "
-             "that run's last configuration against the reference, tagged 'measured at R = ...'; the R = 0.03 "
-             "values elsewhere." if measured else ""), ""]
+             "that run's own configurations against the reference (the mean over its snapshots, their spread as "
+             "the uncertainty; the R = 0.03 spread at its phi where one snapshot was measured), tagged 'measured "
+             "at R = ..., k snapshots'; the R = 0.03 values elsewhere." if measured else ""), ""]
     if getattr(sweep, "note", ""):
         L += ["Design (from the sweep file): " + " ".join(sweep.note.split()), ""]
     L += ["| run | disks | R | N_c | steps | stopped | phi | eta_r | systematic (fixed grid) | (eta_r - 1)/(2 phi) "
