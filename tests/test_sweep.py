@@ -162,7 +162,7 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
                 "overlaps_per_step": 1.0, "s_per_step": 2.0}
     results = [row(150, x, 2000) for x in phi[:4]] + [row(225, 0.3, 2000), row(225, 0.2, 500), row(20, 0.03, 2000)]
     sw = SimpleNamespace(report=str(tmp_path / "vc.md"), n_steps=2000, target_steps=2000, name="t", stop=None,
-                         note="N_c by the\n   paper's rule.")
+                         note="N_c by the\n   paper's rule.", runs=[("x", {"flow": {"eps": 0.5}})])
     SR.write_report(sw, results)
     text = (tmp_path / "vc.md").read_text()
     assert "**PARTIAL**: n225_phi0.2 (500/2000 steps)" in text
@@ -172,10 +172,24 @@ def test_fig23_fits_recover_known_curves_and_the_report_marks_partial_points(tmp
     # on the 150-disk curve: consistent with the fit, and with the chord between phi 0.26 and (none above: outside)
     assert re.search(r"\| n225_phi0.3 \| .* = [+-]0\.0 \(consistent\) \| outside the 150-disk range \|", text)
     # eps_eff = 0.5 - 0.05 phi exactly: the line is recovered, 0.5 - 0.05 * 0.277 = 0.48615 at the paper's phi
-    assert "eps_eff = (0.5000 +- " in text and "(-0.0500 +- " in text
+    assert "eps_eff = (0.5000 +- " in text and "(-0.0500 +- " in text and "chi^2/dof 0.00 (at 0.277: 0.486" in text
+    # held at the imposed rate of the sweep's runs ([flow] eps = 0.5)
+    assert "held at the imposed eps = 0.5 at phi = 0 (no disk in A): eps_eff = 0.5 + (-0.0500 +- " in text
     done = [r for r in results if r["steps"] >= 2000]
-    (b, sb), (a, sa), (at, sat) = SR.eps_eff_trend(done)
-    assert abs(b + 0.05) < 1e-9 and abs(a - 0.5) < 1e-10 and abs(at - 0.48615) < 1e-10 and sb > 0
+    lin = SR.eps_eff_trend(done)
+    (a, sa), (b, sb) = lin.coef
+    assert abs(b + 0.05) < 1e-9 and abs(a - 0.5) < 1e-10 and abs(lin.at[0] - 0.48615) < 1e-10 and sb > 0
+    # held at 0.5 at phi = 0, with a phi^2 term: b = -0.05, c = 0 recovered
+    q = SR.eps_eff_trend(done, degree=2, fixed=0.5)
+    assert len(q.coef) == 2 and abs(q.coef[0][0] + 0.05) < 1e-9 and abs(q.coef[1][0]) < 1e-8
+    assert abs(q.at[0] - 0.48615) < 1e-10 and q.chi2_dof < 1e-12
+    # a bent curve: 0.5 - 0.02 phi - 0.1 phi^2 with SEs 0.001; the line misses it, the quadratic does not
+    bent = [{"phi": x, "eps_eff": 0.5 - 0.02 * x - 0.1 * x * x, "eps_eff_se": 1e-3} for x in (0.03, 0.1, 0.2, 0.3, 0.4)]
+    assert SR.eps_eff_trend(bent).chi2_dof > 1.0 and SR.eps_eff_trend(bent, degree=2, fixed=0.5).chi2_dof < 1e-12
+    assert SR.eps_eff_trend(bent[:2], degree=2) is None             # too few points for a chi^2
+    assert SR._imposed_eps(SimpleNamespace(runs=[("a", {"flow": {"eps": 0.5}}), ("b", {"flow": {"eps": 0.5}})])) == 0.5
+    assert SR._imposed_eps(SimpleNamespace(runs=[("a", {"flow": {"eps": 0.5}}), ("b", {"flow": {"eps": 1.0}})])) is None
+    assert SR._imposed_eps(SimpleNamespace()) is None
     # a point off the curve by 3 of its SEs (the fit's and the phi SE add to it): 'different'
     r = row(225, 0.25, 2000)
     r["eta_r"] += 0.015

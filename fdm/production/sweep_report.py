@@ -223,21 +223,65 @@ def versus_local(r, runs):
     return None
 
 
-def eps_eff_trend(runs, at=0.277):
-    """Weighted (1/SE^2) straight line eps_eff = a + b phi through `runs`: ((b, SE), (a, SE),
-    (value at `at`, its SE)), or None with fewer than two usable runs."""
+class Trend(NamedTuple):
+    """A weighted polynomial fit of eps_eff against phi: coefficients (value, SE) of phi^0, phi^1,
+    ... (of phi^1, ... when the intercept is `fixed`), chi^2/dof (SEs not inflated), and the value
+    at the paper's phi with its SE."""
+    coef: list
+    fixed: float | None
+    chi2_dof: float
+    at: tuple
+
+
+def eps_eff_trend(runs, at=0.277, degree=1, fixed=None):
+    """Weighted (1/SE^2) polynomial of `degree` in phi through the eps_eff of `runs`, its value at
+    phi = 0 held at `fixed` (the imposed rate: no disk in A) or free (None); a `Trend`, or None
+    with too few usable runs for a chi^2."""
     use = [r for r in runs if np.isfinite(r.get("eps_eff_se", np.nan)) and r["eps_eff_se"] > 0]
-    if len(use) < 2:
+    p0 = 0 if fixed is None else 1
+    if len(use) < degree + 2 - p0:
         return None
     x = np.array([r["phi"] for r in use])
-    y = np.array([r["eps_eff"] for r in use])
-    w = 1.0 / np.array([r["eps_eff_se"] for r in use]) ** 2
-    A = np.stack([np.ones_like(x), x], axis=1)
-    cov = np.linalg.inv(A.T @ (w[:, None] * A))
-    a, b = cov @ (A.T @ (w * y))
-    v = np.array([1.0, at])
-    return (float(b), float(np.sqrt(cov[1, 1]))), (float(a), float(np.sqrt(cov[0, 0]))), \
-        (float(a + b * at), float(np.sqrt(v @ cov @ v)))
+    y = np.array([r["eps_eff"] for r in use]) - (fixed or 0.0)
+    s = np.array([r["eps_eff_se"] for r in use])
+    A = np.stack([x ** k for k in range(p0, degree + 1)], axis=1)
+    cov = np.linalg.inv(A.T @ (A / s[:, None] ** 2))
+    c = cov @ (A.T @ (y / s ** 2))
+    chi2 = float((((y - A @ c) / s) ** 2).sum() / (len(y) - len(c)))
+    v = np.array([at ** k for k in range(p0, degree + 1)])
+    return Trend([(float(ci), float(np.sqrt(cov[i, i]))) for i, ci in enumerate(c)], fixed, chi2,
+                 (float((fixed or 0.0) + v @ c), float(np.sqrt(v @ cov @ v))))
+
+
+def _plot_eps_eff(plt, path, groups, style, done, x, lin, quad, eps):
+    """eps_eff in A against phi: the finished runs with their SEs, the fits, the paper's point."""
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for g, rs in groups.items():
+        rs = [r for r in rs if r in done]
+        if rs:
+            m, c, lab = style[g]
+            ax.errorbar([r["phi"] for r in rs], [r["eps_eff"] for r in rs], yerr=[r["eps_eff_se"] for r in rs],
+                        fmt=m, color=c, mfc=c if g != 225 else "white", capsize=3, label=lab)
+
+    def curve(t):
+        v = np.array([x ** k for k in range(0 if t.fixed is None else 1, len(t.coef) + (t.fixed is not None))])
+        return (t.fixed or 0.0) + np.array([c for c, _ in t.coef]) @ v
+
+    ax.plot(x, curve(lin), "k:", lw=0.9, label=f"straight line (chi^2/dof {lin.chi2_dof:.1f})")
+    if quad is not None:
+        ax.plot(x, curve(quad), "k-", lw=0.9, label=f"{eps:g} + b phi + c phi^2 (chi^2/dof {quad.chi2_dof:.1f})")
+    ax.plot([0.277], [0.485], "r*", ms=10, label="paper: 0.485 at phi 0.277")
+    ax.set(xlabel="phi (mean area fraction in A)", ylabel="eps_eff in A", title="effective strain rate in A")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _imposed_eps(sweep):
+    """The imposed strain rate of the sweep's runs ([flow] eps), if they share one, else None."""
+    eps = {float(d.get("flow", {}).get("eps", np.nan)) for _, d in getattr(sweep, "runs", None) or []}
+    return eps.pop() if len(eps) == 1 and np.isfinite(next(iter(eps))) else None
 
 
 def _verdict(z):
@@ -310,6 +354,13 @@ def write_report(sweep, results, command=None):
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
+    eps = _imposed_eps(sweep)
+    quad = eps_eff_trend(done, degree=2, fixed=eps) if eps is not None else None
+    free_q = eps_eff_trend(done, degree=2)
+    lin = eps_eff_trend(done)
+    png_eps = os.path.splitext(report)[0] + "_eps_eff.png" if lin is not None else None
+    if png_eps:
+        _plot_eps_eff(plt, png_eps, groups, style, done, x, lin, quad, eps)
 
     cmd = command or f".venv/bin/fdm sweep <sweep.toml> --report-only (sweep {sweep.name})"
     partial = [r for r in results if r not in done]
@@ -409,14 +460,30 @@ def write_report(sweep, results, command=None):
         L.append("Not yet decidable: it needs at least two finished 150-disk points and one finished 225-disk point "
                  f"(now {len(p150)} and {len(p225)}).")
     L += ["", "## eps_eff against phi", ""]
-    lin = eps_eff_trend(done)
     if lin is None:
-        L.append("Needs at least two finished runs.")
+        L.append("Needs at least three finished runs.")
     else:
-        (b, sb), (a, sa), at = lin
-        L.append(f"Weighted straight line through the finished runs: eps_eff = ({a:.4f} +- {sa:.4f}) + ({b:+.4f} "
-                 f"+- {sb:.4f}) phi; at the paper's phi = 0.277 it gives {at[0]:.4f} +- {at[1]:.4f} (the paper: 0.485). "
-                 "The strain rate in A falls below the imposed eps = 0.5 as the disks take up more of A.")
+        if quad is not None:
+            (b, sb), (c, sc) = quad.coef
+            L.append(f"Weighted (1/SE^2) fit through the finished runs, held at the imposed eps = {eps:g} at phi = 0 "
+                     f"(no disk in A): eps_eff = {eps:g} + ({b:+.4f} +- {sb:.4f}) phi + ({c:+.4f} +- {sc:.4f}) phi^2 "
+                     f"(chi^2/dof {quad.chi2_dof:.2f}); at the paper's phi = 0.277 it gives {quad.at[0]:.4f} +- "
+                     f"{quad.at[1]:.4f} (the paper: 0.485).")
+        if free_q is not None:
+            (a0, sa0) = free_q.coef[0]
+            lead = "Checks: the" if quad is not None else "Weighted (1/SE^2) fits through the finished runs: the"
+            L.append(f"{lead} quadratic with its intercept free gives eps_eff(0) = {a0:.4f} +- {sa0:.4f} "
+                     f"(chi^2/dof {free_q.chi2_dof:.2f}; value at 0.277: {free_q.at[0]:.4f} +- {free_q.at[1]:.4f}).")
+        (a, sa), (b, sb) = lin.coef
+        L.append(f"{'The' if free_q is None else 'A'} straight line eps_eff = ({a:.4f} +- {sa:.4f}) + ({b:+.4f} +- "
+                 f"{sb:.4f}) phi has chi^2/dof {lin.chi2_dof:.2f} (at 0.277: {lin.at[0]:.4f} +- {lin.at[1]:.4f})"
+                 + ("; the points bend below it." if lin.chi2_dof > 2 else "."))
+        near = min(done, key=lambda r: abs(r["phi"] - 0.277))
+        L.append(f"The run nearest the paper's phi, {near['run']} (phi {near['phi']:.4f}): eps_eff = "
+                 f"{near['eps_eff']:.4f} +- {near['eps_eff_se']:.4f}. "
+                 "The strain rate in A falls below the imposed eps as the disks take up more of A.")
+    if png_eps:
+        L += ["", f"![eps_eff vs phi]({os.path.basename(png_eps)})"]
     L += ["", f"![eta_r vs phi]({os.path.basename(png)})", "",
           "The paper finds the rise 'exponential' and the 225-disk results matching the 150-disk ones; it "
           "reports eps_eff = 0.485 at phi = 0.277. Box walls raise a single particle's stresslet (about 3% for "
