@@ -65,6 +65,7 @@ def one(n, R, nc, step=None):
     """Reference P3 and fdm at h of sweep run (n, R, nc) at its last checkpoint (step None) or at
     an earlier step of its positions log; JSON-ready."""
     import fdm
+    from fdm.errors import SceneError
     from fdm.production.checkpoint import load, load_positions
     from fdm.production.region import region_stress
 
@@ -78,7 +79,8 @@ def one(n, R, nc, step=None):
         log_ = load_positions(folder)
         i = np.flatnonzero(log_["steps"] == step)
         if not len(i):
-            raise ValueError(f"{folder}: step {step} is not in the positions log")
+            raise SceneError(f"{folder}: step {step} is not in the positions log (logged: "
+                             f"{int(log_['steps'][0])}..{int(log_['steps'][-1])})")
         c0, at = np.asarray(log_["centres"][i[0]], float), int(step)
     c, moved = separate(c0, radius=R, min_gap=0.1 * H)
     out = {"name": name_of(n, R, nc), "n": n, "radius": R, "nc": nc, "step": at, "moved": moved,

@@ -482,6 +482,12 @@ def write_report(sweep, results, command=None):
         L.append(f"The run nearest the paper's phi, {near['run']} (phi {near['phi']:.4f}): eps_eff = "
                  f"{near['eps_eff']:.4f} +- {near['eps_eff_se']:.4f}. "
                  "The strain rate in A falls below the imposed eps as the disks take up more of A.")
+        own = sorted((m_ for m_ in measured.values() if m_.get("eps_eff_A") is not None), key=lambda m_: m_["phi"])
+        if own:
+            L.append("These are fdm values; its own fixed-grid error of eps_eff, where measured at the run's radius "
+                     "(`reports/radius_accuracy.md`), is " + ", ".join(
+                         f"{100 * m_['eps_eff_A']:+.2f}% (phi {m_['phi']:.2f})" for m_ in own)
+                     + ": fdm - reference, so the reference curve lies that much lower at the dense end.")
     if png_eps:
         L += ["", f"![eps_eff vs phi]({os.path.basename(png_eps)})"]
     L += ["", f"![eta_r vs phi]({os.path.basename(png)})", "",
