@@ -310,22 +310,30 @@ def test_production_accuracy_report_from_the_stored_configurations(tmp_path):
 
 def test_radius_accuracy_report_from_the_stored_configurations(tmp_path):
     """The fixed-grid error at the other Fig. 23 radii (cases.radius_accuracy), from the committed
-    results (no solve): one eta_r-in-A error recomputed here from the raw stored numbers, the
-    rows of the JSON the viscosity-curve report reads."""
+    results (no solve): one eta_r-in-A error and its run's snapshot mean and spread recomputed here
+    from the raw stored numbers, the rows of the JSON the viscosity-curve report reads."""
     import json
     import shutil
 
-    from cases.radius_accuracy import RUNS, stored, write
+    from cases.radius_accuracy import RUNS, SNAPSHOTS, stored, write
 
     cfgs = stored()
-    assert 1 <= len(cfgs) <= len(RUNS)
+    assert 1 <= len(cfgs) <= len(RUNS) * SNAPSHOTS
     shutil.copy(os.path.join("reports", "production_accuracy.json"), tmp_path)
     write(cfgs, str(tmp_path))
     text = (tmp_path / "radius_accuracy.md").read_text()
     d = cfgs[0]
     e = d["fdm_h_off"]["region"]["eta_r"] / d["ref_P3"]["region"]["eta_r"] - 1.0
-    row = next(line for line in text.splitlines() if line.startswith(f"| {d['name']} |"))
-    assert f"{100 * e:+.2f}%" in row.split("|")[11]
+    row = next(line for line in text.splitlines() if line.startswith(f"| {d['name']} | {d['step']} |"))
+    assert f"{100 * e:+.2f}%" in row.split("|")[7]
+    same = [c["fdm_h_off"]["region"]["eta_r"] / c["ref_P3"]["region"]["eta_r"] - 1.0
+            for c in cfgs if c["name"] == d["name"]]
+    run_row = next(line for line in text.splitlines() if line.startswith(f"| {d['name']} | {d['n']} |"))
+    cell = f"{100 * sum(same) / len(same):+.2f}%"
+    if len(same) > 1:
+        m = sum(same) / len(same)
+        cell += f" +- {100 * (sum((x - m) ** 2 for x in same) / (len(same) - 1)) ** 0.5:.2f}%"
+    assert run_row.split("|")[8].strip() == cell
     with open(os.path.join("reports", "production_accuracy.json")) as f:
         b = json.load(f)["eta_r_by_phi"][-1]                  # the R = 0.03 bands beside
     assert f"phi {b['phi_min']:.2f}-{b['phi_max']:.2f}: {100 * b['mean']:+.2f}%" in text
