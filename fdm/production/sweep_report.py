@@ -82,11 +82,17 @@ def systematic_at(sysm, phi, quantity="eta_r"):
     return tuple(np.interp(phi, x, [b[k] for b in bands]) for k in keys)
 
 
+def _scale(eta_r, sysm):
+    """What a relative systematic error of `systematic()` multiplies: eta_r itself (of_what
+    'eta_r') or the particle contribution eta_r - 1 ('particle')."""
+    eta_r = np.asarray(eta_r)
+    return eta_r if sysm[2] == "eta_r" else eta_r - 1.0
+
+
 def systematic_bar(eta_r, sysm, phi=None):
     """Absolute systematic error of `eta_r` from `systematic()` (at area fraction `phi`, see
     `systematic_at`)."""
-    m = systematic_at(sysm, phi)[0]
-    return np.abs(m) * (np.asarray(eta_r) if sysm[2] == "eta_r" else np.asarray(eta_r) - 1.0)
+    return np.abs(systematic_at(sysm, phi)[0]) * _scale(eta_r, sysm)
 
 
 def _systematic_text(sysm):
@@ -118,7 +124,7 @@ def _systematic_cell(r, sysm, quantity="eta_r", measured=None):
     if quantity == "dev":
         scale = r.get("sdiff", float("nan"))
     else:
-        scale = r["eta_r"] if sysm[2] == "eta_r" else r["eta_r"] - 1.0
+        scale = float(_scale(r["eta_r"], sysm))
     if not np.isfinite(float(m) * scale):
         return ""
     return f"{float(m) * scale:+.4f} +- {float(sd) * scale:.4f}" + (f" ({tag})" if tag else "")
@@ -232,6 +238,18 @@ class Trend(NamedTuple):
     chi2_dof: float
     at: tuple
 
+    def powers(self, phi):
+        """The fitted powers of `phi` (rows: phi^0 or phi^1 up to the degree)."""
+        return _powers(phi, 0 if self.fixed is None else 1, len(self.coef) - (self.fixed is None))
+
+    def curve(self, phi):
+        """The fitted eps_eff at `phi`."""
+        return (self.fixed or 0.0) + np.array([c for c, _ in self.coef]) @ self.powers(phi)
+
+
+def _powers(phi, first, degree):
+    return np.array([np.asarray(phi, float) ** k for k in range(first, degree + 1)])
+
 
 def eps_eff_trend(runs, at=0.277, degree=1, fixed=None):
     """Weighted (1/SE^2) polynomial of `degree` in phi through the eps_eff of `runs`, its value at
@@ -244,11 +262,11 @@ def eps_eff_trend(runs, at=0.277, degree=1, fixed=None):
     x = np.array([r["phi"] for r in use])
     y = np.array([r["eps_eff"] for r in use]) - (fixed or 0.0)
     s = np.array([r["eps_eff_se"] for r in use])
-    A = np.stack([x ** k for k in range(p0, degree + 1)], axis=1)
+    A = _powers(x, p0, degree).T
     cov = np.linalg.inv(A.T @ (A / s[:, None] ** 2))
     c = cov @ (A.T @ (y / s ** 2))
     chi2 = float((((y - A @ c) / s) ** 2).sum() / (len(y) - len(c)))
-    v = np.array([at ** k for k in range(p0, degree + 1)])
+    v = _powers(at, p0, degree)
     return Trend([(float(ci), float(np.sqrt(cov[i, i]))) for i, ci in enumerate(c)], fixed, chi2,
                  (float((fixed or 0.0) + v @ c), float(np.sqrt(v @ cov @ v))))
 
@@ -262,14 +280,9 @@ def _plot_eps_eff(plt, path, groups, style, done, x, lin, quad, eps):
             m, c, lab = style[g]
             ax.errorbar([r["phi"] for r in rs], [r["eps_eff"] for r in rs], yerr=[r["eps_eff_se"] for r in rs],
                         fmt=m, color=c, mfc=c if g != 225 else "white", capsize=3, label=lab)
-
-    def curve(t):
-        v = np.array([x ** k for k in range(0 if t.fixed is None else 1, len(t.coef) + (t.fixed is not None))])
-        return (t.fixed or 0.0) + np.array([c for c, _ in t.coef]) @ v
-
-    ax.plot(x, curve(lin), "k:", lw=0.9, label=f"straight line (chi^2/dof {lin.chi2_dof:.1f})")
+    ax.plot(x, lin.curve(x), "k:", lw=0.9, label=f"straight line (chi^2/dof {lin.chi2_dof:.1f})")
     if quad is not None:
-        ax.plot(x, curve(quad), "k-", lw=0.9, label=f"{eps:g} + b phi + c phi^2 (chi^2/dof {quad.chi2_dof:.1f})")
+        ax.plot(x, quad.curve(x), "k-", lw=0.9, label=f"{eps:g} + b phi + c phi^2 (chi^2/dof {quad.chi2_dof:.1f})")
     ax.plot([0.277], [0.485], "r*", ms=10, label="paper: 0.485 at phi 0.277")
     ax.set(xlabel="phi (mean area fraction in A)", ylabel="eps_eff in A", title="effective strain rate in A")
     ax.legend(fontsize=7)
@@ -331,7 +344,7 @@ def write_report(sweep, results, command=None):
             ax.plot(phi[~fin], eta[~fin], m, color=c, mfc="none", alpha=0.45, label=f"{lab}, PARTIAL")
         if sysm is not None:
             m_ = np.array([run_systematic(r, sysm, measured)[0] for r in rs])
-            ax.errorbar(phi, eta, yerr=np.abs(m_) * (eta if sysm[2] == "eta_r" else eta - 1.0), fmt="none",
+            ax.errorbar(phi, eta, yerr=np.abs(m_) * _scale(eta, sysm), fmt="none",
                         ecolor="gray", capsize=6, lw=0.6)
             if sysm[2] == "eta_r":
                 ax.plot(phi, eta / (1.0 + m_), "x", color="gray", ms=4,
@@ -438,12 +451,13 @@ def write_report(sweep, results, command=None):
                 cell = (f"{e:.4f} | {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({_verdict(dl / sl)}"
                         + (f"; chord bound {100 * fb.value * width ** 2 / 4:.2f}%" if fb else "") + ")")
             cor = ""
-            loc_c = None if sysm is None else versus_local(corrected(r, sysm, measured), c150)
+            rc = None if sysm is None else corrected(r, sysm, measured)
+            loc_c = None if rc is None else versus_local(rc, c150)
             if loc_c is not None:
                 e, dl, sl, _ = loc_c
                 cor = f"{e:.4f}: {dl:+.4f} / {sl:.4f} = {dl / sl:+.1f} ({_verdict(dl / sl)})"
             elif fc:                        # outside the 150 range: against the KD fit of the corrected 150 points
-                dc, sc = versus_fit(corrected(r, sysm, measured), fc)
+                dc, sc = versus_fit(rc, fc)
                 cor = f"KD fit {kd(r['phi'], fc.value):.4f}: {dc:+.4f} / {sc:.4f} = {dc / sc:+.1f} ({_verdict(dc / sc)})"
             L.append(f"| {r['run']} | {r['phi']:.4f} | {r['eta_r']:.4f} +- {r['eta_r_se']:.4f} | "
                      f"{kd(r['phi'], f150.value):.4f} | {d:+.4f} / {se:.4f} = {d / se:+.1f} "
