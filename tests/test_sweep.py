@@ -52,6 +52,11 @@ def test_sweep_runs_skips_finished_and_resumes_interrupted(tmp_path):
     assert [r["ran_steps"] for r in res2] == [0, 0]
     assert os.path.getmtime(tmp_path / "runs" / names[0] / "series.csv") == mt
     assert [r["eta_r"] for r in res2] == [r["eta_r"] for r in res]
+    # issue 24: the report ends with the peak RSS of writing it, once (rewritten, not appended to)
+    md = (tmp_path / "tiny.md").read_text()
+    assert md.count("Peak RSS while writing") == 1
+    peak = float(md.rsplit("Peak RSS while writing", 1)[1].split(":")[1].split("MB")[0])
+    assert 50 < peak < 4000          # python + numpy + matplotlib, far below a run's solve peak
 
 
 def test_bad_sweep_files(tmp_path):

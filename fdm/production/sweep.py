@@ -368,8 +368,21 @@ def write_results(sweep, results):
         if write_report is None:
             log.warning("sweep %s: no sweep renderer installed (entry point %s): no report", sweep.name, SWEEP_REPORT)
         else:
-            write_report(sweep, results, command=getattr(sweep, "command", None))
+            from .run import rss_mb
+
+            rss_mb()                        # reset the peak: what follows is the report's own
+            report = write_report(sweep, results, command=getattr(sweep, "command", None))
+            _note_report_memory(report, rss_mb(reset=False))
     return path
+
+
+def _note_report_memory(report, peak_mb):
+    """Append the peak RSS of writing the report (the end of a sweep's runs, issue 24: each run's
+    own peaks are in its series and memory.json; the report is written by the sweep process)."""
+    if report and np.isfinite(peak_mb):
+        with open(report, "a") as f:
+            f.write(f"\nPeak RSS while writing results.csv, this report and its plots: {peak_mb:.0f} MB "
+                    "(the sweep process; the runs' own peaks are in the memory table above).\n")
 
 
 def cmd_sweep(args):
