@@ -373,3 +373,35 @@ def test_compare_report_footnote_and_closest_approach(tmp_path, monkeypatch):
     assert "over 1 point(s) finished by both" in text and "2.5 combined SEs raw, 1.0 corrected" in text
     assert "1 raw point(s) beyond 2 SE" in text
     assert "not testable yet" in V._footnote(rows[1:])
+
+
+def test_status_reads_the_run_folders(tmp_path, capsys):
+    """`fdm sweep FILE --status`: steps, state (resumable / running / stopped / not started), the
+    recent pace and the compute left, from the run folders alone."""
+    import json
+    import socket
+
+    from fdm.production.run_folder import _start_ticks
+    from fdm.production.sweep_status import lines, status
+
+    sw = _sweep(tmp_path, 3)
+    (n0, c0), (n1, c1) = sw.runs
+    run_case(case_from_dict(copy.deepcopy(c0)), steps=2, progress=False)
+    rows = {r["run"]: r for r in status(sw)}
+    assert (rows[n0]["done"], rows[n0]["left"], rows[n0]["state"], rows[n0]["estimated"]) == (2, 1, "resumable", False)
+    pace = float(np.median(read_series(tmp_path / "runs" / n0 / "series.csv")["t_step"]))
+    assert rows[n0]["pace"] == pace
+    # not started: the pace of the started run (the only one), marked estimated
+    assert (rows[n1]["done"], rows[n1]["state"], rows[n1]["estimated"], rows[n1]["pace"]) == (0, "not started", True, pace)
+    # a live lock of this process: running; a stop record: finished
+    lock = {"pid": os.getpid(), "host": socket.gethostname(), "pid_start": _start_ticks(os.getpid()), "started": "now"}
+    (tmp_path / "runs" / n0 / "run.lock").write_text(json.dumps(lock))
+    (tmp_path / "runs" / n1).mkdir()
+    (tmp_path / "runs" / n1 / "stopped.json").write_text(json.dumps({"step": 2}))
+    rows = {r["run"]: r for r in status(sw)}
+    assert rows[n0]["state"].startswith(f"running (pid {os.getpid()}")
+    assert rows[n1]["state"] == "finished (stopped at 2 by the SE rule)" and rows[n1]["left"] == 0
+    out = lines(sw, workers=2)
+    assert out[0].startswith("sweep tiny: 1/2 runs finished") and out[-1].startswith("left: at most")
+    hours = float(out[-1].split("at most ")[1].split(" worker-hours")[0])
+    assert hours == round(pace / 3600, 1)

@@ -67,6 +67,24 @@ def _reused(rec):
     return isinstance(then, int) and now is not None and now != then
 
 
+def holder(folder):
+    """Who runs `folder` now: "running (pid P, since T)" for a live lock on this host, "locked on
+    host H" for another host's lock (it cannot be checked from here), None when no live run holds it."""
+    path = os.path.join(folder, LOCK)
+    try:
+        with open(path) as f:
+            rec = json.loads(f.read())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(rec, dict) or not isinstance(rec.get("pid"), int):
+        return None
+    if rec.get("host") != socket.gethostname():
+        return f"locked on host {rec.get('host')!r}"
+    if _alive(rec["pid"]) and not _reused(rec):
+        return f"running (pid {rec['pid']}, since {rec.get('started')})"
+    return None
+
+
 class RunLock:
     """``with RunLock(folder):`` holds ``folder/run.lock`` for the duration of a run.
 

@@ -393,6 +393,11 @@ def cmd_sweep(args):
     if args.steps:
         sw.n_steps = int(args.steps)
     all_runs = list(sw.runs)
+    if args.status:
+        from .sweep_status import lines
+
+        print("\n".join(lines(sw, workers=args.workers)))
+        return
     if args.report_only:
         sw.command = f".venv/bin/fdm sweep {args.sweep} --report-only"
         out = merge_results(all_runs, [])
@@ -433,5 +438,7 @@ def add_commands(sub):
     p.add_argument("--only", default=None, help="comma-separated run names to run (default: all)")
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: summarise the run folders on disk into results.csv and the report")
+    p.add_argument("--status", action="store_true",
+                   help="run nothing: print each run's steps, state, pace and the compute left")
     p.add_argument("-q", "--quiet", action="store_true")
     p.set_defaults(fn=cmd_sweep)
