@@ -391,6 +391,36 @@ def _memory_section(results):
     return L
 
 
+def _plot_memory(plt, path, sweep, results):
+    """rss_mb against step for every run with the column (the peak per step, a 10-step running
+    maximum), each with its issue-24 ceiling (1.1 x the peak around step 50). False if none has it."""
+    from fdm.production.memory import MAX_GROWTH
+    from fdm.production.run import read_series
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    drawn = False
+    for i, r in enumerate(x for x in results if np.isfinite(x.get("rss_ref_mb", float("nan")))):
+        csv = os.path.join(getattr(sweep, "output", ""), r["run"], "series.csv")
+        if not os.path.exists(csv):
+            continue
+        s = read_series(csv)
+        rss = np.asarray(s["rss_mb"], float)
+        k = np.isfinite(rss)
+        padded = np.concatenate([np.full(9, rss[k][0]), rss[k]])
+        win = np.lib.stride_tricks.sliding_window_view(padded, 10).max(axis=1)
+        ax.plot(np.asarray(s["step"])[k], win, color=f"C{i}", lw=1, label=r["run"])
+        ax.axhline((1 + MAX_GROWTH) * r["rss_ref_mb"], color=f"C{i}", ls=":", lw=0.8)
+        drawn = True
+    if drawn:
+        ax.set(xlabel="step", ylabel="peak RSS per step [MB] (10-step max)",
+               title=f"memory along the runs (dotted: {1 + MAX_GROWTH:g} x the peak around step 50)")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return drawn
+
+
 _STYLE = {150: ("o", "C0", "150 disks"), 225: ("s", "C1", "225 disks"), "dilute": ("^", "C2", "dilute (20-60 disks)")}
 _KD, _EXPO = "Krieger-Dougherty (1 - phi/phi_m)^(-2 phi_m)", "exponential exp(2 phi + b phi^2)"
 
@@ -639,6 +669,10 @@ def write_report(sweep, results, command=None):
     L = _intro_lines(a, command) + _table_lines(a) + _fit_lines(a) + _versus_lines(a) + _eps_lines(a)
     if png_eps:
         L += ["", f"![eps_eff vs phi]({os.path.basename(png_eps)})"]
+    png_mem = os.path.splitext(report)[0] + "_memory.png"
+    if _plot_memory(plt, png_mem, sweep, a.results):
+        L += ["", f"![peak RSS per step along each run]({os.path.basename(png_mem)})", "",
+              "(A sudden drop is a restart: a resumed run starts in a fresh process.)"]
     L += ["", f"![eta_r vs phi]({os.path.basename(png)})", "",
           "The paper finds the rise 'exponential' and the 225-disk results matching the 150-disk ones; it "
           f"reports eps_eff = {paper.EPS_EFF:g} at phi = {paper.PHI:g}. Box walls raise a single particle's stresslet (about 3% for "

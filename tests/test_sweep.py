@@ -405,3 +405,24 @@ def test_status_reads_the_run_folders(tmp_path, capsys):
     assert out[0].startswith("sweep tiny: 1/2 runs finished") and out[-1].startswith("left: at most")
     hours = float(out[-1].split("at most ")[1].split(" worker-hours")[0])
     assert hours == round(pace / 3600, 1)
+
+
+def test_memory_plot_draws_runs_with_an_rss_column(tmp_path):
+    """The sweep report's memory figure: drawn from each run folder's rss_mb, skipped without it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from types import SimpleNamespace
+
+    from reporting.sweep_report import _plot_memory
+
+    (tmp_path / "a").mkdir()
+    steps = np.arange(200)
+    rows = "\n".join(f"{s},{1000 + 0.1 * s}" for s in steps)
+    (tmp_path / "a" / "series.csv").write_text("step,rss_mb\n" + rows + "\n")
+    sw = SimpleNamespace(output=str(tmp_path))
+    png = tmp_path / "m.png"
+    assert _plot_memory(plt, str(png), sw, [{"run": "a", "rss_ref_mb": 1006.0}]) and png.stat().st_size > 1000
+    assert not _plot_memory(plt, str(tmp_path / "n.png"), sw, [{"run": "a", "rss_ref_mb": float("nan")}])
+    assert not (tmp_path / "n.png").exists()
