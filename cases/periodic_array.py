@@ -50,6 +50,8 @@ QUICK_STUDY = ((0.2,), (2, 3, 4), ((2, 2), (3, 2)))
 #: random configuration: N disks at area fraction PHI_RANDOM, surface gaps >= MIN_GAP R (seeded)
 N_RANDOM, PHI_RANDOM, SEED, MIN_GAP = 30, 0.2, 0, 0.25
 RANDOM_GRIDS, QUICK_RANDOM = (50, 100, 200), (50,)
+#: boundary integral: points doubled from 128 up to 2048 until two counts agree to BIE_TOL
+BIE_POINTS, BIE_TOL = (128, 2048), 1e-8
 #: largest phi at which the dilute expansion is shown (it has a pole near phi = 0.37)
 HASIMOTO_MAX = 0.3
 
@@ -99,6 +101,17 @@ def ref_drag(phi, order=REF_ORDER, scale=1.0):
     hs, hf = bp.resolve_sizes(scene)
     res = bp.solve(scene, order=order, h_surface=hs / scale, h_far=hf / scale)
     return float(res.force[0, 0]), float(res.timings["total"]), int(res.info["ndof"])
+
+
+def bie_drag(phi):
+    """The boundary-integral drag (`bfm_reference.periodic_bie`, a method independent of the
+    finite-element reference), doubled from 128 points until two agree to BIE_TOL: drag, points,
+    the last change and wall seconds."""
+    from bfm_reference.periodic_bie import converged_drag
+
+    t0 = time.perf_counter()
+    drag, info = converged_drag(phi, n_points=BIE_POINTS, tol=BIE_TOL)
+    return {"drag": drag, "n_points": info["n_points"], "change": info["change"], "time": time.perf_counter() - t0}
 
 
 def by_resolution(phi, ref, targets=RESOLUTIONS):
@@ -177,7 +190,7 @@ def run(quick=False):
     for phi in phis:
         ref, t_ref, ndof = ref_drag(phi)
         row = {"phi": phi, "published": SANGANI_ACRIVOS[phi], "hasimoto": float(hasimoto(phi)), "ref": ref,
-               "ref_time": t_ref, "ref_ndof": ndof, "fdm": {}}
+               "ref_time": t_ref, "ref_ndof": ndof, "fdm": {}, "bie": bie_drag(phi)}
         for g in grids:
             drag, G, t_fix, t_solve, nc = fdm_drag(phi, g)
             row["fdm"][g] = {"drag": drag, "G": G, "err": drag / ref - 1.0, "t_fixed": t_fix, "t_solve": t_solve,
@@ -228,6 +241,12 @@ def _plot(data, outdir):
         ax[1].semilogy(phi, [abs(r["fdm"][g]["err"]) for r in rows], m + "-", ms=5, label=f"fdm {g}x{g}")
     ax[1].semilogy(phi, [abs(r["published"] / r["ref"] - 1) for r in rows], "ks", mfc="none",
                    label="|published / reference - 1|")
+    bie = [(r["phi"], r["bie"]["drag"]) for r in rows if "bie" in r]
+    if bie:
+        ax[0].semilogy(*zip(*bie), "r+", ms=10, label="boundary integral")
+        ax[1].semilogy([p for p, _ in bie], [max(abs(d / r["ref"] - 1), 1e-16) for (p, d), r in
+                                             zip(bie, [r for r in rows if "bie" in r])], "r+-", ms=10,
+                       label="|boundary integral / reference - 1|")
     ax[0].set(xlabel=r"area fraction $\phi$", ylabel=r"$F / (\eta U)$", title="drag per cylinder")
     ax[1].set(xlabel=r"area fraction $\phi$", ylabel="|relative error| against the reference")
     return C.save(fig, f"{outdir}/periodic_array.png", axes=ax)
@@ -249,12 +268,14 @@ def _resolution_table(rows):
 def write(data, outdir, cmd, elapsed):
     png = _plot(data, outdir)
     rows, grids = data["rows"], data["grids"]
-    head = ["phi", "published", "reference", "ref - pub [%]", "ref - pub [roundings]", "Hasimoto"] + [f"fdm {g}" for g in grids] + \
-           [f"err {g}" for g in grids] + ["order"]
-    table = [(f"{r['phi']:.2f}", PRINTED[r["phi"]], f"{r['ref']:.7g}", f"{100 * (r['ref'] / r['published'] - 1):+.3f}",
+    head = ["phi", "published", "reference", "boundary integral", "BIE / ref - 1", "ref - pub [%]", "ref - pub [roundings]",
+            "Hasimoto"] + [f"fdm {g}" for g in grids] + [f"err {g}" for g in grids] + ["order"]
+    bie = lambda r: (f"{r['bie']['drag']:.10g}", C.sci(r["bie"]["drag"] / r["ref"] - 1)) if "bie" in r else ("-", "-")
+    table = [(f"{r['phi']:.2f}", PRINTED[r["phi"]], f"{r['ref']:.10g}", *bie(r), f"{100 * (r['ref'] / r['published'] - 1):+.3f}",
               f"{r['ref_minus_pub_units']:+.2f}", f"{r['hasimoto']:.5g}" if r["phi"] <= HASIMOTO_MAX else "-", *[f"{r['fdm'][g]['drag']:.6g}" for g in grids],
               *[C.pct(r["fdm"][g]["err"]) for g in grids], f"{r['order']:.2f}") for r in rows]
     times = [(f"{r['phi']:.2f}", r["ref_ndof"], f"{r['ref_time']:.2f}",
+              f"{r['bie']['n_points']} / {C.sci(r['bie']['change'])} / {r['bie']['time']:.2f}" if "bie" in r else "-",
               *[f"{r['fdm'][g]['nc']} / {r['fdm'][g]['t_fixed']:.2f} / {r['fdm'][g]['t_solve']:.2f}" for g in grids])
              for r in rows]
     study = [(f"{s['phi']:.2f}", f"P{s['order']}", f"1/{s['scale']}", s["ndof"], f"{s['drag']:.10g}",
@@ -272,7 +293,10 @@ def write(data, outdir, cmd, elapsed):
         "Basilisk test `src/test/cylinders.c` (the paper itself was not available; see "
         "`cases/periodic_array.py`). Hasimoto: 4 pi / (-ln(phi)/2 - 0.738 + phi - 0.887 phi^2), shown for "
         f"phi <= {HASIMOTO_MAX}. ref - pub [roundings]: the difference in units of half the last printed digit "
-        "(within +-1: the reference reproduces the printed value).",
+        "(within +-1: the reference reproduces the printed value). Boundary integral: a second reference that shares "
+        "nothing with the finite elements (`bfm_reference.periodic_bie`: the single layer of Hasimoto's periodic "
+        "Stokeslet, Ewald-summed, Kress quadrature; exponential in the points, doubled from 128 until two agree to "
+        f"{BIE_TOL:g}).",
         f"![drag](periodic_array.png)",
         f"Drag F/(eta U) and fdm errors against the reference (`{cmd}`); order = slope of log|err| "
         "against log h over the three grids:",
@@ -286,7 +310,7 @@ def write(data, outdir, cmd, elapsed):
         f"(mean {np.mean(ords):.2f}); see the notes below.",
         f"Wall seconds (`{cmd}`): reference (dofs, total incl. meshing) and fdm per grid as "
         "N_c / Solver build (fixed blocks) / solve:",
-        C.md_table(["phi", "ref dofs", "ref [s]"] + [f"fdm {g}" for g in grids], times),
+        C.md_table(["phi", "ref dofs", "ref [s]", "BIE points / last change / [s]"] + [f"fdm {g}" for g in grids], times),
         f"Reference convergence (`{cmd}`): drag by velocity order on the default mesh (scale 1) and on the "
         "default mesh refined by 1/2, 1/4 (h_surface and h_far together); difference to the highest order "
         "on the default mesh:",
@@ -328,9 +352,14 @@ NOTES = """Notes (what the numbers above say; regenerate with the command at the
 - The reference is converged far below the printed digits: P4 -> P5 changes the drag by < 1e-9 and
   the mesh refinements agree (study table). It reproduces the printed value within its rounding at
   phi = 0.05, 0.1, 0.2, 0.4, 0.5 and 0.7, and not at 0.3 (102.881 against 102.90, 4 roundings),
-  0.6 (1763.57 against 1.763e3, 1.1 roundings) and 0.75 (127532 against 1.263e5, +1%). The values
-  here are as quoted by a third party (Basilisk); a typo there, the truncation of the multipole
-  series of Sangani & Acrivos near close packing, or both could explain the three; not resolved.
+  0.6 (1763.57 against 1.763e3, 1.1 roundings) and 0.75 (127532 against 1.263e5, +1%).
+- The boundary integral, which shares no code and no discretisation with the finite elements,
+  agrees with the reference to 1e-8 or better at every phi (column 'BIE / ref - 1'), including the
+  three above, and its dilute limit reproduces Hasimoto's constant 0.738 and Sangani & Acrivos's
+  coefficients -0.887 and 2.039 to their printed digits (`tests/test_periodic_bie.py`). Two
+  independent methods thus give 102.8813 and 1763.573 where the quoted table prints 102.90 and
+  1.763e3: the quoted values (third-hand, from Basilisk) are off there, by a typo or by the
+  truncation of the original multipole series; the original table was not available here.
 - Hasimoto's expansion is within 0.01% of the reference at phi = 0.05, 0.3% at 0.1 and 5.5% at 0.2 (it has a pole near 0.37).
 - fdm is below the reference at every phi and grid (a rigid ring holds the fluid only at its
   points, so the disk is effectively smaller) and converges at about first order for phi = 0.2-0.5

@@ -23,11 +23,21 @@ def _drag(scene):
 
 @pytest.fixture(scope="module")
 def ref():
-    """Reference drags (P3, default mesh; P3 -> P4 changes them by < 1e-7 relative)."""
+    """Reference drags (P3, default mesh; P3 -> P4 changes them by < 1e-6 relative)."""
     return {phi: float(bp.solve(periodic_array(phi, grid=50), order=3).force[0, 0]) for phi in (0.05, 0.2, 0.5)}
 
 
 # ---------------------------------------------------------------------------- the reference
+@pytest.mark.parametrize("phi", [0.05, 0.2, 0.5])
+def test_reference_against_the_boundary_integral(ref, phi):
+    """Two independent methods (finite elements P3 on the default mesh; the boundary integral of
+    `bfm_reference.periodic_bie`, spectrally converged at 256 points): measured 1.3e-7, 7.5e-8 and
+    8.2e-7 apart (P4 halves the last to 1e-9, reports/periodic_array.md)."""
+    from bfm_reference.periodic_bie import drag
+
+    assert abs(drag(phi, 256)[0] / ref[phi] - 1) < 2e-6
+
+
 @pytest.mark.parametrize("phi", [0.2, 0.5])
 def test_reference_against_published(ref, phi):
     """The published 51.53 and 532.55 are printed to 2 decimals: the reference must lie within half
