@@ -47,6 +47,13 @@ def systematic_from_runs(path):
               "mean": r["eta_r_A"], "std": r["eta_r_A_std"] if r["eta_r_A_std"] is not None else float("nan"),
               "n": r["snapshots"], "dev_mean": r["dev_A"],
               "dev_std": r["dev_A_std"] if r.get("dev_A_std") is not None else float("nan")} for r in runs]
+    # a run of one snapshot has no spread of its own: it takes the largest of the runs that have
+    # one (conservative), so that one new snapshot does not leave the corrected curve without an SE
+    for key in ("std", "dev_std"):
+        known = [b[key] for b in bands if b["n"] > 1 and np.isfinite(b[key])]
+        for b in bands:
+            if not np.isfinite(b[key]) and known:
+                b[key], b[key + "_borrowed"] = max(known), True
     a = {"configurations": int(sum(r["snapshots"] for r in runs)), "of": f"{len(runs)} run" + ("s" if len(runs) > 1 else ""), "source": path,
          "eta_r_by_phi": bands}
     return float(e.mean()), (spread(e) if len(e) > 1 else float(bands[0]["std"])), "eta_r", a

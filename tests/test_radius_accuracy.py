@@ -110,3 +110,19 @@ def test_table_report_order_richardson_and_the_sweep_bands(tmp_path):
     pp = json.loads((tmp_path / "radius_accuracy_table.json").read_text())["per_particle"]
     near = pp["by_neighbours"][1]                                            # one neighbour closer than 0.5 h
     assert near["n"] == 4 and near["du_max"] == pytest.approx(0.01)          # the 0.01 error of disk 0, step 250
+
+
+def test_a_one_snapshot_run_borrows_the_largest_measured_spread(tmp_path):
+    """A run with one snapshot has no spread of its own: its band takes the largest spread of the
+    runs that have one (marked borrowed), so the sweep's interpolated SE stays finite."""
+    from cases import radius_accuracy_table_report as TR
+    from reporting import sweep_report as SR
+
+    a = [_tcfg("a", 250, 3.0, 2.88, 0.41), _tcfg("a", 400, 3.0, 2.94, 0.42)]       # -4% and -2%
+    b = [_tcfg("b", 400, 2.0, 1.98, 0.20)]                                            # one snapshot
+    TR.write(a + b, outdir=str(tmp_path))
+    sysm = SR.systematic_from_runs(str(tmp_path / "radius_accuracy_table.json"))
+    band_b, band_a = sysm[3]["eta_r_by_phi"]
+    assert band_b["n"] == 1 and band_b.get("std_borrowed") and band_b["std"] == pytest.approx(band_a["std"])
+    assert band_a["std"] == pytest.approx(np.std([-0.04, -0.02], ddof=1)) and not band_a.get("std_borrowed")
+    assert np.isfinite(SR.systematic_at(sysm, 0.3)[1])
