@@ -383,6 +383,11 @@ def _groups(results):
     return out
 
 
+def _mb(v):
+    """MB as an integer, '-' where the run has not written it yet (memory.json comes at a chunk's end)."""
+    return f"{v:.0f}" if np.isfinite(v) else "-"
+
+
 def _memory_section(results):
     """Issue 24: each run's peak RSS per step around step 50 and in its last 10% of steps, and at
     the end of its last chunk (empty for runs made before the rss_mb column)."""
@@ -394,7 +399,7 @@ def _memory_section(results):
          "|---|---|---|---|---|---|"]
     for r in have:
         L.append(f"| {r['run']} | {r['steps']} | {r['rss_ref_mb']:.0f} | {r['rss_last_mb']:.0f} | "
-                 f"{100 * r['rss_growth']:+.1f}% | {r.get('rss_end_mb', float('nan')):.0f} |")
+                 f"{100 * r['rss_growth']:+.1f}% | {_mb(r.get('rss_end_mb', float('nan')))} |")
     return L
 
 
