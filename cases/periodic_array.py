@@ -265,9 +265,9 @@ def _resolution_table(rows):
     return ks, table
 
 
-def write(data, outdir, cmd, elapsed):
-    png = _plot(data, outdir)
-    rows, grids = data["rows"], data["grids"]
+def _drag_tables(rows, grids):
+    """Header and rows of the drag table (published, both references, fdm per grid) and of the
+    wall-time table."""
     head = ["phi", "published", "reference", "boundary integral", "BIE / ref - 1", "ref - pub [%]", "ref - pub [roundings]",
             "Hasimoto"] + [f"fdm {g}" for g in grids] + [f"err {g}" for g in grids] + ["order"]
     bie = lambda r: (f"{r['bie']['drag']:.10g}", C.sci(r["bie"]["drag"] / r["ref"] - 1)) if "bie" in r else ("-", "-")
@@ -278,6 +278,13 @@ def write(data, outdir, cmd, elapsed):
               f"{r['bie']['n_points']} / {C.sci(r['bie']['change'])} / {r['bie']['time']:.2f}" if "bie" in r else "-",
               *[f"{r['fdm'][g]['nc']} / {r['fdm'][g]['t_fixed']:.2f} / {r['fdm'][g]['t_solve']:.2f}" for g in grids])
              for r in rows]
+    return head, table, times
+
+
+def write(data, outdir, cmd, elapsed):
+    png = _plot(data, outdir)
+    rows, grids = data["rows"], data["grids"]
+    head, table, times = _drag_tables(rows, grids)
     study = [(f"{s['phi']:.2f}", f"P{s['order']}", f"1/{s['scale']}", s["ndof"], f"{s['drag']:.10g}",
               C.sci(s["diff"]), f"{s['time']:.2f}") for s in data["study"]]
     mesh_orders = ", ".join(f"{o:.2f} at phi = {p}" for p, o in data["ref_mesh_order"].items())

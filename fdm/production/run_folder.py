@@ -27,6 +27,8 @@ log = logging.getLogger(__name__)
 
 LOCK = "run.lock"
 CASE_COPY = "case.toml"
+#: the early-stop record of a sweep run (`fdm.production.sweep`)
+STOP_FILE = "stopped.json"
 RUN_FILES = ("series.csv", "checkpoint.npz", "positions.npz")
 UNREADABLE_GRACE_S = 60.0   # a lock file still empty/unparsable after this long is stale
 
@@ -65,6 +67,32 @@ def _reused(rec):
     """True if the lock's pid is alive but is not the process that wrote it (start times differ)."""
     then, now = rec.get("pid_start"), _start_ticks(rec["pid"])
     return isinstance(then, int) and now is not None and now != then
+
+
+def output_of(case_dict):
+    """The run folder of a run's case dict (``[run] output``, default ``out/<name>``)."""
+    out = case_dict["run"].get("output")
+    return out if out is not None else os.path.join("out", case_dict["run"]["name"])
+
+
+def steps_done(case_dict):
+    """Steps a run has completed according to its checkpoint (0 if none)."""
+    from . import checkpoint
+
+    ck = os.path.join(output_of(case_dict), "checkpoint.npz")
+    if not os.path.exists(ck):
+        return 0
+    state, _ = checkpoint.load(ck)
+    return int(state.step)
+
+
+def stopped(case_dict):
+    """The early-stop record of a run (dict) or None."""
+    p = os.path.join(output_of(case_dict), STOP_FILE)
+    if not os.path.exists(p):
+        return None
+    with open(p) as f:
+        return json.load(f)
 
 
 def holder(folder):

@@ -43,6 +43,8 @@ import numpy as np
 
 from ..errors import SceneError
 from ..validate import check_table, check_tables, show
+# the run-folder state a sweep reads (re-exported: fdm.production.sweep.steps_done, ...)
+from .run_folder import STOP_FILE, output_of as _output, steps_done, stopped  # noqa: F401
 
 log = logging.getLogger(__name__)
 
@@ -50,7 +52,6 @@ OVERRIDES = {"n_particles": "int>0", "radius": "float>0", "seed": "int>=0", "run
              "nc": "int>0", "case": "str"}
 SWEEP_KEYS = {"name": "str", "base": "str", "output": "str", "report": "str", "n_steps": "int>0", "workers": "int>0",
               "min_steps": "int>0", "stop_se": "float>0", "chunk": "int>0", "note": "str"}
-STOP_FILE = "stopped.json"
 #: the series a run is summarised by (one common MSER window over them: `summarize_run`)
 SUMMARY_KEYS = ("phi", "eta_r", "eps_eff", "sxx", "syy", "sdiff", "d_h", "d_v")
 #: seconds to wait for an existing dask scheduler (`--scheduler`) before giving up
@@ -170,35 +171,6 @@ def read_sweep(path):
 
     d = load_toml(path, "sweep")
     return sweep_from_dict(d, path)
-
-
-def steps_done(case_dict):
-    """Steps a run has completed according to its checkpoint (0 if none)."""
-    from . import checkpoint
-
-    ck = os.path.join(_output(case_dict), "checkpoint.npz")
-    if not os.path.exists(ck):
-        return 0
-    state, _ = checkpoint.load(ck)
-    return int(state.step)
-
-
-def _output(case_dict):
-    from .run import RUN_KEYS
-
-    out = case_dict["run"].get("output", RUN_KEYS["output"])
-    return out if out is not None else os.path.join("out", case_dict["run"]["name"])
-
-
-def stopped(case_dict):
-    """The early-stop record of a run (dict) or None."""
-    import json
-
-    p = os.path.join(_output(case_dict), STOP_FILE)
-    if not os.path.exists(p):
-        return None
-    with open(p) as f:
-        return json.load(f)
 
 
 def finished(case_dict, n_steps):

@@ -19,11 +19,10 @@ PACE_STEPS = 50
 
 def _row(name, case_dict, sweep):
     from .run import read_series
-    from .run_folder import holder
+    from .run_folder import holder, output_of, steps_done, stopped
     from .statistics import summarize
-    from .sweep import _output, steps_done, stopped
 
-    out = _output(case_dict)
+    out = output_of(case_dict)
     done, stop = steps_done(case_dict), stopped(case_dict)
     n = int(case_dict.get("random", {}).get("n_particles", 0))
     row = {"run": name, "n": n, "done": done, "pace": float("nan"), "se_rel": float("nan")}
