@@ -241,11 +241,11 @@ def _plot(data, outdir):
         ax[1].semilogy(phi, [abs(r["fdm"][g]["err"]) for r in rows], m + "-", ms=5, label=f"fdm {g}x{g}")
     ax[1].semilogy(phi, [abs(r["published"] / r["ref"] - 1) for r in rows], "ks", mfc="none",
                    label="|published / reference - 1|")
-    bie = [(r["phi"], r["bie"]["drag"]) for r in rows if "bie" in r]
-    if bie:
-        ax[0].semilogy(*zip(*bie), "r+", ms=10, label="boundary integral")
-        ax[1].semilogy([p for p, _ in bie], [max(abs(d / r["ref"] - 1), 1e-16) for (p, d), r in
-                                             zip(bie, [r for r in rows if "bie" in r])], "r+-", ms=10,
+    rb = [r for r in rows if "bie" in r]
+    if rb:
+        pb = [r["phi"] for r in rb]
+        ax[0].semilogy(pb, [r["bie"]["drag"] for r in rb], "r+", ms=10, label="boundary integral")
+        ax[1].semilogy(pb, [max(abs(r["bie"]["drag"] / r["ref"] - 1), 1e-16) for r in rb], "r+-", ms=10,
                        label="|boundary integral / reference - 1|")
     ax[0].set(xlabel=r"area fraction $\phi$", ylabel=r"$F / (\eta U)$", title="drag per cylinder")
     ax[1].set(xlabel=r"area fraction $\phi$", ylabel="|relative error| against the reference")

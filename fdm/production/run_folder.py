@@ -95,22 +95,34 @@ def stopped(case_dict):
         return json.load(f)
 
 
+def _lock_record(path):
+    """The lock file's record, or None if it is empty/unparsable; FileNotFoundError if gone."""
+    with open(path) as f:
+        text = f.read()
+    try:
+        rec = json.loads(text)
+    except ValueError:
+        return None
+    return rec if isinstance(rec, dict) and isinstance(rec.get("pid"), int) else None
+
+
+def _live(rec):
+    """True if the lock's process (same host) still runs and is the one that wrote it."""
+    return _alive(rec["pid"]) and not _reused(rec)
+
+
 def holder(folder):
     """Who runs `folder` now: "running (pid P, since T)" for a live lock on this host, "locked on
     host H" for another host's lock (it cannot be checked from here), None when no live run holds it."""
-    path = os.path.join(folder, LOCK)
     try:
-        with open(path) as f:
-            rec = json.loads(f.read())
-    except (OSError, ValueError):
+        rec = _lock_record(os.path.join(folder, LOCK))
+    except OSError:
         return None
-    if not isinstance(rec, dict) or not isinstance(rec.get("pid"), int):
+    if rec is None:
         return None
     if rec.get("host") != socket.gethostname():
         return f"locked on host {rec.get('host')!r}"
-    if _alive(rec["pid"]) and not _reused(rec):
-        return f"running (pid {rec['pid']}, since {rec.get('started')})"
-    return None
+    return f"running (pid {rec['pid']}, since {rec.get('started')})" if _live(rec) else None
 
 
 class RunLock:
@@ -125,13 +137,7 @@ class RunLock:
 
     def _holder(self):
         """The lock's record, or None if the file is empty/unparsable; FileNotFoundError if gone."""
-        with open(self.path) as f:
-            text = f.read()
-        try:
-            rec = json.loads(text)
-        except ValueError:
-            return None
-        return rec if isinstance(rec, dict) and isinstance(rec.get("pid"), int) else None
+        return _lock_record(self.path)
 
     def _try_create(self):
         try:
@@ -165,7 +171,7 @@ class RunLock:
                     raise SceneError(f"run folder {self.folder!r} is locked by pid {rec['pid']} on host "
                                      f"{rec.get('host')!r} (since {rec.get('started')}), which cannot be checked from "
                                      f"here: delete {self.path!r} only if that run is dead")
-                elif _alive(rec["pid"]) and not _reused(rec):
+                elif _live(rec):
                     raise SceneError(f"run folder {self.folder!r} is in use by another run (pid {rec['pid']} on "
                                      f"{rec.get('host')}, since {rec.get('started')}): wait for it or stop it; "
                                      "two writers would corrupt the series")
