@@ -379,6 +379,59 @@ def _check_disjoint(scene):
                          f"overlap (gap {gap[i, j]:.3g}); the fictitious-domain solver accepts overlaps")
 
 
+def netgen_mesh(coords, tri, segs, tri_in=None):
+    """The netgen mesh of gmsh's straight triangles: counter-clockwise elements of material
+    ``'fluid'`` (those flagged in `tri_in`: ``'sample'``) and the named boundary segments
+    ``segs`` {name: (m, 2) vertex pairs}, in order (bc numbers 1, 2, ...). Returned before
+    ``ngsolve.Mesh`` so that a caller can still add point identifications (periodic cells)."""
+    import netgen.meshing as nm
+
+    v = coords[tri]
+    det = (v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1]) - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0])
+    if np.any(det == 0):
+        raise SceneError("gmsh produced degenerate triangles")
+    tri = np.where((det < 0)[:, None], tri[:, [0, 2, 1]], tri)
+    if tri_in is None:
+        tri_in = np.zeros(len(tri), dtype=bool)
+    ngm = nm.Mesh(dim=2)
+    pts = np.zeros((len(coords), 3))
+    pts[:, :2] = coords
+    ngm.AddPoints(pts)
+    for index, (name, keep) in enumerate((("fluid", ~tri_in), ("sample", tri_in)), start=1):
+        if index == 1 or keep.any():
+            ngm.Add(nm.FaceDescriptor(surfnr=index, domin=index, bc=1))
+            ngm.SetMaterial(index, name)
+            ngm.AddElements(dim=2, index=index, data=np.ascontiguousarray(tri[keep], dtype=np.int32), base=0)
+    for k, (name, s) in enumerate(segs.items(), start=1):
+        ngm.AddElements(dim=1, index=k, data=np.ascontiguousarray(s, dtype=np.int32), base=0)
+        ngm.SetBCName(k - 1, name)
+    return ngm
+
+
+def curve_circles(mesh, arcs, geom_order):
+    """Isoparametric circles: the deformation (order `geom_order`) that moves the boundary named
+    ``name`` onto the circle (centre, radius) of ``arcs[name]``, zero at every other dof; set on
+    `mesh` and returned."""
+    import ngsolve as ng
+
+    Vd = ng.VectorH1(mesh, order=geom_order)
+    defo = ng.GridFunction(Vd)
+    if arcs:
+        X = ng.CF((ng.x, ng.y))
+        cfs = {}
+        for name, (centre, radius) in arcs.items():
+            c = ng.CF(tuple(centre))
+            r = X - c
+            cfs[name] = c + radius / ng.Norm(r) * r - X
+        defo.Set(mesh.BoundaryCF(cfs, default=ng.CF((0.0, 0.0))), definedon=mesh.Boundaries("|".join(cfs)))
+        mask = np.zeros(Vd.ndof, dtype=bool)
+        for name in cfs:
+            mask |= np.array(Vd.GetDofs(mesh.Boundaries(name)), dtype=bool)
+        defo.vec.FV().NumPy()[~mask] = 0.0
+    mesh.SetDeformation(defo)
+    return defo
+
+
 def build_mesh(scene, h_surface=None, h_far=None, geom_order=2, region=None):
     """Mesh the fluid domain of `scene` and curve its circles to order `geom_order`.
 
@@ -402,7 +455,6 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2, region=None):
     SceneError
         Invalid sizes or a gmsh failure.
     """
-    import netgen.meshing as nm
     import ngsolve as ng
 
     t0 = time.perf_counter()
@@ -413,48 +465,10 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2, region=None):
     coords, tri, segs, tri_in = _gmsh_mesh(scene, hs, hf, region if embed else None)
     t_gmsh = time.perf_counter() - t0
 
-    # counter-clockwise triangles for netgen
-    v = coords[tri]
-    det = (v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1]) - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0])
-    if np.any(det == 0):
-        raise SceneError("gmsh produced degenerate triangles")
-    tri = np.where((det < 0)[:, None], tri[:, [0, 2, 1]], tri)
-    if tri_in is None:
-        tri_in = np.zeros(len(tri), dtype=bool)
-
-    ngm = nm.Mesh(dim=2)
-    pts = np.zeros((len(coords), 3))
-    pts[:, :2] = coords
-    ngm.AddPoints(pts)
-    ngm.Add(nm.FaceDescriptor(surfnr=1, domin=1, bc=1))
-    ngm.SetMaterial(1, "fluid")
-    ngm.AddElements(dim=2, index=1, data=np.ascontiguousarray(tri[~tri_in], dtype=np.int32), base=0)
-    if tri_in.any():
-        ngm.Add(nm.FaceDescriptor(surfnr=2, domin=2, bc=1))
-        ngm.SetMaterial(2, "sample")
-        ngm.AddElements(dim=2, index=2, data=np.ascontiguousarray(tri[tri_in], dtype=np.int32), base=0)
-    for k, (name, s) in enumerate(segs.items(), start=1):
-        ngm.AddElements(dim=1, index=k, data=np.ascontiguousarray(s, dtype=np.int32), base=0)
-        ngm.SetBCName(k - 1, name)
+    ngm = netgen_mesh(coords, tri, segs, tri_in)
     mesh = ng.Mesh(ngm)
-
-    # isoparametric circles
-    Vd = ng.VectorH1(mesh, order=geom_order)
-    defo = ng.GridFunction(Vd)
-    if scene.particles:
-        X = ng.CF((ng.x, ng.y))
-        cfs = {}
-        for i, p in enumerate(scene.particles):
-            c = ng.CF(p.centre)
-            r = X - c
-            cfs[f"p{i}"] = c + p.radius / ng.Norm(r) * r - X
-        defo.Set(mesh.BoundaryCF(cfs, default=ng.CF((0.0, 0.0))),
-                 definedon=mesh.Boundaries("|".join(cfs)))
-        mask = np.zeros(Vd.ndof, dtype=bool)
-        for name in cfs:
-            mask |= np.array(Vd.GetDofs(mesh.Boundaries(name)), dtype=bool)
-        defo.vec.FV().NumPy()[~mask] = 0.0
-    mesh.SetDeformation(defo)
+    defo = curve_circles(mesh, {f"p{i}": (p.centre, p.radius) for i, p in enumerate(scene.particles)},
+                         geom_order)
 
     px, py = scene.pressure_point
     corner = int(np.argmin(np.hypot(coords[:, 0] - px, coords[:, 1] - py)))

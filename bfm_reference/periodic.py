@@ -174,22 +174,12 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
     import netgen.meshing as nm
     import ngsolve as ng
 
+    from .mesh import curve_circles, netgen_mesh
+
     t0 = time.perf_counter()
     hs, hf = resolve_sizes(scene, h_surface, h_far)
     coords, tri, bnd, arc_owner = _gmsh(scene, hs, hf)
-    v = coords[tri]
-    det = (v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1]) - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0])
-    tri = np.where((det < 0)[:, None], tri[:, [0, 2, 1]], tri)
-    ngm = nm.Mesh(dim=2)
-    pts = np.zeros((len(coords), 3))
-    pts[:, :2] = coords
-    ngm.AddPoints(pts)
-    ngm.Add(nm.FaceDescriptor(surfnr=1, domin=1, bc=1))
-    ngm.SetMaterial(1, "fluid")
-    ngm.AddElements(dim=2, index=1, data=np.ascontiguousarray(tri, dtype=np.int32), base=0)
-    for k, (name, s) in enumerate(bnd.items(), start=1):
-        ngm.AddElements(dim=1, index=k, data=np.ascontiguousarray(s, dtype=np.int32), base=0)
-        ngm.SetBCName(k - 1, name)
+    ngm = netgen_mesh(coords, tri, bnd)
     hx, hy = scene.domain.half
     tol = 1e-9 * max(hx, hy)
     for nr, axis, (lo, hi) in ((1, 1, (-hx, hx)), (2, 0, (-hy, hy))):
@@ -200,20 +190,8 @@ def build_mesh(scene, h_surface=None, h_far=None, geom_order=2):
                                        type=nm.IdentificationType.PERIODIC)
     mesh = ng.Mesh(ngm)
 
-    Vd = ng.VectorH1(mesh, order=geom_order)
-    defo = ng.GridFunction(Vd)
-    X = ng.CF((ng.x, ng.y))
-    cfs = {}
-    for name, (i, cen) in arc_owner.items():
-        rr = X - ng.CF(tuple(cen))
-        cfs[name] = ng.CF(tuple(cen)) + scene.particles[i].radius / ng.Norm(rr) * rr - X
-    if cfs:
-        defo.Set(mesh.BoundaryCF(cfs, default=ng.CF((0.0, 0.0))), definedon=mesh.Boundaries("|".join(cfs)))
-        mask = np.zeros(Vd.ndof, dtype=bool)
-        for name in cfs:
-            mask |= np.array(Vd.GetDofs(mesh.Boundaries(name)), dtype=bool)
-        defo.vec.FV().NumPy()[~mask] = 0.0
-    mesh.SetDeformation(defo)
+    defo = curve_circles(mesh, {name: (cen, scene.particles[i].radius) for name, (i, cen) in arc_owner.items()},
+                         geom_order)
     area_exact = scene.area - float(np.sum(np.pi * scene.radii ** 2))
     area = ng.Integrate(ng.CF(1.0), mesh, order=2 * geom_order + 2)
     info = {"h_surface": hs, "h_far": hf, "n_vertices": len(coords), "n_elements": len(tri),
