@@ -206,6 +206,10 @@ def solve(scene, h_surface=None, h_far=None, order=3, inverse="pardiso"):
     ``rigid`` (the prescribed motions) and the mesh data in ``info``; the stresses are None."""
     import ngsolve as ng
 
+    from fdm.scene import Scene
+
+    if not isinstance(scene, Scene):
+        raise SceneError(f"bfm_reference.periodic.solve needs an fdm.Scene, got {type(scene).__name__}")
     if not isinstance(scene.domain, Periodic):
         raise SceneError(f"bfm_reference.periodic needs a Periodic domain, got {type(scene.domain).__name__}")
     if isinstance(order, bool) or not isinstance(order, int) or order < 2:

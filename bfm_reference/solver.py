@@ -73,6 +73,20 @@ class Solution:
     gfx: object
 
 
+def check_scene(scene, where="bfm_reference.solve"):
+    """SceneError unless `scene` is an `fdm.Scene` of a walled domain (Box or ThreeLayer): a
+    periodic cell has its own reference, `bfm_reference.periodic.solve`, and solving its outer
+    rectangle as a walled box would be another problem."""
+    from fdm.scene import Periodic, Scene
+
+    if not isinstance(scene, Scene):
+        raise SceneError(f"{where} needs an fdm.Scene, got {type(scene).__name__}"
+                         + (" (read a scene file with fdm.io.read_scene)" if isinstance(scene, str) else ""))
+    if isinstance(scene.domain, Periodic):
+        raise SceneError(f"{where} solves walled domains (Box, ThreeLayer), got a Periodic cell: its reference is "
+                         "bfm_reference.periodic.solve (a walled box would be a different problem)")
+
+
 def _check_order(order):
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 2:
         raise SceneError(f"order must be an integer >= 2 (Taylor-Hood P_k-P_(k-1)), got {order!r}")
@@ -202,6 +216,7 @@ def solve_fields(scene, h_surface=None, h_far=None, order=2, inverse=None, regio
         4. solve     sparse direct solve of the reduced system, residual checked
         5. post      bulk stress (Eqs. 21-22), variational traction moments, cross-checks
     """
+    check_scene(scene, "bfm_reference.solve_fields")
     order = _check_order(order)
     inverse = _check_inverse(inverse)
     t0 = time.perf_counter()
@@ -508,10 +523,13 @@ def solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None,
     Raises
     ------
     SceneError
-        Bad sizes, order < 2, a bad tol, a refused/unavailable solver, or a gmsh failure.
+        Not an `fdm.Scene`, a Periodic domain (`bfm_reference.periodic.solve` is its reference),
+        bad sizes, order < 2, a bad tol, a refused/unavailable solver, or a gmsh failure.
     SolveError
         No direct solver works or the residual exceeds `RESIDUAL_TOL`.
     """
+    check_scene(scene, "bfm_reference.solve")
+
     def one(k):
         return solve_fields(scene, h_surface=h_surface, h_far=h_far, order=k, inverse=inverse,
                             region=region).result

@@ -26,7 +26,8 @@ from skfem import Basis, BilinearForm, ElementQuad1, ElementQuad2, ElementVector
 from skfem.helpers import ddot, div, sym_grad
 
 from . import mesh as fmesh
-from .rigid_ring import eval_rows, rigid_map
+from .mesh import eval_rows
+from .rigid_ring import rigid_map
 
 
 @dataclass(eq=False)

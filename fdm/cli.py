@@ -1,11 +1,13 @@
 """Command line: ``fdm solve SCENE.toml [--json]``, ``fdm demo``, ``fdm backends``.
 
 Bad input (SceneError) and failed solves (SolveError) print one line and exit with status 2
-and 3, an unusable path of the user's (OSError naming a file) with status 4, without a traceback.
+and 3, an unusable path of the user's (OSError naming a file) or a failing file system (full,
+read-only, forbidden) with status 4, without a traceback.
 """
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import logging
 import os
@@ -21,6 +23,9 @@ log = logging.getLogger(__name__)
 
 #: longest error line printed (a message is cut there and put on one line)
 MESSAGE_WIDTH = 1000
+#: failures of the file system (full disk or quota, read-only, permission, I/O) that name no path:
+#: still one line, not a traceback
+DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EIO}
 
 
 def _table(result):
@@ -46,17 +51,13 @@ def _table(result):
     return "\n".join(out)
 
 
-def check_output_path(path, what="-o"):
-    """SceneError unless `path` can be written as a file: its folder exists and is writable and
-    it is not a folder itself (checked before a solve, not after)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    name = show(str(path), 200)
-    if os.path.isdir(path):
-        raise SceneError(f"{what} {name} is a directory; give a file name")
-    if not os.path.isdir(folder):
-        raise SceneError(f"{what} {name}: the folder {show(folder, 200)} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
-        raise SceneError(f"{what} {name} is not writable (permission denied)")
+def check_output_path(path, what="-o", inputs=()):
+    """SceneError unless `path` can be written as a file: its folder exists and is writable, it
+    is not a folder itself and not one of the command's `inputs` (checked before a solve, not
+    after; `fdm.outputs.check_file`)."""
+    from .outputs import check_file
+
+    check_file(path, what, inputs=inputs)
 
 
 def cmd_solve(args):
@@ -65,7 +66,7 @@ def cmd_solve(args):
 
     scene = read_scene(args.scene)
     if args.output:
-        check_output_path(args.output)
+        check_output_path(args.output, inputs=(args.scene,))
     res = solve(scene, backend=args.backend)
     if args.output:
         write_result(res, args.output)
@@ -74,10 +75,11 @@ def cmd_solve(args):
 
 def cmd_matrix(args):
     from .io import read_scene
-    from .matrix import system, write_mtx
+    from .matrix import rhs_path, system, write_mtx
 
     scene = read_scene(args.scene)
-    check_output_path(args.output)
+    check_output_path(args.output, "matrix file", inputs=(args.scene,))
+    check_output_path(rhs_path(args.output), "right-hand side file", inputs=(args.scene,))
     data = system(scene)
     mtx, rhs = write_mtx(data, args.output)
     lay = data.layout
@@ -124,19 +126,30 @@ def demo_plot(res, path):
     ax[2].set_title("pressure (fictitious fluid inside), collocation points")
     fig.colorbar(cs, ax=ax[2])
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    from .outputs import write_whole
+
+    try:
+        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
+    finally:
+        plt.close(fig)
 
 
 def cmd_demo(args):
     from . import scenes, solve
+    from .outputs import check_file, check_folder
 
     scene = scenes.paper_single(grid=args.grid, nc=args.nc, radius=0.05)
+    check_folder(args.out, "--out")
+    for name in ("paper_single.png", "paper_single.json"):
+        check_file(os.path.join(args.out, name), "--out file", make_folder=True)
     print(f"Section 5 test: fixed disk R = 0.05 at the centre of the unit box, eps = 0.5, eta = 1, "
           f"{args.grid}x{args.grid} Q2-Q1, N_c = {args.nc}")
     res = solve(scene, backend=args.backend)
     print(_table(res))
-    os.makedirs(args.out, exist_ok=True)
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as exc:
+        raise SceneError(f"--out {show(args.out, 200)} cannot be created ({exc.strerror or exc})") from None
     path = os.path.join(args.out, "paper_single.png")
     demo_plot(res, path)
     from .io import write_result
@@ -206,8 +219,11 @@ def main(argv=None):
         print(f"fdm: solve failed: {cap(exc, MESSAGE_WIDTH)}", file=sys.stderr)
         return 3
     except OSError as exc:
-        if exc.filename is None:  # not about a path of the user's: a bug or a system failure
-            raise
+        if exc.filename is None:
+            if exc.errno not in DISK_ERRNOS:  # not about a path of the user's: a bug or a system failure
+                raise
+            print(f"fdm: file system error: {exc.strerror or exc}", file=sys.stderr)
+            return 4
         print(f"fdm: cannot use {show(str(exc.filename), 200)}: {exc.strerror or exc}", file=sys.stderr)
         return 4
     return 0

@@ -31,6 +31,14 @@ A scene file reads like a figure caption::
     tangential = false  # shear/rotation modes (off by default, see fdm.lubrication)
     drive = true        # model "table": add the drive the grid misses (needs the flow of Eq. 5)
     retract = 3.0       # models "table"/"grid": ring retraction band, in h (default: the table's)
+    [description]       # optional: which points hold each disk (fdm.description); absent = default
+    name = "ring"       # a named description (fdm.description.DESCRIPTIONS); the keys below
+    depths = [1.0]      #   override its layout: inner-ring depths in h, inner rings at fractions
+    fractions = [0.5]   #   of R, points per element on the inner rings and on the ring, ring
+    density = 1.0       #   inset in h, the smallest R/h that gets interior points
+    ring_density = 1.0
+    inset = 0.0
+    min_r_over_h = 0.0
 
 Every key is type-checked (`fdm.validate`): booleans must be TOML booleans, integers integers,
 numbers finite; unknown keys are refused, and so is a file without a [domain], [[particles]] or
@@ -58,7 +66,9 @@ _RANDOM = {"n_particles": "int>=0", "radius": "float>0", "seed": "int>=0", "free
 _LUBRICATION = {"enabled": "bool", "model": ("cutoff", "series", "table"), "cutoff": "float>0",
                 "grid_resistance": "float>0", "min_gap": "float>0", "tangential": "bool", "drive": "bool",
                 "retract": "float>0"}
-_TOP = ("domain", "fluid", "flow", "particles", "random", "compute", "lubrication")
+_DESCRIPTION = {"name": "str", "depths": "floats", "fractions": "floats", "density": "float>0", "ring_density": "float>0",
+                "inset": "float>=0", "min_r_over_h": "float>=0"}
+_TOP = ("domain", "fluid", "flow", "particles", "random", "compute", "lubrication", "description")
 
 
 def scene_from_dict(d):
@@ -95,6 +105,7 @@ def scene_from_dict(d):
     if not any(k in d for k in ("domain", "particles", "random")):
         raise SceneError("the scene is empty: it has no [domain], [[particles]] or [random] table "
                          "(a particle-free box needs at least a [domain] table)")
+    description = _description(check_table("description", d.get("description", {}), _DESCRIPTION))
     lubrication = None
     if lub.pop("enabled", bool(lub)):
         from .lubrication import Lubrication
@@ -104,7 +115,23 @@ def scene_from_dict(d):
                  pressure_corner=flow.get("pressure_corner", "bottom-left"),
                  compute=("bulk", "split") if comp.get("split", False) else ("bulk",),
                  allow_overlap=comp.get("allow_overlap", False), backend=comp.get("backend"),
-                 lubrication=lubrication)
+                 lubrication=lubrication, description=description)
+
+
+def _description(table):
+    """The `fdm.description.Description` of a [description] table: the named one (the default
+    without a name), with the layout keys given overriding it; None for an absent table."""
+    if not table:
+        return None
+    from dataclasses import replace
+
+    from .description import DESCRIPTIONS, DEFAULT, description_of
+
+    name = table.pop("name", None)
+    base = description_of(name if name is None or not table else DESCRIPTIONS.get(name, DESCRIPTIONS[DEFAULT]))
+    if not table:
+        return base
+    return replace(base, name=name or "custom", **table)
 
 
 def load_toml(path, what="scene"):
@@ -138,9 +165,12 @@ def read_scene(path):
 
 
 def write_result(result, path):
-    """Write `result.summary()` as JSON (re-readable with `read_result`)."""
-    with open(path, "w") as f:
-        json.dump(result.summary(), f, indent=2)
+    """Write `result.summary()` as JSON (re-readable with `read_result`), whole or not at all
+    (`fdm.outputs.write_whole`: a full disk is a one-line SceneError and the old file is kept)."""
+    from .outputs import write_whole
+
+    text = json.dumps(result.summary(), indent=2)
+    write_whole(path, text)
 
 
 def read_result(path):

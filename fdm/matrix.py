@@ -24,8 +24,14 @@ class SystemData:
 
 def system(scene, solver=None, drop_covered=None):
     """`SystemData` of `scene` (built with `solver`, a `fdm.Solver`, if given)."""
+    from .errors import SceneError
+    from .scene import Scene
     from .solver import Solver
 
+    if not isinstance(scene, Scene):
+        raise SceneError(f"fdm.system needs an fdm.Scene, got {type(scene).__name__}")
+    if solver is not None and not isinstance(solver, Solver):
+        raise SceneError(f"fdm.system: solver must be an fdm.Solver or None, got {type(solver).__name__}")
     s = solver or Solver(scene)
     sysm, _, _ = s.system(scene, drop_covered=drop_covered)
     fs = s.fixed
@@ -35,14 +41,23 @@ def system(scene, solver=None, drop_covered=None):
     return SystemData(U=sysm.U, b=sysm.b, layout=layout)
 
 
+def rhs_path(path):
+    """The right-hand side file written beside the matrix file `path` (OUT.mtx -> OUT.rhs.mtx)."""
+    return path[:-4] + ".rhs.mtx" if path.endswith(".mtx") else path + ".rhs.mtx"
+
+
 def write_mtx(data, path):
     """Matrix Market files: `path` (symmetric, upper triangle as given) and `path`.rhs.mtx (b).
-    The layout goes in the header comment."""
+    The layout goes in the header comment. Both are written whole before either replaces an
+    old file (`fdm.outputs.write_many`: a full disk is a one-line SceneError, old files kept)."""
     import scipy.io
 
+    from .outputs import write_many
+
     comment = "fdm saddle-point system (Eqs. 15-18); layout " + ", ".join(f"{k}={v}" for k, v in data.layout.items())
+    rhs = rhs_path(path)
     # Matrix Market's symmetric format stores the lower triangle: write U^T (same matrix)
-    scipy.io.mmwrite(path, data.U.T.tocoo(), comment=comment, symmetry="symmetric")
-    rhs = path[:-4] + ".rhs.mtx" if path.endswith(".mtx") else path + ".rhs.mtx"
-    scipy.io.mmwrite(rhs, data.b.reshape(-1, 1), comment="right-hand side of " + path)
+    write_many([(path, lambda f: scipy.io.mmwrite(f, data.U.T.tocoo(), comment=comment, symmetry="symmetric")),
+                (rhs, lambda f: scipy.io.mmwrite(f, data.b.reshape(-1, 1), comment="right-hand side of " + path))],
+               binary=True)
     return path, rhs

@@ -113,3 +113,25 @@ def build(domain):
     mesh = mesh.with_subdomains({r: np.flatnonzero(region == r) for r in "ABC" if (region == r).any()})
     period = (domain.lx, domain.ly) if isinstance(domain, Periodic) else None
     return GridMesh(mesh=mesh, xlines=xs, ylines=ys, cell_index=cell_index, region=region, period=period)
+
+
+# ------------------------------------------------------------------ points on the grid
+def reference_coords(grid, basis, points):
+    """Element (found on the tensor grid by binary search) and reference coordinates
+    (scikit-fem's inverse mapping) of each of `points` (n, 2): (cells (n,), loc (2, n, 1))."""
+    x = np.ascontiguousarray(np.stack(grid.wrap(points[:, 0], points[:, 1])))   # periodic cell: wrap
+    cells = grid.locate(x[0], x[1])
+    return cells, basis.mapping.invF(x[:, :, None], tind=cells)
+
+
+def eval_rows(grid, basis, points):
+    """Values of the scalar basis functions of `basis` at `points` (n, 2).
+
+    Returns (dofs, phi), both (n_local, n): the global scalar dof and the basis value of each
+    local function at each point. Elements are found on the tensor grid by binary search;
+    the reference coordinates come from scikit-fem's inverse mapping.
+    """
+    cells, loc = reference_coords(grid, basis, points)
+    phi = np.array([basis.elem.gbasis(basis.mapping, loc, k, tind=cells)[0].value[:, 0]
+                    for k in range(basis.Nbfun)])
+    return basis.element_dofs[:, cells], phi

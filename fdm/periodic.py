@@ -18,7 +18,7 @@ docs ex42): they exist for the low-order DG-geometry meshes and would need every
 interior dof, the tensor-grid point location (`fdm.mesh.GridMesh.locate`) and the collocation
 rows re-derived on a mesh whose coordinates jump across the seam; P keeps the ordinary Box mesh
 and basis unchanged (collocation rows, quadrature, point evaluation), and a point of a ring
-outside the cell is simply wrapped into it (`fdm.rigid_ring.reference_coords`).
+outside the cell is simply wrapped into it (`fdm.mesh.reference_coords`).
 
 Imports only numpy, scipy, scikit-fem and fdm's own modules.
 """

@@ -76,7 +76,7 @@ def evaluate(fs, u, p, points):
 
     Returns p (n,) and grad (2, 2, n) with grad[i, j] = du_i/dx_j.
     """
-    from .rigid_ring import reference_coords
+    from .mesh import reference_coords
 
     bs, bp = fs.basis_s, fs.basis_p
     cells, loc = reference_coords(fs.grid, bs, points)

@@ -1,5 +1,7 @@
-"""Rigid-ring collocation (Eq. 18): N_c equally spaced points per particle, the rows that
-evaluate the Q2 velocity at them, and the rigid-body map U + omega x (x_k - X).
+"""Rigid-ring collocation (Eq. 18): N_c equally spaced points per particle, their retraction
+from close neighbours and covering by overlapping ones, and the rigid-body map
+U + omega x (x_k - X). Which points a particle description holds is `fdm.description`; the
+rows that evaluate the Q2 velocity at them are `fdm.mesh.eval_rows`.
 
 Point k of particle i sits at X_i + R_i (cos a_k, sin a_k), a_k = pi/2 + theta_i + 2 pi k / N_c
 (theta = 0: the first point at the top, Fig. 5). Everything is vectorised over all points of
@@ -8,6 +10,7 @@ all particles; only these rows change when particles move.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -36,58 +39,22 @@ class Band:
 
 @dataclass(frozen=True)
 class Ring:
-    """All collocation points of a scene.
+    """All points that hold the particles of a scene (`fdm.description.held_points`).
 
     Attributes
     ----------
     points : (n_points, 2) positions x_k
     owner : (n_points,) particle index of each point
     offsets : (n_particles + 1,) start of each particle's points
+    inner : (n_points,) bool or None
+        True for the interior points of a held-interior description (`fdm.description`);
+        None: every point is on a ring.
     """
 
     points: np.ndarray
     owner: np.ndarray
     offsets: np.ndarray
-
-
-def ring(scene, drop_covered=False, min_keep=3, retract=None):
-    """Collocation points of every particle of `scene` (vectorised over points).
-
-    Parameters
-    ----------
-    scene : fdm.Scene
-    drop_covered : bool
-        Contact treatment for overlapping particles (dynamics, Section 7: "the overlapping
-        leads to a single bigger particle"): drop every point of particle i that lies strictly
-        inside another particle j (|x_k - X_j| < R_j (1 - 1e-9)). Constraining the fluid at such a
-        point to particle i's rigid motion would pull the interior of j, which is covered by
-        j's own ring; dropping it leaves the ring of the union of the two disks. A particle that
-        would keep fewer than `min_keep` points keeps all of them (its rigid unknowns need
-        rows). Without overlaps the result is the same as with False.
-    min_keep : int
-    retract : float, Band or None
-        Band width w in element sizes h, or a `Band` rule (`retract_points`; the near-contact
-        model 'table' of `fdm.lubrication`); None (default, the paper's ring) leaves the points
-        on the circles.
-
-    Returns
-    -------
-    Ring
-    """
-    rg = _ring_all(scene)
-    if retract is not None and len(scene.particles) > 1:
-        rg = retract_points(scene, rg, retract)
-    if not drop_covered or len(scene.particles) < 2:
-        return rg
-    keep = ~covered(scene, rg)
-    n = len(scene.particles)
-    kept = np.bincount(rg.owner, weights=keep, minlength=n)
-    keep |= (kept < min_keep)[rg.owner]
-    if keep.all():
-        return rg
-    owner = rg.owner[keep]
-    offsets = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=n))])
-    return Ring(points=rg.points[keep], owner=owner, offsets=offsets)
+    inner: Optional[np.ndarray] = None
 
 
 def retraction_pairs(scene, width):
@@ -144,7 +111,7 @@ def retract_points(scene, rg, width, r_min=R_MIN):
     rel_all = rg.points - c[rg.owner]
     rad_all = np.hypot(rel_all[:, 0], rel_all[:, 1])
     scale = np.where(moved, np.minimum(1.0, target / rad_all), 1.0)
-    return Ring(points=c[rg.owner] + rel_all * scale[:, None], owner=rg.owner, offsets=rg.offsets)
+    return Ring(points=c[rg.owner] + rel_all * scale[:, None], owner=rg.owner, offsets=rg.offsets, inner=rg.inner)
 
 
 def in_band(scene, width, points, owner, r_min=R_MIN):
@@ -185,7 +152,8 @@ def covered(scene, rg):
     return out
 
 
-def _ring_all(scene):
+def ring_points(scene):
+    """The rings of every particle (Eq. 18): N_c points on each circle, vectorised."""
     n = len(scene.particles)
     ncs = np.array([scene.nc_of(i) for i in range(n)], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(ncs)])
@@ -196,27 +164,6 @@ def _ring_all(scene):
     c, r = scene.centres, scene.radii
     pts = c[owner] + r[owner, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
     return Ring(points=pts.reshape(-1, 2), owner=owner, offsets=offsets)
-
-
-def reference_coords(grid, basis, points):
-    """Element (found on the tensor grid by binary search) and reference coordinates
-    (scikit-fem's inverse mapping) of each of `points` (n, 2): (cells (n,), loc (2, n, 1))."""
-    x = np.ascontiguousarray(np.stack(grid.wrap(points[:, 0], points[:, 1])))   # periodic cell: wrap
-    cells = grid.locate(x[0], x[1])
-    return cells, basis.mapping.invF(x[:, :, None], tind=cells)
-
-
-def eval_rows(grid, basis, points):
-    """Values of the scalar basis functions of `basis` at `points` (n, 2).
-
-    Returns (dofs, phi), both (n_local, n): the global scalar dof and the basis value of each
-    local function at each point. Elements are found on the tensor grid by binary search;
-    the reference coordinates come from scikit-fem's inverse mapping.
-    """
-    cells, loc = reference_coords(grid, basis, points)
-    phi = np.array([basis.elem.gbasis(basis.mapping, loc, k, tind=cells)[0].value[:, 0]
-                    for k in range(basis.Nbfun)])
-    return basis.element_dofs[:, cells], phi
 
 
 def rigid_map(scene, rg):

@@ -231,7 +231,7 @@ class Periodic(_UniformGrid):
 Domain = Union[Box, ThreeLayer, Periodic]
 
 
-def default_nc(radius, h):
+def default_nc(radius, h, density=1.0):
     """Default N_c: the smallest EVEN number of at least one point per element along the
     circumference, 2 ceil(pi R / h) (at least 8).
 
@@ -240,7 +240,7 @@ def default_nc(radius, h):
     scatter the bulk stress by up to +-25% on 50x50, and that this even rule beats the former
     round(2 pi R / h) for every R in 0.02-0.05 on 50x50 and 100x100 (e.g. R = 0.03 on 100x100:
     +1.3% instead of +2.0%; R = 0.04: -0.13% instead of +5.2%)."""
-    return max(8, 2 * int(math.ceil(math.pi * radius / h - 1e-9)))
+    return max(8, 2 * int(math.ceil(density * math.pi * radius / h - 1e-9)))
 
 
 def dense_nc(radius, h):
@@ -302,6 +302,9 @@ class Scene:
     lubrication : fdm.lubrication.Lubrication, bool or None
         fdm short-range lubrication correction for close pairs (issue 7, not in the paper);
         True = default settings, None/False = off (the paper's method).
+    description : fdm.description.Description, str or None
+        Which points hold each disk (`fdm.description`): the paper's ring (Eq. 18) or the ring
+        with a held interior; a name of `fdm.description.DESCRIPTIONS` or None (the default).
     """
 
     domain: Domain = field(default_factory=Box)
@@ -314,6 +317,7 @@ class Scene:
     allow_overlap: bool = False
     backend: Optional[str] = None
     lubrication: Optional[object] = None
+    description: Optional[object] = None
 
     def __post_init__(self):
         if not isinstance(self.domain, (Box, ThreeLayer, Periodic)):
@@ -323,6 +327,8 @@ class Scene:
             if not isinstance(p, Particle):
                 raise SceneError(f"particles must be Particle objects, got {type(p).__name__}")
         object.__setattr__(self, "particles", parts)
+        if isinstance(self.compute, str):
+            raise SceneError(f"compute must be a tuple of names from {sorted(COMPUTE)}, got the string {show(self.compute)}")
         object.__setattr__(self, "compute", tuple(self.compute))
         object.__setattr__(self, "allow_overlap", boolean("allow_overlap", self.allow_overlap))
         positive("viscosity eta", self.eta)
@@ -350,6 +356,9 @@ class Scene:
         if lub is not None and not isinstance(lub, Lubrication):
             raise SceneError(f"lubrication must be an fdm.lubrication.Lubrication, True, False or None, got {show(lub)}")
         object.__setattr__(self, "lubrication", lub)
+        from .description import description_of
+
+        object.__setattr__(self, "description", description_of(self.description))
         if lub is not None and isinstance(self.domain, Periodic):
             # its pairs, retraction bands and drive (Eq. 5) do not see periodic images
             raise SceneError("the near-contact model (lubrication) is not implemented for a Periodic domain: "
@@ -413,7 +422,7 @@ class Scene:
                     f"particle {i}: N_c = {p.nc} outside the allowed range [{lo}, {hi}] for radius {p.radius} "
                     f"on elements of size {h:g} (at most 4 points per element along the circumference)"
                 )
-            if p.nc is None and default_nc(p.radius, h) > hi:
+            if p.nc is None and default_nc(p.radius, h, self.description.ring_density) > hi:
                 raise SceneError(f"particle {i}: radius {p.radius} is too small for elements of size {h:g}")
 
     # ------------------------------------------------------------------ accessors
@@ -434,7 +443,8 @@ class Scene:
     def nc_of(self, i):
         """N_c of particle i (its own or the default for the local element size)."""
         p = self.particles[i]
-        return p.nc if p.nc is not None else default_nc(p.radius, self.domain.h_at(*p.centre))
+        return p.nc if p.nc is not None else default_nc(p.radius, self.domain.h_at(*p.centre),
+                                                        self.description.ring_density)
 
     def g(self, x, y):
         """Outer-boundary Dirichlet data at points (x, y) (`boundary_data`)."""

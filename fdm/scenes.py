@@ -10,17 +10,56 @@
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import SceneError
-import math
-
 from .scene import Box, Particle, Periodic, Scene, ThreeLayer
+from .validate import check_value, show
+
+
+def _centres(where, centres):
+    """`centres` as an (n, 2) float array; SceneError naming the type or shape otherwise (a
+    file name or a flat list of numbers is not a list of centres)."""
+    if isinstance(centres, (str, bytes, dict)) or np.ndim(centres) == 0:
+        raise SceneError(f"{where}: centres must be a list of (x, y) pairs, got {type(centres).__name__} "
+                         f"{show(centres)}")
+    try:
+        arr = np.asarray(centres, dtype=float)
+    except (TypeError, ValueError):
+        raise SceneError(f"{where}: centres must be a list of (x, y) pairs of numbers, got {show(centres)}") from None
+    if arr.size == 0:
+        return arr.reshape(0, 2)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise SceneError(f"{where}: centres must be a list of (x, y) pairs, got an array of shape {arr.shape}")
+    return arr
+
+
+def _radii(where, radius, n):
+    """`radius` (one number or one per particle) as n floats; SceneError naming the type otherwise."""
+    if isinstance(radius, (str, bytes, bool, dict)):
+        raise SceneError(f"{where}: radius must be a number or one number per particle, got "
+                         f"{type(radius).__name__} {show(radius)}")
+    try:
+        return np.broadcast_to(np.asarray(radius, float), (n,))
+    except (TypeError, ValueError):
+        raise SceneError(f"{where}: radius must be a number or {n} numbers (one per particle), "
+                         f"got {show(radius)}") from None
+
+
+def _compute(where, compute):
+    """A str given as `compute` would be read letter by letter: refuse it by type."""
+    if isinstance(compute, str):
+        raise SceneError(f"{where}: compute must be a tuple of names such as ('bulk', 'split'), got the str "
+                         f"{show(compute)}")
+    return compute
 
 
 def paper_single(grid=100, nc=28, radius=0.05, theta=0.0, free=False, L=1.0, eps=0.5, eta=1.0,
                  compute=("bulk", "split"), backend=None, boundary_velocity=None):
     """The Section 5 validation test: one disk at the centre of an L x L box on a grid x grid mesh."""
+    compute = _compute("paper_single", compute)
     return Scene(
         domain=Box(lx=L, ly=L, nx=grid, ny=grid),
         particles=(Particle(centre=(0.0, 0.0), radius=radius, nc=nc, theta=theta, free=free),),
@@ -34,7 +73,9 @@ def box(centres, radius=0.05, grid=100, free=True, nc=None, theta=0.0, L=1.0, ep
 
     `lubrication`: False (the paper's method), True (`fdm.lubrication.Lubrication()` defaults: the table model) or
     a `Lubrication` with other settings."""
-    radii = np.broadcast_to(np.asarray(radius, float), (len(centres),))
+    centres = _centres("box", centres)
+    radii = _radii("box", radius, len(centres))
+    compute = _compute("box", compute)
     parts = tuple(Particle(centre=tuple(c), radius=float(r), nc=nc, theta=theta, free=free)
                   for c, r in zip(centres, radii))
     return Scene(domain=Box(lx=L, ly=L, nx=grid, ny=grid), particles=parts, eta=eta, eps=eps,
@@ -44,6 +85,11 @@ def box(centres, radius=0.05, grid=100, free=True, nc=None, theta=0.0, L=1.0, ep
 def random_centres(n, radius, half, seed=0, min_gap=0.0, max_tries=200_000):
     """`n` seeded random non-overlapping disk centres inside [-hx+R, hx-R] x [-hy+R, hy-R]
     (random sequential addition). Raises SceneError if the packing cannot be reached."""
+    n = check_value("random_centres: n", n, "int>=0")
+    radius = check_value("random_centres: radius", radius, "float>0")
+    seed = check_value("random_centres: seed", seed, "int>=0")
+    half = check_value("random_centres: half", half, "vec2")
+    min_gap = check_value("random_centres: min_gap", min_gap, "float>=0")
     rng = np.random.default_rng(seed)
     hx, hy = half[0] - radius, half[1] - radius
     out = np.empty((n, 2))
@@ -66,6 +112,10 @@ def three_layer(n_particles=150, radius=0.03, seed=0, nc=None, free=True, eps=0.
     """The Table 1 three-layer domain with seeded random non-overlapping particles in A+B.
 
     Keyword arguments in `table1` override the Table 1 mesh parameters (lxA, nxA, ...)."""
+    n_particles = check_value("three_layer: n_particles", n_particles, "int>=0")
+    radius = check_value("three_layer: radius", radius, "float>0")
+    seed = check_value("three_layer: seed", seed, "int>=0")
+    compute = _compute("three_layer", compute)
     dom = ThreeLayer(**table1)
     centres = random_centres(n_particles, radius, dom.particle_half, seed=seed)
     parts = tuple(Particle(centre=tuple(c), radius=radius, nc=nc, free=free) for c in centres)

@@ -27,7 +27,7 @@ from .backends import RTOL
 from .errors import SceneError
 from .ordering import ORDERINGS, fluid_positions, insert_multipliers
 from .result import Result
-from .rigid_ring import ring
+from .description import held_points, n_points
 from .stress import domain_average, interior_integrals, multiplier_moment
 
 log = logging.getLogger(__name__)
@@ -103,7 +103,7 @@ class Solver:
         t0 = time.perf_counter()
         drop = scene.allow_overlap if drop_covered is None else bool(drop_covered)
         lub_ = scene.lubrication
-        rg = ring(scene, drop_covered=drop, retract=None if lub_ is None else lub_.ring_retraction)
+        rg = held_points(scene, drop_covered=drop, retract=None if lub_ is None else lub_.ring_retraction)
         t1 = time.perf_counter()
         pc = lubrication.pairs(scene)
         sysm = build_system(self.fixed, scene, rg, lubrication.rigid_block(scene, pc))
@@ -135,7 +135,7 @@ class Solver:
             Keep u, p, lambda and the fixed system in ``result.fields``.
         drop_covered : bool or None
             Drop the collocation points of a particle that fall inside another one (contact
-            treatment of overlapping particles, `fdm.rigid_ring.ring`); None = drop them when
+            treatment of overlapping particles, `fdm.description.held_points`); None = drop them when
             ``scene.allow_overlap``. The number dropped is ``result.info['n_dropped']``.
         external_force : (n_particles, 3) array or None
             Non-hydrodynamic force and torque (F_x, F_y, T) on each particle (e.g.
@@ -145,6 +145,7 @@ class Solver:
         -------
         fdm.result.Result
         """
+        _scene_type(scene)
         name = self._backend_name(scene, backend)
         split = ("split" in scene.compute) if split is None else bool(split)
         _warn_dense_nc(scene)
@@ -184,9 +185,11 @@ class Solver:
                 "n_rigid": sysm.n_rigid, "n_velocity": int(fs.basis_u.N), "n_pressure": int(fs.basis_p.N),
                 "n_elements": int(fs.grid.mesh.t.shape[1]), "refinements": sinfo["refinements"],
                 "ordering": self.ordering if cls.name == "pardiso" else cls.name, "variant": sinfo["variant"],
-                "perturbed_pivots": sinfo["perturbed_pivots"], "nc": [int(k) for k in np.diff(rg.offsets)],
+                "perturbed_pivots": sinfo["perturbed_pivots"], "nc": _ring_counts(rg, n),
                 "n_lubrication_pairs": pc.n_pairs,
-                "n_dropped": int(sum(scene.nc_of(i) for i in range(n)) - rg.points.shape[0])}
+                "n_dropped": int(n_points(scene).sum() - rg.points.shape[0]),
+                "description": scene.description.name,
+                "n_interior": int(0 if rg.inner is None else rg.inner.sum())}
         fluid = particle = None
         if split:                                                  # 6. fluid / particle split
             t0 = time.perf_counter()
@@ -206,6 +209,12 @@ class Solver:
         return Result(scene=scene, bulk_stress=bulk, fluid_stress=fluid, particle_stress=particle, rigid=rigid,
                       backend=sinfo["backend"], residual=sinfo["residual"], timings=t, info=info, fields=fields,
                       lubrication_stress=lub_stress, force=forces, mean_pressure_gradient=mean_gradient(fs, x))
+
+
+def _ring_counts(rg, n):
+    """Ring points (N_c after retraction and covering) of each particle; interior points apart."""
+    own = rg.owner if rg.inner is None else rg.owner[~rg.inner]
+    return [int(k) for k in np.bincount(own, minlength=n)]
 
 
 def _warn_dense_nc(scene):

@@ -5,6 +5,7 @@ step of a run.
 A table spec maps each allowed key to a kind::
 
     "bool"  "int"  "float"  "str"  "vec2"      (a float accepts an int; "vec2" = [x, y])
+    "floats"                                    (a list of finite numbers, possibly empty)
     "int>0"  "int>=0"  "float>0"  "float>=0"    (bounds)
     ("a", "b")                                  (one of these strings)
 
@@ -62,7 +63,8 @@ def _is_num(v):
 
 
 _WHAT = {"bool": "true or false (a TOML boolean, not a string)", "int": "an integer", "float": "a finite number",
-         "str": "a string", "vec2": "a pair of finite numbers [x, y]"}
+         "str": "a string", "vec2": "a pair of finite numbers [x, y]",
+         "floats": "a list of finite numbers [a, b, ...]"}
 _BOUNDS = {"": lambda v: True, ">0": lambda v: v > 0, ">=0": lambda v: v >= 0}
 
 
@@ -91,6 +93,8 @@ def check_value(name, value, kind):
         return float(_in_range(name, value))
     if base == "vec2" and isinstance(value, (list, tuple, np.ndarray)) and len(value) == 2 \
             and all(_is_num(v) and math.isfinite(v) for v in value):
+        return tuple(float(_in_range(name, v)) for v in value)
+    if base == "floats" and isinstance(value, (list, tuple)) and all(_is_num(v) and math.isfinite(v) for v in value):
         return tuple(float(_in_range(name, v)) for v in value)
     if base not in _WHAT:
         raise ValueError(f"unknown kind {kind!r} in a table spec")

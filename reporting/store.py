@@ -22,13 +22,17 @@ import os
 
 import numpy as np
 
+from fdm.errors import SceneError
+from fdm.outputs import write_whole
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 #: where the computed reports keep their data (one file per report)
 STORE = os.path.join(ROOT, "runs", "reports")
 
 
-class StoreError(ValueError):
-    """A value that cannot be stored, or a stored file that cannot be read back."""
+class StoreError(SceneError):
+    """A value that cannot be stored, or a stored file that cannot be read back (a SceneError:
+    the CLI prints it in one line, without a traceback)."""
 
 
 def path_of(name, folder=None):
@@ -88,18 +92,18 @@ def decode(obj):
 
 
 def save(name, data, elapsed, command, folder=None):
-    """Write ``data`` of report ``name`` (atomically) and return the path."""
+    """Write ``data`` of report ``name`` whole or not at all (`fdm.outputs.write_whole`: a full
+    disk is a one-line error and the file stored before is kept) and return the path."""
     path = path_of(name, folder)
-    os.makedirs(os.path.dirname(path), exist_ok=True)
     body = {"report": name, "command": command, "elapsed_s": float(elapsed),
             "saved": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "data": encode(data)}
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(body, f, indent=1, allow_nan=False)
-        f.write("\n")
-    os.replace(tmp, path)
-    return path
+    text = json.dumps(body, indent=1, allow_nan=False) + "\n"
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+    except OSError as exc:
+        raise StoreError(f"report store {os.path.dirname(path)!r} cannot be created ({exc.strerror or exc})") from None
+    return write_whole(path, text)
 
 
 def load(name, folder=None, report=None):
@@ -114,9 +118,13 @@ def load(name, folder=None, report=None):
         with open(path) as f:
             body = json.load(f)
         return decode(body["data"]), float(body["elapsed_s"]), body["command"]
-    except (ValueError, KeyError, TypeError) as e:
-        raise StoreError(f"{os.path.relpath(path, ROOT)} is not a stored report ({e}); recompute it "
+    except OSError as e:
+        raise StoreError(f"{os.path.relpath(path, ROOT)} cannot be read ({e.strerror or e}); recompute it "
                          f"with: .venv/bin/fdm report {report} --solve") from None
+    except (ValueError, KeyError, TypeError, AttributeError, IndexError, RecursionError) as e:
+        raise StoreError(f"{os.path.relpath(path, ROOT)} is not a stored report ({type(e).__name__}: "
+                         f"{' '.join(str(e).split())[:200]}); recompute it with: .venv/bin/fdm report {report} "
+                         "--solve") from None
 
 
 def exists(name, folder=None):

@@ -9,6 +9,7 @@ from fdm.production.region import half_A
 from fdm.production.statistics import summarize
 
 from fdm import paper
+from fdm.outputs import write_whole
 
 PAPER = {"sxx": paper.SIGMA_XX, "syy": paper.SIGMA_YY, "sxy": f"~{paper.SIGMA_XY:g} (+-{paper.SIGMA_XY_FLUCTUATION:g})",
          "d_h": paper.D_H, "d_v": paper.D_V, "eps_eff": f"{paper.EPS_EFF:g} (phi {paper.PHI:g})"}
@@ -167,6 +168,6 @@ def finish(case, cols, res, state):
     if o["report"]:
         rep = o["report"]
         rel = [os.path.relpath(f, os.path.dirname(os.path.abspath(rep))) for f in figs]
-        with open(rep, "w") as f:
-            f.write(report_text(case, cols, state, stats, discard, rel))
+        os.makedirs(os.path.dirname(os.path.abspath(rep)), exist_ok=True)
+        write_whole(rep, report_text(case, cols, state, stats, discard, rel))
     return stats

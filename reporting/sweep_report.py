@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from fdm import paper
+from fdm.outputs import write_whole
 from fdm.production.statistics import spread
 
 SYSTEMATIC = os.path.join("reports", "production_accuracy.json")
@@ -689,6 +690,5 @@ def write_report(sweep, results, command=None):
           "The paper finds the rise 'exponential' and the 225-disk results matching the 150-disk ones; it "
           f"reports eps_eff = {paper.EPS_EFF:g} at phi = {paper.PHI:g}. Box walls raise a single particle's stresslet (about 3% for "
           "R = 0.05 in L = 1); here the sample region A is surrounded by the B and C bands."]
-    with open(report, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(report, "\n".join(L) + "\n")
     return report

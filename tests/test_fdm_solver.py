@@ -6,7 +6,7 @@ from skfem import Basis, ElementQuad2, ElementVector, Functional
 import fdm
 from fdm import backends, exact
 from fdm.assemble import collocation_rows, fixed_system
-from fdm.rigid_ring import ring
+from fdm.description import held_points as ring
 
 
 def test_no_particles_reproduces_linear_flow_box_and_three_layer():

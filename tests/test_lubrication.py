@@ -190,7 +190,7 @@ def test_far_apart_pairs_are_unchanged():
     round-off only, PARDISO is not bit-reproducible between calls)."""
     from fdm import lubrication
     from fdm.assemble import build_system, fixed_system
-    from fdm.rigid_ring import ring
+    from fdm.description import held_points as ring
 
     d = R + 0.02                                           # gap 0.04 = 2 h on 50x50 > cut-off
     sc_off = box([(-d, 0.0), (d, 0.0)], radius=R, grid=50, compute=("bulk",))

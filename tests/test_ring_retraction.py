@@ -8,7 +8,8 @@ import pytest
 
 import fdm
 from fdm.lubrication import Lubrication
-from fdm.rigid_ring import in_band, ring
+from fdm.description import held_points as ring
+from fdm.rigid_ring import in_band
 from fdm.scene import Box, Particle, Scene
 
 R, H = 0.03, 0.01

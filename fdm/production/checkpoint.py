@@ -17,7 +17,7 @@ they hold and warns that the rest could not be verified.
 (steps (k,), centres (k, n, 2) and theta (k, n) as float32), rewritten atomically each time
 (`save_positions`, `load_positions`).
 
-Imports: numpy, `fdm.production.dynamics.State`, `fdm.errors`.
+Imports: numpy, `fdm.production.dynamics.State`, `fdm.errors`, `fdm.outputs`.
 """
 from __future__ import annotations
 
@@ -58,15 +58,13 @@ def _fsync_dir(folder):
 
 
 def _write_npz(path, **arrays):
-    """np.savez to a temporary file, fsync, rename over `path`, fsync the folder."""
+    """np.savez to a temporary file, fsync, rename over `path`, fsync the folder
+    (`fdm.outputs.write_whole`: a full disk is a one-line SceneError, the old file is kept)."""
+    from ..outputs import write_whole
+
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
-    tmp = f"{path}.tmp.npz"
-    with open(tmp, "wb") as f:
-        np.savez(f, **arrays)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    write_whole(path, lambda f: np.savez(f, **arrays), binary=True)
     _fsync_dir(folder)
 
 

@@ -19,7 +19,7 @@ Rules (documented here and in `relocate`):
 - A disk pushed across an inflow side by the hydrodynamic interactions (rare) is put back
   tangent to it (counted as a clamp).
 - Contact: overlaps are tolerated (no repulsion, as the paper); the solve drops the
-  collocation points of a particle that lie inside another (`fdm.rigid_ring.ring`).
+  collocation points of a particle that lie inside another (`fdm.description.held_points`).
   Optionally (off by default, the paper's footnote 1) a Glowinski-type short-range repulsion
   (`repulsion`) is added to the force balance of the particles.
 """

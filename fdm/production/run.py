@@ -33,7 +33,9 @@ A run folder owns its run (issue 14, `fdm.production.run_folder`): a start over 
 unless ``--overwrite`` (or ``--resume``) is given; ``run.lock`` keeps a second writer out (the
 stale lock of a killed run is reported and taken over); ``--resume`` refuses a case whose
 physics differs from the checkpoint's record (`fdm.production.checkpoint.verify`) and names what changed;
-a damaged checkpoint or series is a one-line SceneError.
+a damaged checkpoint or series is a one-line SceneError. The output paths (``output``,
+``snapshots``, ``report``) are checked before the first step (`check_outputs`), and a refused
+start leaves the disk as it found it: nothing is written until the run's solver is built.
 """
 from __future__ import annotations
 
@@ -172,11 +174,10 @@ def read_series(path):
     return {k: arr[:, i] for i, k in enumerate(head)}
 
 
-def _truncate_series(path, step):
-    """Keep the header and the complete rows with step < `step` (resume after a kill).
-
-    The rows kept must be steps 0 .. step-1; otherwise (missing, empty or short series) a
-    SceneError is raised before the file is touched. The file is rewritten atomically."""
+def _kept_series(path, step):
+    """The lines of the series `path` a resume at checkpoint `step` keeps: the header and the
+    complete rows with step < `step`. The rows kept must be steps 0 .. step-1; otherwise
+    (missing, empty or short series) a SceneError is raised. Reads only."""
     if not os.path.isfile(path):
         raise SceneError(f"time series {path!r} is missing: cannot resume from checkpoint step {step} "
                          "(restore it or start over with --overwrite)")
@@ -198,12 +199,17 @@ def _truncate_series(path, step):
     if steps != list(range(step)):
         raise SceneError(f"time series {path!r} has {len(steps)} rows before checkpoint step {step}, expected steps "
                          f"0..{step - 1}: cannot resume (restore it or start over with --overwrite)")
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.writelines(keep)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    return keep
+
+
+def _truncate_series(path, step):
+    """Keep the header and the complete rows with step < `step` (resume after a kill).
+
+    The rows kept must be steps 0 .. step-1; otherwise (missing, empty or short series) a
+    SceneError is raised before the file is touched. The file is rewritten atomically."""
+    from ..outputs import write_whole
+
+    write_whole(path, "".join(_kept_series(path, step)))
 
 
 def write_vtk(res, path, state=None):
@@ -290,14 +296,55 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
     if dynamics is not None:
         _same_dynamics(dynamics, case, ordering)
 
+    check_outputs(case)
+
     def _dynamics():   # built after the run folder's checks: a refused start costs no assembly
         return dynamics if dynamics is not None else make_dynamics(case, ordering)
+    made = _missing_folders(out)
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as exc:
         raise SceneError(f"run folder {out!r} cannot be created ({exc.strerror or exc})") from None
-    with RunLock(out):
-        return _run_locked(case, _dynamics, resume, overwrite, n_total, progress, on_step)
+    try:
+        with RunLock(out):
+            return _run_locked(case, _dynamics, resume, overwrite, n_total, progress, on_step)
+    except BaseException:
+        for folder in made:   # a refused start leaves no folder behind (a run that wrote files keeps it)
+            try:
+                os.rmdir(folder)
+            except OSError:
+                break
+        raise
+
+
+def _missing_folders(path):
+    """The folders `os.makedirs(path)` would create, deepest first."""
+    made, p = [], os.path.abspath(path)
+    while not os.path.lexists(p):
+        made.append(p)
+        p = os.path.dirname(p)
+    return made
+
+
+#: what a run writes into its run folder (none of it may be the report or the case file)
+RUN_FOLDER_FILES = ("series.csv", "checkpoint.npz", "positions.npz", "case.toml", "run.lock", "memory.json",
+                    "series.png", "fields.png", "stopped.json")
+
+
+def check_outputs(case):
+    """Refuse, before the first step, a case whose output paths cannot be used: the run folder
+    and the snapshot folder must be folders that exist or can be made, the report a file that can
+    be written; none of them may be the case file, and the report no file of the run folder."""
+    from ..outputs import check_file, check_folder
+
+    o = case.run
+    src = (("the case file", case.path),) if case.path else ()
+    check_folder(o["output"], "[run] output", inputs=src)
+    if o["snapshots"] and int(o["snapshot_every"]) > 0:
+        check_folder(o["snapshots"], "[run] snapshots", inputs=src)
+    if o["report"]:
+        own = tuple((f"the run's own {f}", os.path.join(o["output"], f)) for f in RUN_FOLDER_FILES)
+        check_file(o["report"], "[run] report", inputs=src + own, make_folder=True)
 
 
 def _case_text(case, physics):
@@ -317,8 +364,10 @@ def _case_text(case, physics):
     return case_toml(case.scene, case.run)
 
 
-def _start(case, resume, overwrite):
-    """The state to start from, after the run folder's checks (`run_case`, lock held)."""
+def _check_start(case, resume, overwrite):
+    """(state, positions, begin) of a start, after the run folder's checks (`run_case`, lock
+    held). Nothing is written until ``begin()`` is called: a start refused before it leaves the
+    run folder as it was."""
     o = case.run
     out = o["output"]
     ck, csv = os.path.join(out, "checkpoint.npz"), os.path.join(out, "series.csv")
@@ -327,30 +376,65 @@ def _start(case, resume, overwrite):
         state, info = checkpoint.load_info(ck)
         checkpoint.verify(ck, state, info, checkpoint.physics_record(case.scene, o))
         positions = checkpoint.PositionLog.resume(out, n, state.step)
-        _truncate_series(csv, state.step)
-        log.info("resuming %s at step %d", o["name"], state.step)
-        return state, positions
+        keep = _kept_series(csv, state.step)
+
+        def begin():
+            from ..outputs import write_whole
+
+            write_whole(csv, "".join(keep))
+            log.info("resuming %s at step %d", o["name"], state.step)
+        return state, positions, begin
     found = existing_run(out)
     if found and not overwrite:
         raise SceneError(f"run folder {out!r} already holds a run ({', '.join(found)}): continue it with --resume "
                          "or start over with --overwrite")
-    if found:
-        log.warning("run folder %s: starting over (overwrite), replacing %s", out, ", ".join(found))
-    for f in ("checkpoint.npz", checkpoint.POSITIONS):
-        if os.path.exists(os.path.join(out, f)):
-            os.remove(os.path.join(out, f))
-    with open(csv, "w") as f:
-        f.write(",".join(COLUMNS) + "\n")
+
+    def begin():
+        from ..outputs import fs_error, write_whole
+
+        if found:
+            log.warning("run folder %s: starting over (overwrite), replacing %s", out, ", ".join(found))
+        for f in ("checkpoint.npz", checkpoint.POSITIONS):
+            try:
+                if os.path.exists(os.path.join(out, f)):
+                    os.remove(os.path.join(out, f))
+            except OSError as exc:
+                raise fs_error(exc, os.path.join(out, f), "cannot remove") from None
+        write_whole(csv, ",".join(COLUMNS) + "\n")
     state = State.initial(case.scene.centres, [p.theta for p in case.scene.particles], seed=int(o["seed"]))
-    return state, checkpoint.PositionLog(out, n)
+    return state, checkpoint.PositionLog(out, n), begin
+
+
+def _start(case, resume, overwrite):
+    """The state to start from, after the run folder's checks, with the series started (or
+    truncated to the checkpoint on a resume)."""
+    state, positions, begin = _check_start(case, resume, overwrite)
+    begin()
+    return state, positions
+
+
+def _append(f, text, path, sync=False):
+    """Append `text` to the open series `f` of `path` and flush it (and fsync with `sync`); a
+    failing disk is a one-line SceneError naming the series."""
+    try:
+        f.write(text)
+        f.flush()
+        if sync:
+            os.fsync(f.fileno())
+    except OSError as exc:
+        from ..outputs import fs_error
+
+        raise fs_error(exc, path, "cannot append to", "the complete rows and the last checkpoint are kept: "
+                       "make room, then continue with --resume") from None
 
 
 def _run_locked(case, dynamics, resume, overwrite, n_total, progress, on_step):
     o = case.run
     out = o["output"]
     ck, csv = os.path.join(out, "checkpoint.npz"), os.path.join(out, "series.csv")
-    state, positions = _start(case, resume, overwrite)
+    state, positions, begin = _check_start(case, resume, overwrite)
     dyn = dynamics()
+    begin()                         # the first write to the run folder: every check is behind it
     physics = checkpoint.physics_record(case.scene, o)
     record_case(out, _case_text(case, physics))
     meta = {"name": o["name"], "n_particles": len(case.scene.particles), "dt": dyn.dt, "case": case.path,
@@ -362,7 +446,10 @@ def _run_locked(case, dynamics, resume, overwrite, n_total, progress, on_step):
 
     snap = o["snapshots"] if int(o["snapshot_every"]) > 0 else ""
     if snap:
-        os.makedirs(snap, exist_ok=True)
+        try:
+            os.makedirs(snap, exist_ok=True)
+        except OSError as exc:
+            raise SceneError(f"[run] snapshots {snap!r} cannot be created ({exc.strerror or exc})") from None
     res, t_start, n0, times = None, time.perf_counter(), state.step, []
     rss_mb()                        # the first row's peak counts from here
     with open(csv, "a") as f:
@@ -372,8 +459,7 @@ def _run_locked(case, dynamics, resume, overwrite, n_total, progress, on_step):
             row = measure(res, state)
             row["t_step"] = time.perf_counter() - t0
             row["rss_mb"] = rss_mb()
-            f.write(",".join(_fmt(row[c]) for c in COLUMNS) + "\n")
-            f.flush()
+            _append(f, ",".join(_fmt(row[c]) for c in COLUMNS) + "\n", csv)
             if snap and state.step % int(o["snapshot_every"]) == 0:
                 write_vtk(res, os.path.join(snap, f"step_{state.step:06d}.vtu"), state)
             times.append(row["t_step"])
@@ -386,9 +472,9 @@ def _run_locked(case, dynamics, resume, overwrite, n_total, progress, on_step):
                 on_step(state.step, row)
             state = new
             if state.step % int(o["checkpoint_every"]) == 0:
-                os.fsync(f.fileno())    # the rows before a checkpoint are on disk before it is
+                _append(f, "", csv, sync=True)    # the rows before a checkpoint are on disk before it is
                 save()
-        os.fsync(f.fileno())
+        _append(f, "", csv, sync=True)
     save()
     log.info("%s: %d steps in %.1f s", o["name"], state.step - n0, time.perf_counter() - t_start)
     if o["plots"] or o["report"]:
@@ -409,11 +495,11 @@ def _write_memory(out, csv):
     report), which no series row holds."""
     import json
 
+    from ..outputs import write_whole
     from .memory import summary
 
     rec = {"steps": summary(read_series(csv)), "end_of_run_peak_mb": rss_mb()}
-    with open(os.path.join(out, "memory.json"), "w") as f:
-        json.dump(rec, f, indent=2)
+    write_whole(os.path.join(out, "memory.json"), json.dumps(rec, indent=2))
 
 
 def cmd_run(args):

@@ -10,7 +10,7 @@ taken over. A lock from another
 host cannot be checked and refuses the start. The lock is removed when the run ends, also on
 an exception (`RunLock` is a context manager).
 
-Imports: the standard library and `fdm.errors` only.
+Imports: the standard library, `fdm.errors` and `fdm.outputs` only.
 """
 from __future__ import annotations
 
@@ -254,12 +254,8 @@ def case_toml(scene, run):
 
 
 def record_case(folder, text):
-    """Write `text` (the case file of the run) to ``folder/case.toml`` atomically; returns the path."""
-    path = os.path.join(folder, CASE_COPY)
-    tmp = path + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-    return path
+    """Write `text` (the case file of the run) to ``folder/case.toml`` atomically
+    (`fdm.outputs.write_whole`); returns the path."""
+    from ..outputs import write_whole
+
+    return write_whole(os.path.join(folder, CASE_COPY), text)

@@ -72,6 +72,8 @@ class Sweep:
         self.n_steps, self.workers, self.runs = int(n_steps), workers, runs
         #: early-stop rule {'min_steps', 'stop_se', 'chunk'} or None (run every point to n_steps)
         self.stop = stop
+        #: the files the sweep was read from (sweep file, base case, point cases): never an output
+        self.inputs = ()
 
 
 def _point_name(point):
@@ -132,6 +134,12 @@ def sweep_from_dict(d, path="<dict>"):
         g = d["grid"]
         if not isinstance(g, dict):
             raise SceneError(f"[grid] must be a table, got {show(g)}")
+        if not g:
+            raise SceneError(f"sweep {path}: [grid] is empty (give it keys such as n_particles = [20, 40], or drop it)")
+        empty = sorted(k for k in g if isinstance(g[k], list) and not g[k])
+        if empty:
+            raise SceneError(f"sweep {path}: [grid] {', '.join(empty)} = [] is empty, so the grid has no points "
+                             "(give at least one value)")
         axes = [[(k, v) for v in (g[k] if isinstance(g[k], list) else [g[k]])] for k in g]
         points += [check_table("grid", dict(combo), OVERRIDES) for combo in itertools.product(*axes)]
     if not points:
@@ -143,7 +151,8 @@ def sweep_from_dict(d, path="<dict>"):
         runs.append((nm or c["run"]["name"], c))
     names = [n for n, _ in runs]
     if len(set(names)) != len(names):
-        raise SceneError(f"sweep {path}: duplicate run points {sorted(n for n in names if names.count(n) > 1)}")
+        raise SceneError(f"sweep {path}: duplicate run points {sorted(set(n for n in names if names.count(n) > 1))}")
+    _distinct_folders(runs, path)
     from .run import case_from_dict
 
     for nm, c in runs:  # refuse a bad run now, not on a worker in the middle of the sweep
@@ -157,7 +166,47 @@ def sweep_from_dict(d, path="<dict>"):
         if not ("stop_se" in s and "min_steps" in s):
             raise SceneError(f"sweep {path}: the early-stop rule needs both [sweep] stop_se and min_steps")
         stop = {"stop_se": float(s["stop_se"]), "min_steps": int(s["min_steps"]), "chunk": int(s.get("chunk", 100))}
-    return Sweep(name, output, s.get("report", ""), n_steps, s.get("workers"), runs, stop, s.get("note", ""))
+    sweep = Sweep(name, output, s.get("report", ""), n_steps, s.get("workers"), runs, stop, s.get("note", ""))
+    read = [path if path != "<dict>" else None, s.get("base")] + [pt.get("case") for pt in points]
+    sweep.inputs = tuple(f for f in read if f)
+    return sweep
+
+
+def _distinct_folders(runs, path):
+    """Refuse two runs that share one run folder: the second would find the first's checkpoint,
+    count as finished and report the first's numbers as its own."""
+    seen = {}
+    for nm, c in runs:
+        folder = os.path.realpath(_output(c))
+        if folder in seen:
+            raise SceneError(f"sweep {path}: runs {seen[folder]} and {nm} share the run folder "
+                             f"{show(_output(c), 200)}; each run needs its own ([run] output of the case files)")
+        seen[folder] = nm
+
+
+def check_workers(workers, where="--workers"):
+    """`workers` as an int >= 1 (None: the default); SceneError otherwise (0 would silently mean
+    the default, a negative count would start no worker and wait for ever)."""
+    if workers is None:
+        return None
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise SceneError(f"{where} must be an integer >= 1 (LocalCluster worker processes), got {show(workers)}")
+    return int(workers)
+
+
+def check_outputs(sweep, inputs=(), runs=True):
+    """Refuse, before any run starts, a sweep whose outputs cannot be written: the sweep folder
+    (results.csv), the report (a file, with its PNGs beside it) and, with `runs`, every run
+    folder; none of them may be one of `inputs` (the sweep file, its base case)."""
+    from ..outputs import check_file, check_folder
+
+    check_folder(sweep.output, "[sweep] output", inputs=inputs)
+    check_file(os.path.join(sweep.output, "results.csv"), "[sweep] output results.csv", inputs=inputs,
+               make_folder=True)
+    if sweep.report:
+        check_file(sweep.report, "[sweep] report", inputs=inputs, make_folder=True)
+    for nm, c in sweep.runs if runs else ():
+        check_folder(_output(c), f"run {nm}: [run] output", inputs=inputs)
 
 
 def _case_dict(c):
@@ -207,9 +256,11 @@ def run_point(case_dict, n_steps, stop=None):
             st, _ = summarize(read_series(csv_path), ["eta_r"], min_blocks=8)
             rel = st["eta_r"].se / abs(st["eta_r"].mean)
             if rel <= stop["stop_se"]:
-                with open(os.path.join(case.run["output"], STOP_FILE), "w") as f:
-                    json.dump({"step": done, "eta_r": st["eta_r"].mean, "eta_r_se": st["eta_r"].se,
-                               "rule": stop}, f, indent=2)
+                from ..outputs import write_whole
+
+                write_whole(os.path.join(case.run["output"], STOP_FILE),
+                            json.dumps({"step": done, "eta_r": st["eta_r"].mean, "eta_r_se": st["eta_r"].se,
+                                        "rule": stop}, indent=2))
     return summarize_run(case, case_dict, ran=ran, wall=time.perf_counter() - t0)
 
 
@@ -275,7 +326,7 @@ def _client(scheduler=None, workers=None):
         except (OSError, TimeoutError) as exc:
             raise SceneError(f"cannot reach the dask scheduler {show(scheduler)} within {CONNECT_TIMEOUT} s "
                              f"({type(exc).__name__}: {exc}); is it running?") from None
-    n = int(workers or max(1, (os.cpu_count() or 2) // 2))
+    n = check_workers(workers) or max(1, (os.cpu_count() or 2) // 2)
     threads = str(max(1, (os.cpu_count() or 2) // n))
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=logging.WARNING,
@@ -293,6 +344,8 @@ def run_sweep(sweep, scheduler=None, workers=None, progress=True, all_runs=None)
     """
     from dask.distributed import as_completed
 
+    workers = check_workers(workers)
+    check_outputs(sweep, sweep.inputs)
     todo = [(n, c) for n, c in sweep.runs]
     status = {n: (sweep.n_steps if finished(c, sweep.n_steps) else steps_done(c)) for n, c in todo}
     client, cluster = _client(scheduler, workers or sweep.workers)  # a bad scheduler fails before any output
@@ -327,12 +380,19 @@ def run_sweep(sweep, scheduler=None, workers=None, progress=True, all_runs=None)
 
 def write_results(sweep, results):
     """`results.csv` in the sweep folder, and the report + plot if the sweep names one."""
-    os.makedirs(sweep.output, exist_ok=True)
+    from ..outputs import write_whole
+
+    try:
+        os.makedirs(sweep.output, exist_ok=True)
+    except OSError as exc:
+        raise SceneError(f"sweep folder {show(sweep.output, 200)} cannot be created ({exc.strerror or exc})") from None
     path = os.path.join(sweep.output, "results.csv")
-    with open(path, "w", newline="") as f:
+
+    def rows(f):
         w = csv.DictWriter(f, fieldnames=RESULT_COLUMNS, extrasaction="ignore")
         w.writeheader()
         w.writerows(results)
+    write_whole(path, rows, newline="")
     if sweep.report:
         from ..plugins import SWEEP_REPORT, plugin
 
@@ -358,6 +418,9 @@ def _note_report_memory(report, peak_mb):
 
 
 def cmd_sweep(args):
+    check_workers(args.workers)
+    if args.steps is not None and args.steps < 1:
+        raise SceneError(f"--steps must be an integer >= 1, got {args.steps}")
     sw = read_sweep(args.sweep)
     sw.target_steps = sw.n_steps  # what the sweep file asks for: the report marks shorter runs partial
     sw.command = " ".join([".venv/bin/fdm sweep", args.sweep] + (["--steps", str(args.steps)] if args.steps else [])
@@ -372,6 +435,7 @@ def cmd_sweep(args):
         return
     if args.report_only:
         sw.command = f".venv/bin/fdm sweep {args.sweep} --report-only"
+        check_outputs(sw, sw.inputs, runs=False)      # the run folders are only read
         out = merge_results(all_runs, [])
         path = write_results(sw, out)
         print(f"{len(out)} runs with steps on disk summarised in {path}" + (f" and {sw.report}" if sw.report else ""))

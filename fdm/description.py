@@ -1,0 +1,243 @@
+"""Particle descriptions: which points hold each rigid disk, and how close pairs and overlaps
+change them.
+
+The paper describes a disk by its boundary alone: N_c collocation points on the circle (Eq. 18).
+In the continuous problem the fluid inside the ring then moves rigidly; on the fixed grid it is
+held only at the points, so a pressure difference across the disk drives fluid through it (a
+weaker obstacle: `reports/particle_description.md` measures how much). A description with a held
+interior adds inner rings of points at chosen depths below the surface, every point on the same
+rigid body (Eq. 4), so Eqs. 15-18 keep their form: each point is one more row of C - G q = 0, and
+the multipliers of the inner points enter Eq. 25 and the particle part (Eqs. 23, 26) exactly as
+those of the ring (the bulk stress is the moment of all multipliers).
+
+What a solve asks here once per configuration (`held_points`):
+1. the ring (`fdm.rigid_ring`, Eq. 18) and the inner rings of the description;
+2. near-contact retraction (`fdm.rigid_ring.retract_points`, the table model of
+   `fdm.lubrication`): ring points move inwards away from a close neighbour; inner points inside
+   the band that the retracted ring leaves unheld (`fdm.rigid_ring.in_band`) are dropped, so the
+   band is unheld for every description;
+3. overlaps (`drop_covered`): every point inside another disk is dropped.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Tuple
+
+import numpy as np
+
+from .errors import SceneError
+from .rigid_ring import Ring, covered, in_band, retract_points, ring_points
+from .validate import finite, show
+
+#: inner rings closer to the centre than this many h hold nothing useful (a single point's
+#: neighbourhood) and are left out
+MIN_INNER_RADIUS_H = 0.5
+
+
+@dataclass(frozen=True)
+class Description:
+    """How a disk is held: the paper's ring (Eq. 18) plus inner rings of points.
+
+    Parameters
+    ----------
+    name : str
+        Label of the description (reports and result files quote it).
+    depths : tuple of float
+        Depth below the surface of each inner ring, in local element sizes h (ring k has radius
+        R - depths[k] h); () is the paper's ring alone.
+    fractions : tuple of float
+        Further inner rings at these fractions of R (radius f R, 0 < f < 1): a ring that scales
+        with the disk instead of with the grid.
+    density : float
+        Points per element along an inner ring, relative to the ring's default rule: an inner
+        ring of radius r gets the even count 2 ceil(density pi r / h) (at least 4).
+    min_r_over_h : float
+        Disks with R/h below this keep the ring alone (a held interior over-constrains a disk
+        only a few elements across).
+    ring_density : float
+        Points per element along the ring for a particle without its own N_c: the default rule
+        2 ceil(ring_density pi R / h) (`fdm.scene.default_nc`; 1.0 is the ring's rule).
+    inset : float
+        The ring's points sit at R - inset h instead of on the circle (0: Eq. 18). The grid holds
+        the fluid rigidly a fraction of an element beyond the points; an inset ring moves that
+        reach back onto the surface.
+    """
+
+    name: str = "ring"
+    depths: Tuple[float, ...] = ()
+    density: float = 1.0
+    min_r_over_h: float = 0.0
+    inset: float = 0.0
+    ring_density: float = 1.0
+    fractions: Tuple[float, ...] = ()
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise SceneError(f"description name must be a non-empty string, got {show(self.name)}")
+        try:
+            depths = tuple(float(d) for d in self.depths)
+        except (TypeError, ValueError):
+            raise SceneError(f"description {self.name!r}: depths must be a list of numbers, got {show(self.depths)}") from None
+        for d in depths:
+            finite("description depth", d)
+            if d <= 0:
+                raise SceneError(f"description {self.name!r}: every depth must be > 0 (in h), got {show(self.depths)}")
+        object.__setattr__(self, "depths", depths)
+        try:
+            fractions = tuple(float(f) for f in self.fractions)
+        except (TypeError, ValueError):
+            raise SceneError(f"description {self.name!r}: fractions must be a list of numbers, got {show(self.fractions)}") from None
+        if not all(0 < f < 1 for f in fractions):
+            raise SceneError(f"description {self.name!r}: every fraction must be in (0, 1), got {show(self.fractions)}")
+        object.__setattr__(self, "fractions", fractions)
+        finite("description density", self.density)
+        finite("description min_r_over_h", self.min_r_over_h)
+        finite("description ring_density", self.ring_density)
+        if not (self.density > 0 and self.ring_density > 0):
+            raise SceneError(f"description {self.name!r}: density and ring_density must be > 0, "
+                             f"got {show(self.density)}, {show(self.ring_density)}")
+        finite("description inset", self.inset)
+        if not 0 <= self.inset < 1:
+            raise SceneError(f"description {self.name!r}: inset must be in [0, 1) h, got {show(self.inset)}")
+        if self.min_r_over_h < 0:
+            raise SceneError(f"description {self.name!r}: min_r_over_h must be >= 0, got {show(self.min_r_over_h)}")
+
+    @property
+    def is_ring(self):
+        """True for the paper's description (no interior points)."""
+        return not self.depths and not self.fractions and not self.inset and self.ring_density == 1.0
+
+    def inner_counts(self, radius, h):
+        """(radii, counts) of the inner rings of a disk of `radius` on elements of size `h`."""
+        if not (self.depths or self.fractions) or radius / h < self.min_r_over_h:
+            return [], []
+        radii = [radius - d * h for d in self.depths] + [f * radius for f in self.fractions]
+        radii = [r for r in radii if r >= MIN_INNER_RADIUS_H * h]
+        return radii, [max(4, 2 * int(math.ceil(self.density * math.pi * r / h - 1e-9))) for r in radii]
+
+    def as_dict(self):
+        return {"name": self.name, "depths": list(self.depths), "density": self.density,
+                "min_r_over_h": self.min_r_over_h, "inset": self.inset,
+                "ring_density": self.ring_density, "fractions": list(self.fractions)}
+
+
+#: the named descriptions (`Scene(description="inner")`, `[description] name = "inner"`)
+DESCRIPTIONS = {
+    "ring": Description("ring"),
+    "inner": Description("inner", depths=(1.0,)),
+    "inner_half": Description("inner_half", depths=(0.5,)),
+    "two_inner": Description("two_inner", depths=(1.0, 2.0)),
+}
+DEFAULT = "ring"
+
+
+def description_of(value):
+    """A `Description` from one, a preset name, or None (the default)."""
+    if value is None:
+        return DESCRIPTIONS[DEFAULT]
+    if isinstance(value, Description):
+        return value
+    if isinstance(value, str):
+        if value not in DESCRIPTIONS:
+            raise SceneError(f"unknown particle description {show(value)}; named ones: {sorted(DESCRIPTIONS)}")
+        return DESCRIPTIONS[value]
+    raise SceneError(f"description must be an fdm.description.Description or one of {sorted(DESCRIPTIONS)}, "
+                     f"got {type(value).__name__}")
+
+
+def interior_points(scene):
+    """Inner-ring points of every particle: (points (m, 2), owner (m,)), vectorised over rings.
+
+    Ring k of a disk has its first point half a spacing after the disk's first ring point, so
+    inner and outer points interleave, and an even count keeps the up-down and left-right
+    mirror symmetry of the ring."""
+    desc = scene.description
+    if not (desc.depths or desc.fractions) or not scene.particles:
+        return np.zeros((0, 2)), np.zeros(0, np.int64)
+    own, rad, cnt, th = [], [], [], []
+    for i, p in enumerate(scene.particles):
+        radii, counts = desc.inner_counts(p.radius, scene.domain.h_at(*p.centre))
+        own += [i] * len(radii)
+        rad += radii
+        cnt += counts
+        th += [p.theta] * len(radii)
+    if not own:
+        return np.zeros((0, 2)), np.zeros(0, np.int64)
+    cnt = np.asarray(cnt, np.int64)
+    ring_of = np.repeat(np.arange(cnt.size), cnt)
+    k = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+    a = 0.5 * np.pi + np.asarray(th)[ring_of] + 2.0 * np.pi * (k + 0.5) / cnt[ring_of]
+    owner = np.asarray(own, np.int64)[ring_of]
+    pts = scene.centres[owner] + np.asarray(rad)[ring_of, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
+    return pts, owner
+
+
+def n_points(scene):
+    """Points per particle before retraction and covering (n,): ring plus interior."""
+    n = len(scene.particles)
+    ring = np.array([scene.nc_of(i) for i in range(n)], np.int64)
+    _, owner = interior_points(scene)
+    return ring + np.bincount(owner, minlength=n)
+
+
+def held_points(scene, drop_covered=False, min_keep=3, retract=None):
+    """Every point that holds a particle of `scene`, grouped by particle (`fdm.rigid_ring.Ring`;
+    `Ring.inner` marks the interior points).
+
+    Parameters
+    ----------
+    scene : fdm.Scene
+    drop_covered : bool
+        Drop the points of particle i strictly inside another particle j (Section 7: "the
+        overlapping leads to a single bigger particle"); a particle that would keep fewer than
+        `min_keep` points keeps all of them.
+    retract : float, fdm.rigid_ring.Band or None
+        The retraction band of a retracting near-contact model (`fdm.lubrication`); None leaves
+        the points where the description puts them.
+    """
+    rg = _inset(scene, ring_points(scene))
+    several = len(scene.particles) > 1
+    if retract is not None and several:
+        rg = retract_points(scene, rg, retract)
+    ipts, iown = interior_points(scene)
+    keep_inner = np.ones(iown.size, bool)
+    if retract is not None and several and iown.size:
+        keep_inner = ~in_band(scene, retract, ipts, iown)
+    rg = _merge(rg, ipts[keep_inner], iown[keep_inner], len(scene.particles))
+    if not drop_covered or not several:
+        return rg
+    keep = ~covered(scene, rg)
+    kept = np.bincount(rg.owner, weights=keep, minlength=len(scene.particles))
+    keep |= (kept < min_keep)[rg.owner]
+    return rg if keep.all() else _select(rg, keep, len(scene.particles))
+
+
+def _inset(scene, rg):
+    """The ring moved radially to R - inset h (`Description.inset`)."""
+    inset = scene.description.inset
+    if not inset or not scene.particles:
+        return rg
+    r = scene.radii
+    h = np.array([scene.domain.h_at(*c) for c in scene.centres])
+    scale = ((r - inset * h) / r)[rg.owner]
+    c = scene.centres[rg.owner]
+    return Ring(points=c + (rg.points - c) * scale[:, None], owner=rg.owner, offsets=rg.offsets, inner=rg.inner)
+
+
+def _merge(rg, pts, owner, n):
+    """Ring points and interior points in one `Ring`, grouped by owner (ring points first)."""
+    if not owner.size:
+        return rg
+    all_owner = np.concatenate([rg.owner, owner])
+    inner = np.concatenate([np.zeros(rg.owner.size, bool), np.ones(owner.size, bool)])
+    order = np.argsort(all_owner, kind="stable")
+    return _select(Ring(points=np.concatenate([rg.points, pts])[order], owner=all_owner[order],
+                        offsets=rg.offsets, inner=inner[order]), np.ones(order.size, bool), n)
+
+
+def _select(rg, keep, n):
+    owner = rg.owner[keep]
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=n))])
+    inner = None if rg.inner is None else rg.inner[keep]
+    return Ring(points=rg.points[keep], owner=owner, offsets=offsets, inner=inner)

@@ -1,0 +1,261 @@
+"""The particle descriptions side by side on every gauge of `cases.particle_description`:
+reports/particle_description.md and .png, rendered from runs/particle_description/*.json (no
+solve).
+
+    .venv/bin/fdm report particle_description            render from the store
+    .venv/bin/fdm report particle_description --solve    measure what is missing first
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from cases import _common as C
+from cases import particle_description as PD
+
+OUT_MD = os.path.join(C.REPORTS, "particle_description.md")
+OUT_PNG = os.path.join(C.REPORTS, "particle_description.png")
+
+#: the issue's acceptance targets: (label, gauge reader, bound)
+TARGETS = (
+    ("array R/h 6, phi <= 0.3: 1%", lambda d: _arr_max(d, "6", (0.05, 0.1, 0.2, 0.3)), 0.01),
+    ("array R/h 6, phi 0.4: 3%", lambda d: _arr_max(d, "6", (0.4,)), 0.03),
+    ("array R/h 3, phi <= 0.2: 2%", lambda d: _arr_max(d, "3", (0.05, 0.1, 0.2)), 0.02),
+    ("array R/h 3, phi 0.3: 5%", lambda d: _arr_max(d, "3", (0.3,)), 0.05),
+    ("random cell rms, grid 100: 3%", lambda d: d["random"]["100"]["rms"] if "random" in d else None, 0.03),
+    ("Section 5, 50x50: 1%", lambda d: _s5(d, "50"), 0.01),
+    ("Section 5, 100x100: 1%", lambda d: _s5(d, "100"), 0.01),
+    ("snapshots, worst run mean: 1%", lambda d: _snap(d)[0], 0.01),
+    ("snapshots, worst snapshot: 2%", lambda d: _snap(d)[1], 0.02),
+)
+
+
+def _arr_max(d, rh, phis):
+    if "array" not in d:
+        return None
+    a = d["array"]["by_r_over_h"]
+    return max(abs(a[str(p)][rh]["err"]) for p in phis)
+
+
+def _s5(d, g):
+    return abs(d["section5"][g]["err"]) if "section5" in d else None
+
+
+def by_run(snaps, key="err"):
+    """{run name: (mean, std, n)} of the snapshot errors."""
+    out = {}
+    for s in snaps:
+        out.setdefault(s["name"], []).append(s[key])
+    return {k: (float(np.mean(v)), float(np.std(v, ddof=1)) if len(v) > 1 else 0.0, len(v)) for k, v in out.items()}
+
+
+def _snap(d):
+    if "snapshots" not in d:
+        return None, None
+    runs = by_run(d["snapshots"])
+    return max(abs(m) for m, _, _ in runs.values()), max(abs(s["err"]) for s in d["snapshots"])
+
+
+def _f(x, pct=True):
+    if x is None:
+        return "-"
+    return f"{100 * x:+.2f}%" if pct else f"{x:.3g}"
+
+
+def _layout_lines(data):
+    L = ["| layout | inner-ring depths [h] | inner density | ring density | min R/h | points of a disk at R/h 3 (ring + interior) |",
+         "|---|---|---|---|---|---|"]
+    for d in data:
+        lay = d["layout"]
+        n_in = _interior_at(lay, 3.0)
+        L.append(f"| {lay['name']} | {', '.join(f'{x:g}' for x in lay['depths']) or '-'} | {lay['density']:g} | "
+                 f"{lay['ring_density']:g} | {lay['min_r_over_h']:g} | {_ring_at(lay, 3.0)} + {n_in} |")
+    return L
+
+
+def _desc(lay):
+    from fdm.description import Description
+
+    return Description(**lay)
+
+
+def _ring_at(lay, r_h):
+    from fdm.scene import default_nc
+
+    return default_nc(r_h, 1.0, lay["ring_density"])
+
+
+def _interior_at(lay, r_h):
+    return int(sum(_desc(lay).inner_counts(r_h, 1.0)[1]))
+
+
+def _target_lines(data):
+    L = ["| layout | " + " | ".join(t[0] for t in TARGETS) + " |", "|---|" + "---|" * len(TARGETS)]
+    for d in data:
+        cells = []
+        for _, get, bound in TARGETS:
+            try:
+                v = get(d)
+            except KeyError:
+                v = None
+            cells.append("-" if v is None else f"{100 * v:.2f}% {'yes' if v <= bound else '**no**'}")
+        L.append(f"| {d['layout']['name']} | " + " | ".join(cells) + " |")
+    return L
+
+
+def _section5_lines(data):
+    L = ["| layout | 50x50 (R/h 2.5) | 100x100 (R/h 5) | 200x200 (R/h 10) | exact strain 50 | exact strain 100 | "
+         "rotation spread (50x50, 6 angles) |", "|---|---|---|---|---|---|---|"]
+    for d in data:
+        s, e, r = d.get("section5", {}), d.get("exact", {}), d.get("rotation")
+        L.append(f"| {d['layout']['name']} | " + " | ".join(_f(s[g]["err"]) if g in s else "-" for g in ("50", "100", "200"))
+                 + " | " + " | ".join(_f(e[g]["err"]) if g in e else "-" for g in ("50", "100"))
+                 + f" | {_f(r['spread']) if r else '-'} |")
+    return L
+
+
+def _array_lines(data, rh):
+    phis = list(PD.BIE)
+    L = [f"| layout | " + " | ".join(f"phi {p:g}" for p in phis) + " |", "|---|" + "---|" * len(phis)]
+    for d in data:
+        if "array" not in d:
+            continue
+        a = d["array"]["by_r_over_h"]
+        L.append(f"| {d['layout']['name']} | " + " | ".join(_f(a[str(p)][rh]["err"]) for p in phis) + " |")
+    return L
+
+
+def _grid_lines(data):
+    phis = list(PD.BIE)
+    L = ["| layout | grid | " + " | ".join(f"phi {p:g}" for p in phis) + " |", "|---|---|" + "---|" * len(phis)]
+    for d in data:
+        if "array" not in d:
+            continue
+        a = d["array"]["by_grid"]
+        for g in ("50", "100", "200"):
+            cells = [_f(a[str(p)][g]["err"]) if g in a[str(p)] else "-" for p in phis]
+            L.append(f"| {d['layout']['name']} | {g} | " + " | ".join(cells) + " |")
+    return L
+
+
+def _random_lines(data):
+    L = ["| layout | grid 50 (R/h 2.3): rms / max / cell total | grid 100 (R/h 4.6): rms / max / cell total |", "|---|---|---|"]
+    for d in data:
+        if "random" not in d:
+            continue
+        r = d["random"]
+        L.append(f"| {d['layout']['name']} | " + " | ".join(
+            f"{100 * r[g]['rms']:.2f}% / {100 * r[g]['max']:.2f}% / {_f(r[g]['total'])}" for g in ("50", "100")) + " |")
+    return L
+
+
+def _pair_lines(data):
+    rhs = sorted({round(p["r_over_h"], 6) for d in data for p in d.get("pairs", [])})
+    L = ["| layout | " + " | ".join(f"R/h {r:g}: max abs (at gap)" for r in rhs) + " |", "|---|" + "---|" * len(rhs)]
+    for d in data:
+        if "pairs" not in d:
+            continue
+        cells = []
+        for r in rhs:
+            rows = [p for p in d["pairs"] if round(p["r_over_h"], 6) == r]
+            w = max(rows, key=lambda p: abs(p["err_n"]))
+            cells.append(f"{100 * abs(w['err_n']):.1f}% ({w['gap_h']:g} h)")
+        L.append(f"| {d['layout']['name']} | " + " | ".join(cells) + " |")
+    return L
+
+
+def _snapshot_lines(data):
+    names = [f"n_particles{n}_radius{R:g}" for n, R in ((225, 0.035), (150, 0.04), (150, 0.035), (225, 0.03), (150, 0.03),
+                                                      (225, 0.025), (150, 0.025), (225, 0.02), (150, 0.02))]
+    L = ["| layout | " + " | ".join(n.replace("n_particles", "").replace("_radius", " / R ") for n in names)
+         + " | worst snapshot |", "|---|" + "---|" * (len(names) + 1)]
+    rows = [(d["layout"]["name"] + " (no model)", d["snapshots"], "err") for d in data if "snapshots" in d]
+    ring = next((d for d in data if d["layout"]["name"] == "ring" and "snapshots" in d), None)
+    if ring is not None:
+        rows.insert(0, ("ring + table model (the runs)", ring["snapshots"], "err_table"))
+    for label, snaps, key in rows:
+        runs = by_run(snaps, key)
+        cells = [f"{100 * runs[n][0]:+.2f}% +- {100 * runs[n][1]:.2f}" if n in runs else "-" for n in names]
+        L.append(f"| {label} | " + " | ".join(cells) + f" | {100 * max(abs(s[key]) for s in snaps):.2f}% |")
+    return L
+
+
+def _cost_lines():
+    p = os.path.join(PD.STORE, "cost.json")
+    if not os.path.exists(p):
+        return ["(not measured yet: `" + PD.COMMAND + " --cost --layouts ...`)"]
+    import json
+
+    with open(p) as f:
+        c = json.load(f)
+    L = [f"Best of {c['repeat']} solves per setting, all timed in one process, interleaved "
+         f"(`{PD.COMMAND} --cost --layouts NAME,...`; 2-core machine, wall seconds of the step's solve).\n",
+         "| configuration | setting | multipliers | unknowns | interior points | seconds | x ring + table |",
+         "|---|---|---|---|---|---|---|"]
+    for r in c["rows"]:
+        L.append(f"| {r['n']} disks ({r['snapshot'].split('_step')[1]}) | {r['layout']} | {r['n_lambda']} | {r['n_unknowns']} | "
+                 f"{r['n_interior']} | {r['seconds']:.2f} | {r['ratio']:.2f} |")
+    return L
+
+
+def _plot(data, path):
+    plt = C.pyplot()
+    fig, ax = plt.subplots(1, 4, figsize=(17, 4.2))
+    phis = np.array(list(PD.BIE))
+    for d in data:
+        name = d["layout"]["name"]
+        if "array" in d:
+            for k, rh in enumerate(("3", "6")):
+                a = d["array"]["by_r_over_h"]
+                ax[k].plot(phis, [100 * a[str(p)][rh]["err"] for p in phis], "o-", ms=3, label=name)
+        if "section5" in d:
+            g = np.array([50, 100, 200])
+            ax[2].plot(0.05 * g, [100 * d["section5"][str(x)]["err"] for x in g], "o-", ms=3, label=name)
+        if "snapshots" in d:
+            s = d["snapshots"]
+            ax[3].plot([x["phi_A"] for x in s], [100 * x["err"] for x in s], "o", ms=3, label=name)
+    for a, t, xl in zip(ax, ("square array, R/h 3", "square array, R/h 6", "Section 5 test (single disk)",
+                             "Fig. 23 snapshots, eta_r in A"), ("phi", "phi", "R/h", "phi in A")):
+        a.axhline(0, color="k", lw=0.6)
+        a.set_title(t, fontsize=10)
+        a.set_xlabel(xl)
+        a.set_ylabel("fdm error against the reference [%]")
+    for a in ax[:2]:
+        a.set_ylim(-30, 10)
+    ax[2].set_xscale("log")
+    return C.save(fig, path, axes=ax[3:])
+
+
+def render(data, outdir=None):
+    """The page and the figure from the stored layouts (`cases.particle_description.stored`)."""
+    md = OUT_MD if outdir is None else os.path.join(outdir, "particle_description.md")
+    png = OUT_PNG if outdir is None else os.path.join(outdir, "particle_description.png")
+    _plot(data, png)
+    cmd, solve = ".venv/bin/fdm report particle_description", f"{PD.COMMAND} [--layouts NAME,...] [--gauges G,...]"
+    L = ["# Particle descriptions: the paper's ring against a held interior\n",
+         f"Rendered by `{cmd}` from runs/particle_description/*.json; measured by `{solve}`.\n",
+         " ".join(PD.__doc__.split("\n\n")[0].split()) + "\n",
+         f"![errors]({os.path.basename(png)})\n", "## Layouts\n", *_layout_lines(data),
+         "\n## The acceptance targets (absolute errors; yes = met)\n", *_target_lines(data),
+         "\n## Single disk: the Section 5 test, the exact strain solution, rotation\n", *_section5_lines(data),
+         "\n## Square array: drag against the boundary-integral values, at R/h 3\n", *_array_lines(data, "3"),
+         "\n## ... at R/h 6\n", *_array_lines(data, "6"), "\n## ... at R/h 10\n", *_array_lines(data, "10"),
+         "\n## ... on fixed grids (R/h = grid sqrt(phi / pi))\n", *_grid_lines(data),
+         "\n## Random periodic cell (30 disks, phi 0.2): per-disk force error over the mean force\n", *_random_lines(data),
+         "\n## Free pair near contact (no near-contact model): separation-velocity error, gaps 4 h to 0.1 h\n",
+         *_pair_lines(data),
+         "\n## Fig. 23 snapshots: eta_r in A against P3, per run (mean +- std over its snapshots)\n",
+         *_snapshot_lines(data), "\n## Cost of a production solve\n", *_cost_lines(), ""]
+    from fdm.outputs import write_whole
+
+    write_whole(md, "\n".join(L) + "\n")
+    return [md, png]
+
+
+def main(argv=None):
+    return render(PD.stored())
+
+
+if __name__ == "__main__":
+    print("wrote", *main())

@@ -1,0 +1,186 @@
+"""Particle descriptions with a held interior (`fdm.description`): the points each layout puts
+where, how retraction, covering, the periodic cell and the region borders treat them, the scene
+file, and the stress formulas (Eqs. 23, 25, 26) with interior multipliers against independent
+values (the exact cylinder-in-strain solution, the converged boundary-fitted reference, the
+published square-array drag)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fdm
+from fdm.description import DESCRIPTIONS, Description, held_points, interior_points, n_points
+from fdm.errors import SceneError
+from fdm.rigid_ring import Band, in_band
+from fdm.scene import Box, Particle, Periodic, Scene, ThreeLayer
+
+INNER = Description("inner", depths=(1.0,))
+TWO = Description("two", depths=(0.5, 1.5))
+
+
+def _disk(description, grid=50, radius=0.05, theta=0.0, centre=(0.0, 0.0)):
+    return Scene(domain=Box(nx=grid, ny=grid), description=description,
+                 particles=(Particle(centre=centre, radius=radius, theta=theta),))
+
+
+def test_inner_rings_sit_at_their_depths_with_even_counts_and_mirror_symmetry():
+    h = 1.0 / 50
+    sc = _disk(TWO)
+    pts, own = interior_points(sc)
+    r = np.hypot(*pts.T)
+    radii = sorted(set(np.round(r, 12)))
+    assert np.allclose(radii, [0.05 - 1.5 * h, 0.05 - 0.5 * h])
+    for rk in radii:
+        ring = pts[np.isclose(r, rk)]
+        n = len(ring)
+        assert n % 2 == 0 and n == max(4, 2 * math.ceil(math.pi * rk / h - 1e-9))
+        # up-down and left-right mirror images of the ring are points of the ring
+        for mirror in (np.array([1, -1]), np.array([-1, 1])):
+            d = np.hypot(*(ring[:, None, :] * mirror - ring[None, :, :]).T)
+            assert d.min(axis=0).max() < 1e-12
+    rg = held_points(sc)
+    assert rg.points.shape[0] == n_points(sc)[0] == sc.nc_of(0) + len(pts)
+    assert rg.inner.sum() == len(pts) and not rg.inner[:sc.nc_of(0)].any()
+
+
+def test_the_ring_description_is_the_papers_ring():
+    sc = _disk(None)
+    assert sc.description is DESCRIPTIONS["ring"] and sc.description.is_ring
+    rg = held_points(sc)
+    assert rg.inner is None and rg.points.shape[0] == sc.nc_of(0) == 16
+    assert np.allclose(np.hypot(*rg.points.T), 0.05)
+
+
+def test_min_r_over_h_keeps_small_disks_on_the_ring_alone():
+    d = Description("big_only", depths=(1.0,), min_r_over_h=3.0)
+    assert len(interior_points(_disk(d, grid=50))[0]) == 0          # R/h = 2.5
+    assert len(interior_points(_disk(d, grid=100))[0]) > 0          # R/h = 5
+    # a ring deeper than the disk holds nothing
+    assert len(interior_points(_disk(Description("deep", depths=(2.4,)), grid=50))[0]) == 0
+
+
+@pytest.mark.parametrize("kw, msg", [({"depths": (-1.0,)}, "depth"), ({"depths": "ab"}, "depth"),
+                                     ({"density": 0.0}, "density"), ({"inset": 1.5}, "inset"),
+                                     ({"min_r_over_h": -1.0}, "min_r_over_h"), ({"name": ""}, "name")])
+def test_bad_layouts_are_refused(kw, msg):
+    with pytest.raises(SceneError, match=msg):
+        Description(**{"name": "x", **kw})
+
+
+def test_unknown_names_and_types_are_refused():
+    with pytest.raises(SceneError, match="unknown particle description"):
+        _disk("nosuch")
+    with pytest.raises(SceneError, match="description must be"):
+        _disk(3.0)
+
+
+def test_retraction_drops_the_interior_points_of_the_unheld_band():
+    """A close pair with the table model's band: the ring points move inwards, the interior
+    points inside the band the retracted ring leaves unheld are dropped, none stays there,
+    and the far sides keep theirs."""
+    h = 0.01
+    R, gap = 0.04, 0.2 * h
+    sc = Scene(domain=Box(nx=100, ny=100), description=INNER, allow_overlap=True,
+               particles=(Particle(centre=(-R - gap / 2, 0.0), radius=R), Particle(centre=(R + gap / 2, 0.0), radius=R)))
+    band = Band(h=2.5)
+    plain, retracted = held_points(sc), held_points(sc, retract=band)
+    assert retracted.inner.sum() < plain.inner.sum()
+    inner = retracted.inner
+    assert not in_band(sc, band, retracted.points[inner], retracted.owner[inner]).any()
+    far = plain.points[plain.inner & (plain.owner == 0)][:, 0] < -R
+    assert far.sum() == (retracted.points[inner & (retracted.owner == 0)][:, 0] < -R).sum()
+
+
+def test_covered_points_of_overlapping_disks_are_dropped_inner_ones_too():
+    R = 0.05
+    sc = Scene(domain=Box(nx=100, ny=100), description=INNER, allow_overlap=True,
+               particles=(Particle(centre=(-0.8 * R, 0.0), radius=R), Particle(centre=(0.8 * R, 0.0), radius=R)))
+    rg = held_points(sc, drop_covered=True)
+    c = sc.centres
+    for i, j in ((0, 1), (1, 0)):
+        mine = rg.points[rg.owner == i]
+        assert (np.hypot(*(mine - c[j]).T) >= R * (1 - 1e-9)).all()
+    assert rg.inner.sum() < held_points(sc).inner.sum()
+    assert np.all(np.diff(rg.owner) >= 0) and rg.offsets[-1] == rg.points.shape[0]
+
+
+def test_scene_file_selects_a_named_or_custom_description(tmp_path):
+    from fdm.io import read_scene
+
+    base = "[domain]\nn = 50\n[[particles]]\ncentre = [0.0, 0.0]\nradius = 0.05\n"
+    p = tmp_path / "s.toml"
+    p.write_text(base + '[description]\nname = "inner"\n')
+    assert read_scene(p).description is DESCRIPTIONS["inner"]
+    p.write_text(base + '[description]\nname = "inner"\ndepths = [0.5, 1.5]\ndensity = 0.5\n')
+    d = read_scene(p).description
+    assert (d.name, d.depths, d.density) == ("inner", (0.5, 1.5), 0.5)
+    for bad, msg in (('depths = 1.0', "list of finite numbers"), ('deep = [1.0]', "unknown key"),
+                     ('name = "nosuch"', "unknown particle description")):
+        p.write_text(base + "[description]\n" + bad + "\n")
+        with pytest.raises(SceneError, match=msg):
+            read_scene(p)
+
+
+def test_exact_strain_with_a_held_interior():
+    """Eq. 25 with interior multipliers against the exact cylinder-in-strain bulk stress: the
+    error falls with h at better than first order (measured 1.37 on 50 -> 100 -> 200 with one
+    inner ring at 1 h, +5.5%, +1.7%, +0.8%; the ring alone: 1.17, +0.9%, -0.6%, -0.2%) and is
+    within 2% at 100x100."""
+    from cases import exact_strain as E
+
+    want, s_xx = E.exact_bulk_dev()
+    errs = []
+    for g in (50, 100, 200):
+        r = fdm.solve(E.scene(g).replace(description=INNER), split=False, keep_fields=False)
+        errs.append(abs(0.5 * (r.bulk_stress[0, 0] - r.bulk_stress[1, 1]) - want) / s_xx)
+    order = -np.polyfit(np.log([50, 100, 200]), np.log(errs), 1)[0]
+    assert order > 1.2, (order, errs)
+    assert errs[1] < 0.02, errs
+
+
+def test_split_with_a_held_interior_against_the_reference():
+    """Eqs. 23, 26 with interior multipliers: the particle part of the Section 5 test on
+    100x100 against the converged reference within 3% (measured +2.4%; the ring +0.7%), and the
+    held interior takes the discrete strain out of the disk: 2 eta int_P D / A, the fluid
+    part's leak into the ring (reports/stress_split.md), is 0.49 times the ring's (gate 0.6)."""
+    from cases import _common as C
+
+    ref = C.ref_values()
+    sc = fdm.scenes.paper_single(grid=100, nc=None).replace(compute=("bulk", "split"))
+    ring, held = fdm.solve(sc), fdm.solve(sc.replace(description=INNER))
+    assert abs(held.particle_stress[0, 0] / ref["particle_xx"] - 1) < 0.03
+    leak = lambda r: abs(r.info["interior_D"][0][0])  # noqa: E731
+    assert leak(held) < 0.6 * leak(ring), (leak(held), leak(ring))
+
+
+def test_held_interior_in_the_periodic_cell_wraps_and_beats_the_ring_on_the_array():
+    """A disk across the cell's sides holds its interior through the wrap (moved by whole
+    elements so that it meets the grid as before, its drag is the centred one's to 1e-9), and on the square array at phi 0.2, R/h 3 (grid 7),
+    the held interior is within 2% of the published drag where the ring is -6% (measured
+    -0.3% and -5.9%, reports/particle_description.md)."""
+    from cases.particle_description import BIE
+    from fdm.scenes import periodic_array
+
+    phi = 0.2
+    g = round(3 / math.sqrt(phi / math.pi))
+    drag = {}
+    for name, d in (("ring", None), ("inner", INNER)):
+        drag[name] = fdm.solve(periodic_array(phi, grid=g).replace(description=d)).force[0, 0]
+    h = 1.0 / g
+    assert g % 2 == 0                                  # the centre and the cell's corner are nodes
+    shifted = fdm.solve(periodic_array(phi, grid=g, centre=(0.5 - 2.0 * h, 0.5 - h)).replace(description=INNER))
+    assert shifted.info["n_interior"] > 0
+    assert abs(shifted.force[0, 0] / drag["inner"] - 1) < 1e-9
+    assert abs(drag["inner"] / BIE[phi] - 1) < 0.02
+    assert drag["ring"] / BIE[phi] - 1 < -0.04
+
+
+def test_a_disk_across_the_region_border_keeps_its_interior_points():
+    dom = ThreeLayer()
+    x = 0.5 + 0.01       # centre just past A's side, disk across the A/B border
+    sc = Scene(domain=dom, description=INNER, particles=(Particle(centre=(x, 0.0), radius=0.035, free=True),))
+    r = fdm.solve(sc)
+    assert r.info["n_interior"] == len(interior_points(sc)[0]) > 0
+    assert np.isfinite(r.rigid).all() and r.residual < 1e-10
