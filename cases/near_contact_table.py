@@ -70,7 +70,7 @@ def grid_of(r_h):
     return n
 
 
-def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID):
+def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID, description=None):
     """The two disks at gap g h in one of `MODES` (see the module docstring), on grid x grid."""
     from fdm.lubrication import Lubrication
     from fdm.scene import Box, Particle, Scene
@@ -82,7 +82,7 @@ def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID):
     m = np.asarray(offset, float) * h
     v, w1, w2, eps = {"squeeze": (0.5 * n, 0.0, 0.0, 0.0), "drive": (0.0 * n, 0.0, 0.0, C.PAPER["eps"]),
                       "shear": (0.5 * t, 0.0, 0.0, 0.0), "roll": (0.0 * n, 1.0, -1.0, 0.0)}[mode]
-    sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"],
+    sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"], description=description,
                lubrication=Lubrication(model="grid", retract=band_of(round(radius * grid, 9))) if grid_rings else None,
                particles=(Particle(centre=tuple(m - d * n), radius=radius, velocity=tuple(v), omega=w1),
                           Particle(centre=tuple(m + d * n), radius=radius, velocity=tuple(-v), omega=w2)))
@@ -112,7 +112,7 @@ def stored_refs(row_):
     return {m: next(a["f_ref"] for a in row_[m] if a["angle"] == 0.0) for m in MODES}
 
 
-def row(r_h, g, alignments, refs=None):
+def row(r_h, g, alignments, refs=None, description=None):
     """fdm and reference measures of one (R/h, gap) in every alignment and mode; `refs` (mode ->
     reference force, `stored_refs`) skips the reference solves (a row re-measured for another
     retraction band: the reference does not depend on it)."""
@@ -138,7 +138,7 @@ def row(r_h, g, alignments, refs=None):
             f_ref = _measure(mode, ref.info["particle_forces"], np.ravel(ref.info["particle_torques"]), n0, t0_)
         for angle, offset in alignments:
             c2 = np.cos(np.radians(2 * angle))
-            sc, n, t = pair(radius, g, angle, offset, mode, grid=grid)
+            sc, n, t = pair(radius, g, angle, offset, mode, grid=grid, description=description)
             t0 = time.perf_counter()
             res = fdm.solve(sc)
             f_fdm = _measure(mode, res.fields["forces"], _fdm_torques(res), n, t)
@@ -191,6 +191,71 @@ def run(quick=False):
                   flush=True)
         rows += [r for r in part if r["gap_h"] in cfg["gaps"]]
     return {"rows": rows, "r_over_h": list(cfg["r_over_h"]), "gaps": list(cfg["gaps"]), "quick": quick}
+
+
+def measure_description(desc, r_over_h=None, write_table=True):
+    """The table measured again for the particle description `desc` (`fdm.description`): every
+    stored (R/h, gap) row of the ring, fdm only with the ring rows' reference forces (the
+    reference does not depend on how fdm holds the disks), rows kept in
+    runs/near_contact_table/<name>/ (resumable per gap), the table written to
+    `fdm.lubrication.table_path(desc)` once every row is there (`r_over_h`: measure only these
+    rows, e.g. to share them between processes)."""
+    from fdm.lubrication import table_path
+
+    store = os.path.join(STORE, desc.name)
+    os.makedirs(store, exist_ok=True)
+    rows = []
+    for r_h in R_OVER_H:
+        with open(os.path.join(STORE, f"r_over_h{r_h:g}.json")) as fh:
+            ring = [r for r in json.load(fh) if r.get("grid", GRID) == grid_of(r_h) and r["gap_h"] in GAPS]
+        path = os.path.join(store, f"r_over_h{r_h:g}.json")
+        part = []
+        if os.path.exists(path):
+            with open(path) as fh:
+                part = [r for r in json.load(fh) if r.get("description") == desc.as_dict()]
+        for old in ring if r_over_h is None or r_h in r_over_h else ():
+            if any(r["gap_h"] == old["gap_h"] for r in part):
+                continue
+            t0 = time.perf_counter()
+            new = row(r_h, old["gap_h"], ALIGNMENTS, refs=stored_refs(old), description=desc)
+            part = sorted(part + [{**new, "description": desc.as_dict()}], key=lambda r: r["gap_h"])
+            with open(path + ".tmp", "w") as fh:
+                json.dump(part, fh)
+            os.replace(path + ".tmp", path)
+            print(f"near_contact_table [{desc.name}]: R/h {r_h:g}, gap {old['gap_h']:g} in "
+                  f"{time.perf_counter() - t0:.0f} s", flush=True)
+        rows += part
+    data = {"rows": rows, "r_over_h": list(R_OVER_H), "gaps": list(GAPS), "quick": False}
+    if len(rows) < len(R_OVER_H) * len(GAPS) or not write_table:
+        return data
+    tab = {**table(data), "description": desc.as_dict(),
+           "command": f".venv/bin/python -m cases.near_contact_table --description {desc.name}"}
+    from fdm.outputs import write_whole
+
+    write_whole(table_path(desc), json.dumps(tab, indent=1))
+    return data
+
+
+def main(argv=None):
+    """``python -m cases.near_contact_table --description NAME``: the table of another particle
+    description (`measure_description`); the ring's table is `fdm case near_contact_table`."""
+    import argparse
+
+    from fdm.description import DESCRIPTIONS
+
+    from .particle_description import BY_NAME
+
+    known = {**BY_NAME, **DESCRIPTIONS}
+    ap = argparse.ArgumentParser(description=main.__doc__.splitlines()[0])
+    ap.add_argument("--description", required=True, choices=sorted(n for n in known if n != "ring"))
+    ap.add_argument("--r-over-h", help="comma-separated R/h rows to measure (default: all)")
+    a = ap.parse_args(argv)
+    rows = None if a.r_over_h is None else [float(x) for x in a.r_over_h.split(",")]
+    data = measure_description(known[a.description], r_over_h=rows)
+    from fdm.lubrication import table_path
+
+    done = len(data["rows"]) == len(R_OVER_H) * len(GAPS)
+    print("wrote", table_path(known[a.description]) if done else f"{len(data['rows'])} of {len(R_OVER_H) * len(GAPS)} rows")
 
 
 #: table key of each mode
@@ -268,3 +333,7 @@ def write(data, outdir, cmd, elapsed):
     C.write_md(os.path.join(outdir, "near_contact_table.md"), TITLE, cmd, "\n\n".join(body), elapsed,
                stored=STORE if not data.get("quick") else None)
     return [png]
+
+
+if __name__ == "__main__":
+    main()

@@ -55,6 +55,8 @@ RANDOM_GRIDS = (50, 100)
 PAIR_GAPS = (4.0, 2.0, 1.0, 0.5, 0.25, 0.1)
 SNAPSHOTS = os.path.join(C.REPO, "runs", "radius_accuracy_table")
 GAUGES = ("section5", "exact", "rotation", "array", "random", "pairs", "snapshots")
+#: gauges with the table near-contact model (need the description's table, `cases.near_contact_table`)
+TABLE_GAUGES = ("pairs_table", "snapshots_table")
 
 #: the layouts measured: the paper's ring and rings with a held interior (`fdm.description`)
 LAYOUTS = (
@@ -184,9 +186,10 @@ def random(desc, solvers):
     return out
 
 
-def pairs(desc, solvers):
-    """The free pair of `cases.near_contact` (no near-contact model) at every stored (R, grid,
-    gap) with a reference, line of centres along x: the separation-velocity error."""
+def pairs(desc, solvers, lubrication=False):
+    """The free pair of `cases.near_contact` at every stored (R, grid, gap) with a reference,
+    line of centres along x: the separation-velocity error (no near-contact model, or
+    `lubrication`); beside it the ring's stored error with the same model."""
     from .near_contact import _kin, scene
 
     with open(os.path.join(C.REPO, "runs", "near_contact", "rows.json")) as f:
@@ -195,18 +198,36 @@ def pairs(desc, solvers):
     for row in rows:
         if "ref" not in row or row["angle"] != 0.0 or row["gap_h"] not in PAIR_GAPS:
             continue
-        sc = scene(row["radius"], row["grid"], 0.0, row["gap"]).replace(description=desc)
+        sc = scene(row["radius"], row["grid"], 0.0, row["gap"], lubrication=lubrication).replace(description=desc)
         r = solvers.solve(sc, keep_fields=False)
         k, rf = _kin(r.rigid, 0.0), row["ref"]
         out.append({"r_over_h": row["radius"] * row["grid"], "grid": row["grid"], "gap_h": row["gap_h"],
                     "err_n": (k["vn"] - rf["vn"]) / math.hypot(rf["vn"], rf["vt"]),
-                    "err_n_ring": row["off"]["err_n"]})
+                    "err_n_ring": row["table" if lubrication else "off"]["err_n"]})
     return out
 
 
-def snapshots(desc, solvers):
-    """eta_r in A of every stored Fig. 23 snapshot (no near-contact model) against its P3
-    reference; the ring with the table model as the runs solved it, from the store."""
+def _table_model():
+    from fdm.lubrication import Lubrication
+
+    return Lubrication(model="table")
+
+
+def pairs_table(desc, solvers):
+    """`pairs` with the table near-contact model measured for the description."""
+    return pairs(desc, solvers, lubrication=_table_model())
+
+
+def snapshots_table(desc, solvers):
+    """`snapshots` with the table near-contact model measured for the description (the model the
+    production runs use)."""
+    return snapshots(desc, solvers, lubrication=_table_model())
+
+
+def snapshots(desc, solvers, lubrication=False):
+    """eta_r in A of every stored Fig. 23 snapshot (no near-contact model, or `lubrication`)
+    against its P3 reference; the ring with the table model as the runs solved it, from the
+    store."""
     from fdm.production.region import region_stress
 
     from .production_accuracy import scene
@@ -215,7 +236,7 @@ def snapshots(desc, solvers):
     for p in sorted(glob.glob(os.path.join(SNAPSHOTS, "*_step*.json"))):
         with open(p) as f:
             d = json.load(f)
-        sc = scene(d["centres"], radius=d["radius"]).replace(description=desc)
+        sc = scene(d["centres"], radius=d["radius"], lubrication=lubrication).replace(description=desc)
         t0 = time.perf_counter()
         r = solvers.solve(sc, keep_fields=True)
         wall = time.perf_counter() - t0
@@ -267,7 +288,7 @@ def cost(layouts, repeat=3):
 
 
 FUNCTIONS = {"section5": section5, "exact": exact, "rotation": rotation, "array": array, "random": random,
-             "pairs": pairs, "snapshots": snapshots}
+             "pairs": pairs, "snapshots": snapshots, "pairs_table": pairs_table, "snapshots_table": snapshots_table}
 
 
 # ------------------------------------------------------------------------------------ store

@@ -128,6 +128,7 @@ DESCRIPTIONS = {
     "inner": Description("inner", depths=(1.0,)),
     "inner_half": Description("inner_half", depths=(0.5,)),
     "two_inner": Description("two_inner", depths=(1.0, 2.0)),
+    "ring1.25": Description("ring1.25", ring_density=1.25),
 }
 DEFAULT = "ring"
 

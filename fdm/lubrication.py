@@ -200,6 +200,13 @@ class Lubrication:
                              "e.g. model = \"cutoff\"")
 
 
+def table_path(description=None):
+    """Where the near-contact table of a particle description lives (`TABLE_PATH` for the ring)."""
+    if description is None or description.is_ring:
+        return TABLE_PATH
+    return os.path.join(os.path.dirname(TABLE_PATH), f"near_contact_table_{description.name}.json")
+
+
 class GridTable:
     """The measured grid resistance of `TABLE_PATH` on its (R/h, gap/h) grid, interpolated
     bilinearly in (R/h, log gap/h). Below the smallest tabulated gap every entry is held (with
@@ -208,11 +215,14 @@ class GridTable:
     the correction is zero, reached smoothly over the last gap interval."""
 
     _loaded = None
+    #: the tables of descriptions other than the ring, by name (`load`)
+    _described = {}
     KEYS = ("G", "T", "Gs", "Gr")
 
     def __init__(self, path=TABLE_PATH):
         with open(path) as fh:
             d = json.load(fh)
+        self.description = d.get("description")
         self.r_over_h = np.asarray(d["r_over_h"], float)
         self.gap_over_h = np.asarray(d["gap_over_h"], float)
         self.values = {k: np.asarray(d[k], float) for k in self.KEYS}
@@ -225,10 +235,31 @@ class GridTable:
                              f"{d.get('command', 'fdm case near_contact_table')}")
 
     @classmethod
-    def load(cls):
-        if cls._loaded is None:
-            cls._loaded = cls()
-        return cls._loaded
+    def load(cls, description=None):
+        """The table of a particle description (`fdm.description`): the ring's (`TABLE_PATH`),
+        or the one measured for that description's layout; a description without one is refused
+        (the grid's resistance depends on which points hold the disks)."""
+        if description is None or description.is_ring:
+            if cls._loaded is None:
+                cls._loaded = cls()
+            return cls._loaded
+        name = description.name
+        if name not in cls._described:
+            path = table_path(description)
+            if not os.path.exists(path):
+                raise SceneError(f"Lubrication(model='table') has no near-contact table for the particle description "
+                                 f"{name!r} ({os.path.basename(path)}); measure it with: .venv/bin/python -m "
+                                 f"cases.near_contact_table --description {name}, or use another model")
+            tab, ring = cls(path), cls.load()
+            if tab.band != ring.band or not np.array_equal(tab.gap_over_h, ring.gap_over_h):
+                # the band and the largest gap are the model's, read without the scene
+                raise SceneError(f"{path}: measured with another retraction band or gap grid than {TABLE_PATH}")
+            cls._described[name] = tab
+        tab = cls._described[name]
+        if tab.description != description.as_dict():
+            raise SceneError(f"the near-contact table {os.path.basename(table_path(description))} was measured for the "
+                             f"layout {tab.description}, not {description.as_dict()}; measure it again for this layout")
+        return tab
 
     @property
     def max_gap(self):
@@ -267,7 +298,7 @@ def check_scene(scene):
     lub = scene.lubrication
     if lub is None or lub.model != "table" or not scene.particles:
         return
-    tab = GridTable.load()
+    tab = GridTable.load(scene.description)
     if lub.retract is not None and lub.ring_retraction != tab.band:
         raise SceneError(f"Lubrication(model='table', retract={lub.retract!r}): the table was measured with "
                          f"the band max({tab.band.h:g} h, {tab.band.radius:g} R); regenerate it "
@@ -364,7 +395,7 @@ def pairs(scene):
     if lub.model == "table":
         # analytic minus what this grid resolves, as measured (GridTable); r_eff = R for equal disks
         r_eff = 2.0 * a_star
-        tab = GridTable.load()(r_eff / h, g_eff / h)
+        tab = GridTable.load(scene.description)(r_eff / h, g_eff / h)
         w = tab["w"]
         cn = np.maximum(c_normal(g_eff, a_star, eta) - tab["G"] * eta * r_eff / h, 0.0) * w
         ct = c_tangential(g_eff, a_star, eta)

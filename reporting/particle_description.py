@@ -28,6 +28,7 @@ TARGETS = (
     ("Section 5, 100x100: 1%", lambda d: _s5(d, "100"), 0.01),
     ("snapshots, worst run mean: 1%", lambda d: _snap(d)[0], 0.01),
     ("snapshots, worst snapshot: 2%", lambda d: _snap(d)[1], 0.02),
+    ("free pair with the table model, R/h 3, 5, 10, gaps 4-0.1 h: 5%", lambda d: _pair_max(d), 0.05),
 )
 
 
@@ -51,10 +52,19 @@ def by_run(snaps, key="err"):
 
 
 def _snap(d):
-    if "snapshots" not in d:
+    """(worst run mean, worst snapshot) with the table model where measured, else without one."""
+    snaps = d.get("snapshots_table") or d.get("snapshots")
+    if not snaps:
         return None, None
-    runs = by_run(d["snapshots"])
-    return max(abs(m) for m, _, _ in runs.values()), max(abs(s["err"]) for s in d["snapshots"])
+    runs = by_run(snaps)
+    return max(abs(m) for m, _, _ in runs.values()), max(abs(s["err"]) for s in snaps)
+
+
+def _pair_max(d):
+    rows = d.get("pairs_table")
+    if not rows:
+        return None
+    return max(abs(p["err_n"]) for p in rows if round(p["r_over_h"], 6) in (3.0, 5.0, 10.0))
 
 
 def _f(x, pct=True):
@@ -152,16 +162,18 @@ def _random_lines(data):
 
 def _pair_lines(data):
     rhs = sorted({round(p["r_over_h"], 6) for d in data for p in d.get("pairs", [])})
-    L = ["| layout | " + " | ".join(f"R/h {r:g}: max abs (at gap)" for r in rhs) + " |", "|---|" + "---|" * len(rhs)]
+    L = ["| layout | model | " + " | ".join(f"R/h {r:g}: max abs (at gap)" for r in rhs) + " |",
+         "|---|---|" + "---|" * len(rhs)]
     for d in data:
-        if "pairs" not in d:
-            continue
-        cells = []
-        for r in rhs:
-            rows = [p for p in d["pairs"] if round(p["r_over_h"], 6) == r]
-            w = max(rows, key=lambda p: abs(p["err_n"]))
-            cells.append(f"{100 * abs(w['err_n']):.1f}% ({w['gap_h']:g} h)")
-        L.append(f"| {d['layout']['name']} | " + " | ".join(cells) + " |")
+        for key, model in (("pairs", "none"), ("pairs_table", "table")):
+            if key not in d:
+                continue
+            cells = []
+            for r in rhs:
+                rows = [p for p in d[key] if round(p["r_over_h"], 6) == r]
+                w = max(rows, key=lambda p: abs(p["err_n"])) if rows else None
+                cells.append(f"{100 * abs(w['err_n']):.1f}% ({w['gap_h']:g} h)" if w else "-")
+            L.append(f"| {d['layout']['name']} | {model} | " + " | ".join(cells) + " |")
     return L
 
 
@@ -171,6 +183,8 @@ def _snapshot_lines(data):
     L = ["| layout | " + " | ".join(n.replace("n_particles", "").replace("_radius", " / R ") for n in names)
          + " | worst snapshot |", "|---|" + "---|" * (len(names) + 1)]
     rows = [(d["layout"]["name"] + " (no model)", d["snapshots"], "err") for d in data if "snapshots" in d]
+    rows += [(d["layout"]["name"] + " + its table model", d["snapshots_table"], "err") for d in data
+             if "snapshots_table" in d]
     ring = next((d for d in data if d["layout"]["name"] == "ring" and "snapshots" in d), None)
     if ring is not None:
         rows.insert(0, ("ring + table model (the runs)", ring["snapshots"], "err_table"))

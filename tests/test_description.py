@@ -6,6 +6,7 @@ published square-array drag)."""
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from fdm.scene import Box, Particle, Periodic, Scene, ThreeLayer
 
 INNER = Description("inner", depths=(1.0,))
 TWO = Description("two", depths=(0.5, 1.5))
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _disk(description, grid=50, radius=0.05, theta=0.0, centre=(0.0, 0.0)):
@@ -123,6 +125,7 @@ def test_scene_file_selects_a_named_or_custom_description(tmp_path):
             read_scene(p)
 
 
+@pytest.mark.slow
 def test_exact_strain_with_a_held_interior():
     """Eq. 25 with interior multipliers against the exact cylinder-in-strain bulk stress: the
     error falls with h at better than first order (measured 1.37 on 50 -> 100 -> 200 with one
@@ -177,10 +180,62 @@ def test_held_interior_in_the_periodic_cell_wraps_and_beats_the_ring_on_the_arra
     assert drag["ring"] / BIE[phi] - 1 < -0.04
 
 
+def test_exact_strain_with_a_held_interior_on_two_grids():
+    """The fast form of the convergence test above: the error falls from 50 to 100 and is
+    within 2% at 100x100 (measured +5.5%, +1.7%)."""
+    from cases import exact_strain as E
+
+    want, s_xx = E.exact_bulk_dev()
+    errs = [abs(0.5 * (r.bulk_stress[0, 0] - r.bulk_stress[1, 1]) - want) / s_xx
+            for r in (fdm.solve(E.scene(g).replace(description=INNER), split=False, keep_fields=False) for g in (50, 100))]
+    assert errs[1] < 0.5 * errs[0] and errs[1] < 0.02, errs
+
+
 def test_a_disk_across_the_region_border_keeps_its_interior_points():
-    dom = ThreeLayer()
+    dom = ThreeLayer(nxA=50, nyA=50, nxB=12, nyB=12, nxC=4, nyC=4)
     x = 0.5 + 0.01       # centre just past A's side, disk across the A/B border
-    sc = Scene(domain=dom, description=INNER, particles=(Particle(centre=(x, 0.0), radius=0.035, free=True),))
+    sc = Scene(domain=dom, description=INNER, particles=(Particle(centre=(x, 0.0), radius=0.05, free=True),))
     r = fdm.solve(sc)
     assert r.info["n_interior"] == len(interior_points(sc)[0]) > 0
     assert np.isfinite(r.rigid).all() and r.residual < 1e-10
+
+
+def test_a_run_with_a_held_interior_relocates_and_refuses_a_resume_with_another_description(tmp_path):
+    """The smoke dynamics (12 disks, R/h 1.6, three-layer domain) with one inner ring: the run
+    finishes with relocations, the checkpoint records the description, and resuming it with the
+    paper's ring is refused as other physics."""
+    import tomllib
+
+    from fdm.production.run import case_from_dict, run_case
+
+    with open(os.path.join(ROOT, "cases", "suspension_smoke.toml"), "rb") as f:
+        d = tomllib.load(f)
+    d["run"].update({"output": str(tmp_path / "out"), "snapshots": "", "snapshot_every": 0, "report": "",
+                     "plots": False, "n_steps": 12})
+    held = case_from_dict({**d, "description": {"name": "inner"}}, "smoke.toml")
+    assert held.scene.description is DESCRIPTIONS["inner"]
+    state, _ = run_case(held, progress=False)
+    assert state.step == 12 and state.relocations > 0 and np.isfinite(state.centres).all()
+    ring = case_from_dict(d, "smoke.toml")
+    with pytest.raises(SceneError, match="other physics.*description"):
+        run_case(ring, resume=True, steps=13, progress=False)
+
+
+def test_the_table_model_takes_the_table_of_the_description():
+    """The near-contact table was measured for a layout: the ring's serves the ring, a
+    description without its own table is refused (its grid resistance differs), and a table
+    measured for another layout under the same name is refused."""
+    import dataclasses
+
+    from fdm.lubrication import GridTable, Lubrication, table_path
+
+    pair = dict(centres=[(-0.052, 0.0), (0.052, 0.0)], radius=0.05, grid=100, lubrication=Lubrication(model="table"))
+    fdm.scenes.box(**pair)                                               # the ring: its table
+    with pytest.raises(SceneError, match="no near-contact table for the particle description 'two'"):
+        fdm.scenes.box(**pair).replace(description=TWO)
+    for name in [n for n, d in DESCRIPTIONS.items() if not d.is_ring and os.path.exists(table_path(d))]:
+        other = dataclasses.replace(DESCRIPTIONS[name], density=DESCRIPTIONS[name].density * 0.5)
+        GridTable._described.pop(name, None)
+        with pytest.raises(SceneError, match="was measured for the layout"):
+            fdm.scenes.box(**pair).replace(description=other)
+        GridTable._described.pop(name, None)

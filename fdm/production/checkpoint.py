@@ -187,7 +187,8 @@ def physics_record(scene, run):
 
     The initial centres enter as a digest (``sha256:...`` of the positions rounded to 1e-12;
     they follow from the [random] seed or the [[particles]] table), the radii, N_c and theta
-    as one value when all particles share it, else the list. Not included: n_steps, output
+    as one value when all particles share it, else the list; the particle description
+    (`fdm.description`) unless it is the paper's ring. Not included: n_steps, output
     paths, plots, report, backend (changes round-off only), checkpoint and snapshot intervals.
     """
     rec = {"domain.kind": type(scene.domain).__name__}
@@ -198,6 +199,8 @@ def physics_record(scene, run):
     lub = scene.lubrication
     rec["lubrication"] = (None if lub is None
                           else {f.name: _plain(getattr(lub, f.name)) for f in dataclasses.fields(lub)})
+    if not scene.description.is_ring:      # absent for the paper's ring: older records stay valid
+        rec["description"] = scene.description.as_dict()
     ps = scene.particles
     c = np.round(np.array([p.centre for p in ps], dtype=float).reshape(-1, 2), 12) + 0.0   # +0.0: no -0.0
     rec.update({"n_particles": len(ps), "radius": _uniform(p.radius for p in ps), "nc": _uniform(p.nc for p in ps),
