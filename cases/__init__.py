@@ -23,7 +23,7 @@ LONG = ("production_accuracy", "near_contact_table")
 
 def load(name):
     if name not in CASES + LONG:
-        raise KeyError(f"unknown case {name!r}; known: {', '.join(CASES)}")
+        raise KeyError(f"unknown case {name!r}; known: {', '.join(CASES + LONG)}")
     return importlib.import_module(f"{__name__}.{name}")
 
 
@@ -75,7 +75,8 @@ def _cmd_case(args):
 def add_commands(sub):
     """Register the case subcommands on the `fdm` CLI (argparse subparsers)."""
     p = sub.add_parser("case", help="run one validation case of Section 5 and write reports/<case>.md")
-    p.add_argument("name", choices=CASES + LONG)
+    p.add_argument("name", choices=CASES + LONG, metavar="NAME",
+                   help=f"the case: {', '.join(CASES)}; hours each: {', '.join(LONG)}")
     p.add_argument("--quick", action="store_true", help="small sweep (the regression gates' size), to out/cases/")
     p.add_argument("--out", default=None, help="output folder (default reports/, or out/cases/ with --quick)")
     p.set_defaults(fn=_cmd_case)

@@ -1,8 +1,11 @@
-"""Command line: ``fdm solve SCENE.toml [--json]``, ``fdm demo``, ``fdm backends``.
+"""Command line: ``fdm solve SCENE.toml [--json]``, ``fdm demo``, ``fdm matrix``, ``fdm backends``
+(and the subcommands of the packages above fdm, `fdm.plugins`).
 
 Bad input (SceneError) and failed solves (SolveError) print one line and exit with status 2
 and 3, an unusable path of the user's (OSError naming a file) or a failing file system (full,
-read-only, forbidden) with status 4, without a traceback.
+read-only, forbidden) with status 4, without a traceback; so do bad arguments (an unknown
+option or name: status 2, `Parser`). Global options (``-v``) are accepted before or after the
+subcommand, and a command that writes files ends by naming them.
 """
 from __future__ import annotations
 
@@ -51,7 +54,7 @@ def _table(result):
     return "\n".join(out)
 
 
-def check_output_path(path, what="-o", inputs=()):
+def check_output_path(path, what, inputs=()):
     """SceneError unless `path` can be written as a file: its folder exists and is writable, it
     is not a folder itself and not one of the command's `inputs` (checked before a solve, not
     after; `fdm.outputs.check_file`)."""
@@ -66,11 +69,13 @@ def cmd_solve(args):
 
     scene = read_scene(args.scene)
     if args.output:
-        check_output_path(args.output, inputs=(args.scene,))
+        check_output_path(args.output, "-o", inputs=(args.scene,))
     res = solve(scene, backend=args.backend)
     if args.output:
         write_result(res, args.output)
     print(json.dumps(res.summary(), indent=2) if args.json else _table(res))
+    if args.output:              # after the result; on stderr with --json, so that stdout stays JSON
+        print(f"wrote {args.output} (the result as JSON)", file=sys.stderr if args.json else sys.stdout)
 
 
 def cmd_matrix(args):
@@ -78,13 +83,16 @@ def cmd_matrix(args):
     from .matrix import rhs_path, system, write_mtx
 
     scene = read_scene(args.scene)
-    check_output_path(args.output, "matrix file", inputs=(args.scene,))
-    check_output_path(rhs_path(args.output), "right-hand side file", inputs=(args.scene,))
+    rhs = rhs_path(args.output)
+    check_output_path(args.output, "OUT (the matrix file)", inputs=(args.scene,))
+    check_output_path(rhs, f"the right-hand side file of OUT {show(args.output, 200)}", inputs=(args.scene,))
     data = system(scene)
     mtx, rhs = write_mtx(data, args.output)
     lay = data.layout
-    print(f"wrote {mtx} ({lay['n']} unknowns, {data.U.nnz} nonzeros in the upper triangle; symmetric) and {rhs}")
-    print("layout: " + ", ".join(f"{k} {lay[k]}" for k in ("n_lambda", "n_rigid", "n_velocity", "n_pressure")))
+    print("layout: " + ", ".join(f"{k} {lay[k]}" for k in ("n_lambda", "n_rigid", "n_velocity_free", "n_pressure_free",
+                                                           "n_mean_gradient")))
+    print(f"wrote {mtx} (the matrix: {lay['n_unknowns']} unknowns, {data.U.nnz} nonzeros in the upper triangle; "
+          f"symmetric) and {rhs} (the right-hand side)")
 
 
 def cmd_backends(args):
@@ -134,16 +142,32 @@ def demo_plot(res, path):
         plt.close(fig)
 
 
+def demo_scene(grid, nc=None):
+    """The scene of `fdm demo` and why it has its N_c: `nc` if given, else the paper's N_c on
+    the paper's grid and the default rule (`fdm.scene.default_nc`) on any other, so that
+    ``--grid`` alone gives a ring that fits the grid."""
+    from . import scenes
+
+    if nc is not None:
+        why = "--nc"
+    elif grid == scenes.PAPER_GRID:
+        nc, why = scenes.PAPER_NC, f"the paper's on {grid}x{grid}"
+    else:
+        why = f"default rule 2 ceil(pi R / h), h = 1/{grid}"
+    scene = scenes.paper_single(grid=grid, nc=nc, radius=0.05)
+    return scene, why
+
+
 def cmd_demo(args):
-    from . import scenes, solve
+    from . import solve
     from .outputs import check_file, check_folder
 
-    scene = scenes.paper_single(grid=args.grid, nc=args.nc, radius=0.05)
+    scene, why = demo_scene(args.grid, args.nc)
     check_folder(args.out, "--out")
     for name in ("paper_single.png", "paper_single.json"):
         check_file(os.path.join(args.out, name), "--out file", make_folder=True)
     print(f"Section 5 test: fixed disk R = 0.05 at the centre of the unit box, eps = 0.5, eta = 1, "
-          f"{args.grid}x{args.grid} Q2-Q1, N_c = {args.nc}")
+          f"{args.grid}x{args.grid} Q2-Q1, N_c = {scene.nc_of(0)} ({why})")
     res = solve(scene, backend=args.backend)
     print(_table(res))
     try:
@@ -176,26 +200,46 @@ def cmd_demo(args):
     print(f"wrote {path} and {os.path.join(args.out, 'paper_single.json')}")
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="fdm", description="Fictitious-domain Stokes solver for rigid disks")
-    ap.add_argument("-v", "--verbose", action="store_true")
-    sub = ap.add_subparsers(dest="cmd", required=True)
+class Parser(argparse.ArgumentParser):
+    """argparse whose errors (an unknown option, a missing argument, a name not among the
+    choices) are one line on stderr and exit status 2, like every other failure of the CLI."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: {cap(message, MESSAGE_WIDTH)} (`{self.prog} --help` shows the arguments)\n")
+
+
+def global_options(p, default):
+    """The options of the `fdm` command itself, accepted before the subcommand (`default` False)
+    and after it (`argparse.SUPPRESS`: a subcommand that is not given one leaves the value of
+    the command line before it)."""
+    p.add_argument("-v", "--verbose", action="store_true", default=default,
+                   help="log what is done (INFO messages) to stderr")
+
+
+def parser():
+    """The `fdm` argument parser, the subcommands of `fdm.plugins` included."""
+    ap = Parser(prog="fdm", description="Fictitious-domain Stokes solver for rigid disks")
+    global_options(ap, False)
+    sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
     p = sub.add_parser("solve", help="solve one scene file")
-    p.add_argument("scene")
+    p.add_argument("scene", metavar="SCENE", help="scene file (TOML; e.g. cases/paper_single.toml)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--backend", default=None)
+    p.add_argument("--backend", default=None, help="linear solver (`fdm backends` lists them; default: the scene's, "
+                   "else the best available)")
     p.add_argument("-o", "--output", default=None, help="also write the result as JSON to this file")
     p.set_defaults(fn=cmd_solve)
     p = sub.add_parser("demo", help="the paper's Section 5 test: print bulk stress, write a plot")
-    p.add_argument("--grid", type=int, default=100)
-    p.add_argument("--nc", type=int, default=28)
-    p.add_argument("--backend", default=None)
-    p.add_argument("--out", default="out")
+    p.add_argument("--grid", type=int, default=100, help="elements per side of the unit box (default 100, the paper's)")
+    p.add_argument("--nc", type=int, default=None, help="collocation points on the ring (default: 28, the paper's, "
+                   "on the 100x100 grid; the default rule 2 ceil(pi R / h) on any other --grid)")
+    p.add_argument("--backend", default=None, help="linear solver (`fdm backends` lists them)")
+    p.add_argument("--out", default="out", help="folder for paper_single.png and paper_single.json (default out)")
     p.add_argument("--no-reference", action="store_true", help="skip the boundary-fitted reference solve")
     p.set_defaults(fn=cmd_demo)
     p = sub.add_parser("matrix", help="write the linear system of a scene as Matrix Market (symmetric) + rhs")
-    p.add_argument("scene")
-    p.add_argument("output", help="OUT.mtx (the right-hand side goes to OUT.rhs.mtx)")
+    p.add_argument("scene", metavar="SCENE", help="scene file (TOML)")
+    p.add_argument("output", metavar="OUT", help="matrix file, written under this exact name (e.g. OUT.mtx); "
+                   "the right-hand side goes beside it (OUT.mtx -> OUT.rhs.mtx, OUT -> OUT.rhs.mtx)")
     p.set_defaults(fn=cmd_matrix)
     p = sub.add_parser("backends", help="list linear solver backends")
     p.set_defaults(fn=cmd_backends)
@@ -205,7 +249,16 @@ def main(argv=None):
         add = plugin(COMMANDS, ep.name)
         if add is not None:
             add(sub)
-    args = ap.parse_args(argv)
+    for p in sub.choices.values():
+        global_options(p, argparse.SUPPRESS)
+    return ap
+
+
+def main(argv=None):
+    try:
+        args = parser().parse_args(argv)
+    except SystemExit as exc:      # --help (0) or a bad argument (2, one line on stderr)
+        return exc.code
     level = logging.INFO if args.verbose else logging.WARNING
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     for h in logging.getLogger().handlers:  # libraries that set their own logger levels (dask)
@@ -218,6 +271,13 @@ def main(argv=None):
     except SolveError as exc:
         print(f"fdm: solve failed: {cap(exc, MESSAGE_WIDTH)}", file=sys.stderr)
         return 3
+    except BrokenPipeError:
+        # the reader of stdout went away (`fdm demo | head`): stop quietly, as a Unix tool does
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 0
     except OSError as exc:
         if exc.filename is None:
             if exc.errno not in DISK_ERRNOS:  # not about a path of the user's: a bug or a system failure

@@ -13,9 +13,12 @@ import scipy.sparse as sp
 class SystemData:
     """Upper triangle `U` (CSR, every diagonal entry stored), right-hand side `b` and the
     layout: unknowns [0, n_lambda) multipliers (2 per collocation point, x then y), then
-    n_rigid rigid unknowns (U, V, omega per free particle), then n_velocity free Q2 velocity
-    dofs and n_pressure free Q1 pressure dofs (`fdm.assemble`), then (periodic cell only)
-    n_mean_gradient = 2 components of the mean pressure gradient (`fdm.periodic`)."""
+    n_rigid rigid unknowns (U, V, omega per free particle), then n_velocity_free free Q2
+    velocity dofs and n_pressure_free free Q1 pressure dofs (`fdm.assemble`), then (periodic
+    cell only) n_mean_gradient = 2 components of the mean pressure gradient (`fdm.periodic`);
+    n_unknowns in all. The names are those of `fdm.result.Result.info` where the count is the same
+    (n_lambda, n_rigid, n_unknowns); its n_velocity / n_pressure count every dof of the space,
+    the constrained ones included, hence the ``_free`` here."""
 
     U: sp.csr_matrix
     b: np.ndarray
@@ -35,8 +38,9 @@ def system(scene, solver=None, drop_covered=None):
     s = solver or Solver(scene)
     sysm, _, _ = s.system(scene, drop_covered=drop_covered)
     fs = s.fixed
-    layout = {"n_lambda": sysm.n_lam, "n_rigid": sysm.n_rigid, "n_velocity": int(fs.u_free.size),
-              "n_pressure": int(fs.p_free.size), "n_mean_gradient": int(fs.n_mean), "n": int(sysm.U.shape[0]),
+    layout = {"n_lambda": sysm.n_lam, "n_rigid": sysm.n_rigid, "n_velocity_free": int(fs.u_free.size),
+              "n_pressure_free": int(fs.p_free.size), "n_mean_gradient": int(fs.n_mean),
+              "n_unknowns": int(sysm.U.shape[0]),
               "symmetry": "upper triangle stored"}
     return SystemData(U=sysm.U, b=sysm.b, layout=layout)
 

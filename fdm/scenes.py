@@ -18,6 +18,10 @@ from .errors import SceneError
 from .scene import Box, Particle, Periodic, Scene, ThreeLayer
 from .validate import check_value, show
 
+#: the Section 5 test's grid (elements per side of the unit box) and its N_c on that grid
+PAPER_GRID = 100
+PAPER_NC = 28
+
 
 def _centres(where, centres):
     """`centres` as an (n, 2) float array; SceneError naming the type or shape otherwise (a
@@ -56,7 +60,7 @@ def _compute(where, compute):
     return compute
 
 
-def paper_single(grid=100, nc=28, radius=0.05, theta=0.0, free=False, L=1.0, eps=0.5, eta=1.0,
+def paper_single(grid=PAPER_GRID, nc=PAPER_NC, radius=0.05, theta=0.0, free=False, L=1.0, eps=0.5, eta=1.0,
                  compute=("bulk", "split"), backend=None, boundary_velocity=None):
     """The Section 5 validation test: one disk at the centre of an L x L box on a grid x grid mesh."""
     compute = _compute("paper_single", compute)

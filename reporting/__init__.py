@@ -12,13 +12,13 @@ def _cmd_report(args):
 
     from . import dashboard, registry
 
-    if args.list:
-        print(dashboard.listing())
+    if args.list:                    # the named reports only (an unknown name refused), or every one
+        print(dashboard.listing(args.names or None))
         return
     if not args.names and not args.all:
         raise SceneError("name reports (`fdm report --list` lists them) or give --all")
     todo = registry.ordered(None if args.all else args.names)
-    t_all = time.perf_counter()
+    t_all, made = time.perf_counter(), 0
     for r in todo:
         spec = r.solve if args.solve and r.solve else r.make
         if spec is None:
@@ -37,16 +37,21 @@ def _cmd_report(args):
             raise SceneError(msg)
         t0 = time.perf_counter()
         registry.call(spec)
+        made += 1
         print(f"{r.name}: {time.perf_counter() - t0:.1f} s -> {', '.join(r.outputs)}", flush=True)
     path = dashboard.write()
-    print(f"{len(todo)} report(s) in {time.perf_counter() - t_all:.0f} s; dashboard {path}")
+    skipped = f", {len(todo) - made} skipped" if made < len(todo) else ""
+    print(f"wrote {made} report(s) (files above{skipped}) in {time.perf_counter() - t_all:.0f} s "
+          f"and the dashboard {path}")
 
 
 def add_commands(sub):
     """`fdm report` (argparse subparsers of the fdm CLI)."""
     p = sub.add_parser("report", help="regenerate reports from stored data (--list: every report, in dependency order)")
-    p.add_argument("names", nargs="*", help="reports to make (default: none; --all: every one that is stored)")
-    p.add_argument("--list", action="store_true", help="list every report: inputs, outputs, cost, command")
+    p.add_argument("names", nargs="*", metavar="NAME",
+                   help="reports to make, or with --list to list (default: none; --all: every one that is stored)")
+    p.add_argument("--list", action="store_true",
+                   help="list the named reports, or every one: inputs, outputs, cost, command (writes nothing)")
     p.add_argument("--all", action="store_true", help="every report that can be made from stored data, in order")
     p.add_argument("--solve", action="store_true", help="compute what is missing first (see the costs in --list)")
     p.set_defaults(fn=_cmd_report)

@@ -97,10 +97,11 @@ def headline(report):
     return pick if len(pick) <= 220 else pick[:217] + "..."
 
 
-def listing():
-    """`fdm report --list`: every report in dependency order."""
+def listing(names=None):
+    """`fdm report --list [NAME ...]`: the reports `names` (default: every one) in dependency
+    order; a name the registry does not hold is a SceneError (`reporting.registry.ordered`)."""
     L = []
-    for r in ordered():
+    for r in ordered(names):
         how = "stored" if r.stored else "computed"
         L.append(f"{r.name}  [{how}; from scratch {r.cost}]  {r.about}")
         L.append(f"    outputs: {', '.join(r.outputs)}")

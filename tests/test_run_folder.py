@@ -243,9 +243,12 @@ def test_physics_changes_are_named_key_by_key_and_capped():
 
 
 def test_resume_accepts_changes_outside_the_physics(run_dir, tmp_path, capsys):
-    """n_steps, checkpoint/snapshot intervals, plots and the backend do not change the trajectory."""
+    """n_steps, checkpoint/snapshot intervals, plots and the backend do not change the trajectory.
+    (One step is run: a resume with nothing to run writes nothing, the record included.)"""
     path = _write_case(tmp_path, run_dir, n_steps=4, checkpoint_every=5, backend="superlu")
     rc, err = _cli(capsys, path, "--resume", "--steps", 3)
+    assert rc == 0 and (run_dir / "case.toml").read_text() != open(path).read(), err
+    rc, err = _cli(capsys, path, "--resume", "--steps", 4)
     assert rc == 0, err
     assert (run_dir / "case.toml").read_text() == open(path).read()   # the record follows the case
 

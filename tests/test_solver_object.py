@@ -84,7 +84,8 @@ def test_system_as_data_and_matrix_market_solved_independently(tmp_path):
     sc = Scene(domain=Box(nx=20, ny=20), particles=(Particle(centre=(0.05, -0.02), radius=0.1, free=True),))
     d = fdm.system(sc)
     lay = d.layout
-    assert lay["n"] == d.U.shape[0] == lay["n_lambda"] + lay["n_rigid"] + lay["n_velocity"] + lay["n_pressure"]
+    assert lay["n_unknowns"] == d.U.shape[0] == (lay["n_lambda"] + lay["n_rigid"] + lay["n_velocity_free"]
+                                                 + lay["n_pressure_free"])
     assert lay["n_lambda"] == 2 * sc.nc_of(0) and lay["n_rigid"] == 3
     toml = tmp_path / "s.toml"
     toml.write_text('[domain]\nkind = "box"\nnx = 20\nny = 20\n[[particles]]\ncentre = [0.05, -0.02]\n'

@@ -270,7 +270,7 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
     resume : continue from ``output/checkpoint.npz`` (refused if the case's physics differs
         from the checkpoint's record)
     steps : total number of configurations (overrides ``[run] n_steps``)
-    progress : print one progress line per step to stderr
+    progress : print one progress line per step to stderr, numbered like the series (from 0)
     on_step : callable(step, row) called after each row is written (tests use it to stop a run)
     overwrite : start over in an output folder that already holds a run; without it (and
         without `resume`) such a start is refused
@@ -281,7 +281,8 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
 
     Returns
     -------
-    (State after the last step, path of the CSV series)
+    (State after the last step, path of the CSV series). A resume of a run that already has
+    the steps asked for (or more) checks the run folder and writes nothing.
     """
     if resume and overwrite:
         raise SceneError("--resume and --overwrite exclude each other: continue the run or start it over")
@@ -433,6 +434,9 @@ def _run_locked(case, dynamics, resume, overwrite, n_total, progress, on_step):
     out = o["output"]
     ck, csv = os.path.join(out, "checkpoint.npz"), os.path.join(out, "series.csv")
     state, positions, begin = _check_start(case, resume, overwrite)
+    if resume and state.step >= n_total:   # a finished run: checked, nothing run, nothing rewritten
+        log.info("%s: the checkpoint is at step %d, the run asks for %d: nothing to do", o["name"], state.step, n_total)
+        return state, csv
     dyn = dynamics()
     begin()                         # the first write to the run folder: every check is behind it
     physics = checkpoint.physics_record(case.scene, o)
@@ -465,7 +469,7 @@ def _run_locked(case, dynamics, resume, overwrite, n_total, progress, on_step):
             times.append(row["t_step"])
             if progress:
                 sps = float(np.mean(times[-20:]))
-                print(f"{o['name']}: step {state.step + 1}/{n_total} strain {row['strain']:.3f} "
+                print(f"{o['name']}: step {state.step} ({state.step + 1} of {n_total}) strain {row['strain']:.3f} "
                       f"phi {row['phi']:.4f} eta_r {row['eta_r']:.4f} {sps:.2f} s/step "
                       f"ETA {_hms(sps * (n_total - state.step - 1))}", file=sys.stderr, flush=True)
             if on_step is not None:
@@ -502,15 +506,46 @@ def _write_memory(out, csv):
     write_whole(os.path.join(out, "memory.json"), json.dumps(rec, indent=2))
 
 
+def written(case):
+    """The files a run leaves (run folder files that exist, the report, the snapshot folder), for
+    the command's last line."""
+    o = case.run
+    out = o["output"]
+    names = ["series.csv", "checkpoint.npz", checkpoint.POSITIONS, "case.toml", "memory.json"]
+    names += ["series.png", "fields.png"] if o["plots"] else []
+    files = [f for f in names if os.path.isfile(os.path.join(out, f))]
+    text = f"{out}{os.sep}: {', '.join(files)}"
+    if o["report"] and os.path.isfile(o["report"]):
+        text += f"; report {o['report']}"
+    if o["snapshots"] and int(o["snapshot_every"]) > 0 and os.path.isdir(o["snapshots"]):
+        text += f"; snapshots in {o['snapshots']}"
+    return text
+
+
+def _span(first, last):
+    """'steps 3-7', 'step 3' or 'no step' (series steps `first` to `last`)."""
+    return "no step" if last < first else f"step {first}" if last == first else f"steps {first}-{last}"
+
+
 def cmd_run(args):
-    state, csv = run_case(args.case, resume=args.resume, steps=args.steps, progress=not args.quiet,
-                          overwrite=args.overwrite, ordering=args.ordering)
-    print(f"{state.step} steps, {state.relocations} relocations; series in {csv}")
+    case = read_case(args.case)
+    n_total = int(args.steps if args.steps is not None else case.run["n_steps"])
+    ran = []
+    state, csv = run_case(case, resume=args.resume, steps=args.steps, progress=not args.quiet,
+                          overwrite=args.overwrite, ordering=args.ordering, on_step=lambda step, row: ran.append(step))
+    name, have = case.run["name"], _span(0, state.step - 1)
+    if args.resume and not ran:
+        asks = "--steps" if args.steps is not None else "[run] n_steps"
+        print(f"{name}: nothing to do: the series already has {have} and {asks} asks for {n_total} steps; "
+              f"nothing written (to go on: --steps N with N > {state.step})")
+        return
+    ran = _span(ran[0], ran[-1]) if ran else "no step"
+    print(f"{name}: ran {ran} (the series has {have}), {state.relocations} relocations; wrote {written(case)}")
 
 
 def add_commands(sub):
     """Register the run subcommands on the `fdm` CLI (argparse subparsers)."""
-    p = sub.add_parser("run", help="run (or resume) a suspension dynamics case (issue 5)")
+    p = sub.add_parser("run", help="run (or resume) a suspension dynamics case into its run folder")
     p.add_argument("case", help="case file: a scene TOML with a [run] table")
     p.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint")
     p.add_argument("--overwrite", action="store_true",

@@ -438,7 +438,8 @@ def cmd_sweep(args):
         check_outputs(sw, sw.inputs, runs=False)      # the run folders are only read
         out = merge_results(all_runs, [])
         path = write_results(sw, out)
-        print(f"{len(out)} runs with steps on disk summarised in {path}" + (f" and {sw.report}" if sw.report else ""))
+        print(f"{len(out)} runs with steps on disk summarised: wrote {path}"
+              + (f" and {sw.report}" if sw.report else ""))
         return
     if args.only:
         want = set(args.only.split(","))
@@ -448,6 +449,23 @@ def cmd_sweep(args):
         sw.runs = [(n, c) for n, c in sw.runs if n in want]
     run_sweep(sw, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet,
               all_runs=all_runs if args.only else None)
+    print(written(sw))
+
+
+def written(sweep):
+    """Where a sweep's results went: the run folders, results.csv and the report with its
+    figures (the command's last line)."""
+    inside = os.path.abspath(sweep.output) + os.sep
+    others = [_output(c) for _, c in sweep.runs if not os.path.abspath(_output(c)).startswith(inside)]
+    text = f"sweep {sweep.name}: {len(sweep.runs)} run folder(s) under {os.path.join(sweep.output, '')}"
+    text += f" (reused: {', '.join(others)})" if others else ""
+    text += f"; wrote the results {os.path.join(sweep.output, 'results.csv')}"
+    if not (sweep.report and os.path.isfile(sweep.report)):
+        return text + ("; no report ([sweep] report names none)" if not sweep.report else "; no report (see the log)")
+    folder, stem = os.path.split(os.path.splitext(sweep.report)[0])
+    figures = sorted(f for f in os.listdir(folder or ".")
+                     if f.endswith(".png") and (f == stem + ".png" or f.startswith(stem + "_")))
+    return text + f" and the report {sweep.report}" + (f" with {', '.join(figures)}" if figures else "")
 
 
 def merge_results(all_runs, results):
@@ -467,14 +485,14 @@ def merge_results(all_runs, results):
 
 def add_commands(sub):
     p = sub.add_parser("sweep", help="run a sweep of production runs on dask (resumable)")
-    p.add_argument("sweep", help="sweep TOML file")
+    p.add_argument("sweep", metavar="SWEEP", help="sweep file (TOML; e.g. cases/viscosity_curve.toml)")
     p.add_argument("--scheduler", default=None, help="address of an existing dask scheduler (default: LocalCluster)")
-    p.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
-    p.add_argument("--steps", type=int, default=None, help="override n_steps")
+    p.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: [sweep] workers)")
+    p.add_argument("--steps", type=int, default=None, help="steps per run (overrides [sweep] n_steps)")
     p.add_argument("--only", default=None, help="comma-separated run names to run (default: all)")
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: summarise the run folders on disk into results.csv and the report")
     p.add_argument("--status", action="store_true",
                    help="run nothing: print each run's steps, state, pace and the compute left")
-    p.add_argument("-q", "--quiet", action="store_true")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines (one per run done) on stderr")
     p.set_defaults(fn=cmd_sweep)

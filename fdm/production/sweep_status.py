@@ -6,7 +6,7 @@ Remaining steps are counted to ``n_steps``: a run under the early-stop rule may 
 ``min_steps`` at the earliest, once SE(eta_r) <= stop_se eta_r), so the times are upper bounds at
 the pace measured over each run's last steps (which depends on how loaded the machine was). A run
 not started yet takes the mean pace of the started runs with its disk count, or of all started
-runs, marked '~'."""
+runs, marked '~'; while no run has started, no pace is known and the time left is shown as '-'."""
 from __future__ import annotations
 
 import os
@@ -66,14 +66,19 @@ def lines(sweep, workers=None):
     L = [head, f"{'run':32s} {'steps':>11s} {'SE/eta_r':>8s} {'s/step':>7s} {'left [h]':>8s}  state"]
     left_s = 0.0
     for r in rows:
-        pace = ("~" if r["estimated"] else "") + (f"{r['pace']:.2f}" if np.isfinite(r["pace"]) else "?")
+        pace = (("~" if r["estimated"] else "") + f"{r['pace']:.2f}") if np.isfinite(r["pace"]) else "-"
         hours = r["left"] * r["pace"] / 3600.0 if r["left"] else 0.0
         left_s += hours * 3600.0 if np.isfinite(hours) else 0.0
         se = f"{r['se_rel']:.2%}" if np.isfinite(r["se_rel"]) else "-"
-        L.append(f"{r['run']:32s} {r['done']:>5d}/{sweep.n_steps:<5d} {se:>8s} {pace:>7s} "
-                 f"{hours:>8.1f}  {r['state']}")
+        left = f"{hours:>8.1f}" if np.isfinite(hours) else f"{'-':>8s}"
+        L.append(f"{r['run']:32s} {r['done']:>5d}/{sweep.n_steps:<5d} {se:>8s} {pace:>7s} {left}  {r['state']}")
     w = workers or sweep.workers or 1
     unknown = [r["run"] for r in rows if r["left"] and not np.isfinite(r["pace"])]
+    if unknown and len(unknown) == sum(bool(r["left"]) for r in rows):
+        steps = sum(r["left"] for r in rows)
+        L.append(f"left: {steps} steps in {len(unknown)} run(s), not started: no pace measured yet, so no time "
+                 "estimate (one comes once a run has steps on disk)")
+        return L
     L.append(f"left: at most {left_s / 3600:.1f} worker-hours, {left_s / 3600 / w:.1f} h on {w} workers "
              "(to n_steps at the recent pace; the early-stop rule can end runs sooner)"
              + (f"; no pace known for {', '.join(unknown)}" if unknown else ""))
