@@ -193,13 +193,21 @@ def run(quick=False):
     return {"rows": rows, "r_over_h": list(cfg["r_over_h"]), "gaps": list(cfg["gaps"]), "quick": quick}
 
 
-def measure_description(desc, r_over_h=None, write_table=True):
+def _stored_rows(path, desc):
+    if not os.path.exists(path):
+        return []
+    with open(path) as fh:
+        return [r for r in json.load(fh) if r.get("description") == desc.as_dict()]
+
+
+def measure_description(desc, r_over_h=None, write_table=True, reverse=False):
     """The table measured again for the particle description `desc` (`fdm.description`): every
     stored (R/h, gap) row of the ring, fdm only with the ring rows' reference forces (the
     reference does not depend on how fdm holds the disks), rows kept in
     runs/near_contact_table/<name>/ (resumable per gap), the table written to
     `fdm.lubrication.table_path(desc)` once every row is there (`r_over_h`: measure only these
-    rows, e.g. to share them between processes)."""
+    rows; several processes may share a row, `reverse` walks its gaps from the widest: each
+    re-reads the stored gaps before measuring one and merges before writing)."""
     from fdm.lubrication import table_path
 
     store = os.path.join(STORE, desc.name)
@@ -209,22 +217,20 @@ def measure_description(desc, r_over_h=None, write_table=True):
         with open(os.path.join(STORE, f"r_over_h{r_h:g}.json")) as fh:
             ring = [r for r in json.load(fh) if r.get("grid", GRID) == grid_of(r_h) and r["gap_h"] in GAPS]
         path = os.path.join(store, f"r_over_h{r_h:g}.json")
-        part = []
-        if os.path.exists(path):
-            with open(path) as fh:
-                part = [r for r in json.load(fh) if r.get("description") == desc.as_dict()]
-        for old in ring if r_over_h is None or r_h in r_over_h else ():
-            if any(r["gap_h"] == old["gap_h"] for r in part):
+        todo = ring if r_over_h is None or r_h in r_over_h else []
+        for old in (todo[::-1] if reverse else todo):
+            if any(r["gap_h"] == old["gap_h"] for r in _stored_rows(path, desc)):
                 continue
             t0 = time.perf_counter()
             new = row(r_h, old["gap_h"], ALIGNMENTS, refs=stored_refs(old), description=desc)
+            part = [r for r in _stored_rows(path, desc) if r["gap_h"] != old["gap_h"]]
             part = sorted(part + [{**new, "description": desc.as_dict()}], key=lambda r: r["gap_h"])
             with open(path + ".tmp", "w") as fh:
                 json.dump(part, fh)
             os.replace(path + ".tmp", path)
             print(f"near_contact_table [{desc.name}]: R/h {r_h:g}, gap {old['gap_h']:g} in "
                   f"{time.perf_counter() - t0:.0f} s", flush=True)
-        rows += part
+        rows += _stored_rows(path, desc)
     data = {"rows": rows, "r_over_h": list(R_OVER_H), "gaps": list(GAPS), "quick": False}
     if len(rows) < len(R_OVER_H) * len(GAPS) or not write_table:
         return data
@@ -249,9 +255,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=main.__doc__.splitlines()[0])
     ap.add_argument("--description", required=True, choices=sorted(n for n in known if n != "ring"))
     ap.add_argument("--r-over-h", help="comma-separated R/h rows to measure (default: all)")
+    ap.add_argument("--reverse", action="store_true", help="measure each row's gaps from the widest (a second process)")
     a = ap.parse_args(argv)
     rows = None if a.r_over_h is None else [float(x) for x in a.r_over_h.split(",")]
-    data = measure_description(known[a.description], r_over_h=rows)
+    data = measure_description(known[a.description], r_over_h=rows, reverse=a.reverse)
     from fdm.lubrication import table_path
 
     done = len(data["rows"]) == len(R_OVER_H) * len(GAPS)

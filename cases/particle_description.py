@@ -229,8 +229,10 @@ def snapshots(desc, solvers, lubrication=False):
     against its P3 reference; the ring with the table model as the runs solved it, from the
     store."""
     from fdm.production.region import region_stress
+    from fdm.stress import particle_stresslets
 
-    from .production_accuracy import scene
+    from .production_accuracy import _stresslet_dev, scene
+    from .radius_accuracy_table_report import stresslet_errors
 
     out = []
     for p in sorted(glob.glob(os.path.join(SNAPSHOTS, "*_step*.json"))):
@@ -241,10 +243,16 @@ def snapshots(desc, solvers, lubrication=False):
         r = solvers.solve(sc, keep_fields=True)
         wall = time.perf_counter() - t0
         eta, ref = float(region_stress(r).eta_r), d["ref_P3"]["region"]["eta_r"]
+        mine = {**d, "fdm": {"stresslet_dev": _stresslet_dev(particle_stresslets(r))}}
         out.append({"name": d["name"], "n": d["n"], "radius": d["radius"], "step": d["step"], "phi_A": d["phi_A"],
                     "eta_r": eta, "eta_r_ref": ref, "err": eta / ref - 1.0,
                     "err_table": d["fdm_h_table"]["region"]["eta_r"] / ref - 1.0, "wall": wall,
-                    "n_interior": r.info["n_interior"]})
+                    "n_interior": r.info["n_interior"],
+                    # per disk: signed stresslet error (`stresslet_errors`), smallest gap / h and
+                    # neighbours closer than 0.5 h, the ring + table run's error beside it
+                    "stresslet_err": np.round(stresslet_errors(mine, "fdm"), 6).tolist(),
+                    "stresslet_err_table": np.round(stresslet_errors(d, "fdm_h_table"), 6).tolist(),
+                    "gap_over_h": np.round(d["gap_over_h"], 4).tolist(), "near_05h": d["near_05h"]})
         r = None
     return out
 

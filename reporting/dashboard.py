@@ -68,9 +68,15 @@ def _performance():
     return "; ".join(out) or None
 
 
+def _particle_description():
+    from .particle_description import headline
+
+    return headline()
+
+
 HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy,
              "viscosity_curve": _sweep("runs/viscosity_curve"), "viscosity_curve_table": _sweep("runs/viscosity_curve_table"),
-             "performance": _performance}
+             "performance": _performance, "particle_description": _particle_description}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 

@@ -195,6 +195,55 @@ def _snapshot_lines(data):
     return L
 
 
+#: per-disk attribution: configurations at phi in A >= POOL_PHI, bins of the smallest gap / h and
+#: of the number of neighbours closer than 0.5 h
+POOL_PHI, GAP_BINS, NEAR_BINS = 0.3, ((0.0, 0.25), (0.25, 1.0), (1.0, 1e9)), ((0, 0), (1, 1), (2, 2), (3, 99))
+
+
+def _stored_run_disks():
+    """Per-disk stresslet errors of the runs' own solves (ring + table), from the snapshot store."""
+    import glob
+    import json
+
+    from cases.radius_accuracy_table_report import stresslet_errors
+
+    out = []
+    for p in sorted(glob.glob(os.path.join(PD.SNAPSHOTS, "*_step*.json"))):
+        with open(p) as f:
+            d = json.load(f)
+        if d["phi_A"] >= POOL_PHI:
+            out.append({"phi_A": d["phi_A"], "stresslet_err": stresslet_errors(d, "fdm_h_table"),
+                        "gap_over_h": d["gap_over_h"], "near_05h": d["near_05h"]})
+    return out
+
+
+def _disk_lines(data):
+    rows = []
+    for d in data:
+        for key, label, err in (("snapshots", "no model", "stresslet_err"), ("snapshots_table", "table model", "stresslet_err")):
+            snaps = [s for s in d.get(key, []) if err in s and s["phi_A"] >= POOL_PHI]
+            if snaps:
+                rows.append((f"{d['layout']['name']} ({label})", snaps, err))
+    runs = _stored_run_disks()
+    if runs:
+        rows.insert(0, ("ring (table model, as the runs)", runs, "stresslet_err"))
+    if not rows:
+        return ["(no per-disk stresslet errors stored yet)"]
+    heads = [f"gap {lo:g}-{hi:g} h" if hi < 1e8 else f"gap >= {lo:g} h" for lo, hi in GAP_BINS] + \
+            [f"{lo} neighbours" if lo == hi else f">= {lo} neighbours" for lo, hi in NEAR_BINS]
+    L = [f"Mean signed error of each disk's stresslet deviator along the reference's, over the mean |reference| "
+         f"(disks of the snapshots at phi in A >= {POOL_PHI}; neighbours: surface gap below 0.5 h); the number of disks in brackets.\n",
+         "| setting | " + " | ".join(heads) + " |", "|---|" + "---|" * len(heads)]
+    for label, snaps, err in rows:
+        e = np.concatenate([s[err] for s in snaps])
+        g = np.concatenate([s["gap_over_h"] for s in snaps])
+        nb = np.concatenate([s["near_05h"] for s in snaps])
+        masks = [(g >= lo) & (g < hi) for lo, hi in GAP_BINS] + [(nb >= lo) & (nb <= hi) for lo, hi in NEAR_BINS]
+        L.append(f"| {label} | " + " | ".join(f"{100 * e[m].mean():+.2f}% ({int(m.sum())})" if m.any() else "-"
+                                              for m in masks) + " |")
+    return L
+
+
 def _cost_lines():
     p = os.path.join(PD.STORE, "cost.json")
     if not os.path.exists(p):
@@ -241,6 +290,39 @@ def _plot(data, path):
     return C.save(fig, path, axes=ax[3:])
 
 
+def targets_met(d):
+    """(met, measured) of the acceptance targets for one stored layout."""
+    vals = []
+    for _, get, bound in TARGETS:
+        try:
+            v = get(d)
+        except KeyError:
+            v = None
+        if v is not None:
+            vals.append(v <= bound)
+    return sum(vals), len(vals)
+
+
+def headline(data=None):
+    """One line: the acceptance targets each layout measured on every gauge meets, and the
+    densest Fig. 23 run's eta_r error with the production model."""
+    data = PD.stored() if data is None else data
+    full = [d for d in data if targets_met(d)[1] == len(TARGETS)]
+    if not full:
+        return None
+    parts = [f"{d['layout']['name']} {targets_met(d)[0]}/{len(TARGETS)}" for d in full]
+    dense = "n_particles225_radius0.035"
+    out = "targets met: " + ", ".join(parts)
+    for d in full:
+        snaps = d.get("snapshots_table")
+        if snaps:
+            out += f"; densest run ({dense}) with the table model: {d['layout']['name']} {100 * by_run(snaps)[dense][0]:+.2f}%"
+    ring = next((d for d in data if d["layout"]["name"] == "ring" and "snapshots" in d), None)
+    if ring:
+        out += f", ring {100 * by_run(ring['snapshots'], 'err_table')[dense][0]:+.2f}%"
+    return out
+
+
 def render(data, outdir=None):
     """The page and the figure from the stored layouts (`cases.particle_description.stored`)."""
     md = OUT_MD if outdir is None else os.path.join(outdir, "particle_description.md")
@@ -260,7 +342,8 @@ def render(data, outdir=None):
          "\n## Free pair near contact (no near-contact model): separation-velocity error, gaps 4 h to 0.1 h\n",
          *_pair_lines(data),
          "\n## Fig. 23 snapshots: eta_r in A against P3, per run (mean +- std over its snapshots)\n",
-         *_snapshot_lines(data), "\n## Cost of a production solve\n", *_cost_lines(), ""]
+         *_snapshot_lines(data), "\n## Fig. 23 snapshots per disk: stresslet errors by gap and by close neighbours\n",
+         *_disk_lines(data), "\n## Cost of a production solve\n", *_cost_lines(), ""]
     from fdm.outputs import write_whole
 
     write_whole(md, "\n".join(L) + "\n")

@@ -239,3 +239,18 @@ def test_the_table_model_takes_the_table_of_the_description():
         with pytest.raises(SceneError, match="was measured for the layout"):
             fdm.scenes.box(**pair).replace(description=other)
         GridTable._described.pop(name, None)
+
+
+@pytest.mark.parametrize("phi, ring_err", [(0.2, -0.025), (0.3, -0.052)])
+def test_dense_ring_holds_the_square_array_at_r_over_h_6(phi, ring_err):
+    """The square array at R/h 6 against the boundary-integral drag (anchors/square_array_drag.md):
+    the ring with 1.25 points per element ("ring1.25") within 1% (measured +0.08% at phi 0.2,
+    +0.06% at 0.3), where the paper's ring leaks (measured -2.5%, -5.2%: gated at half of it)."""
+    from cases.particle_description import BIE
+    from fdm.scenes import periodic_array
+
+    g = round(6 / math.sqrt(phi / math.pi))
+    err = {d: fdm.solve(periodic_array(phi, grid=g).replace(description=d)).force[0, 0] / BIE[phi] - 1
+           for d in ("ring", "ring1.25")}
+    assert abs(err["ring1.25"]) < 0.01, err
+    assert err["ring"] < 0.5 * ring_err, err
