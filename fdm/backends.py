@@ -5,8 +5,8 @@ diagonal entry stored, zeros included) of the symmetric matrix into a factor obj
 ``solve(b)`` method. Order of preference (measured, 208k unknowns on 2 cores: PARDISO
 symmetric-indefinite 2.5 s, MUMPS 14 s, UMFPACK 51 s, SuperLU 81 s):
 
-- ``pardiso``  MKL PARDISO via pypardiso, mtype -2 (real symmetric indefinite, Bunch-Kaufman
-  pivoting with weighted matching), a hard dependency;
+- ``pardiso``  MKL PARDISO via pypardiso, mtype -2 (real symmetric indefinite; pivoting variants
+  `Pardiso.variants`, tried in the order `Pardiso.variant_order`), a hard dependency;
 - ``mumps``    python-mumps (optional extra, builds against Debian's libmumps-dev);
 - ``umfpack``  scikit-umfpack (optional extra, builds against SuiteSparse);
 - ``superlu``  scipy's SuperLU, always available (slow).
@@ -82,15 +82,32 @@ class Pardiso:
         except Exception:  # pragma: no cover - depends on the machine
             return False
 
-    # iparm variants (1-based numbers as in the MKL manual), tried in order until the residual
-    # is small: MKL's own defaults for mtype -2 (no scaling/matching, Bunch-Kaufman), then 1x1
-    # diagonal pivoting, then scaling + weighted matching. Measured: with matching on, a
-    # collocation point exactly on a grid vertex made the factorization useless (residual
-    # 1e10) while the first two variants gave 1e-14.
+    # iparm variants (1-based numbers as in the MKL manual): 0 = MKL's own defaults for mtype -2
+    # (no scaling/matching, Bunch-Kaufman), 1 = 1x1 diagonal pivoting, 2 = scaling + weighted
+    # matching. Measured: with matching on, a collocation point exactly on a grid vertex made
+    # the factorization useless (residual 1e10) while the first two variants gave 1e-14.
     variants = ({11: 0, 13: 0, 21: 1}, {11: 0, 13: 0, 21: 0}, {11: 1, 13: 1, 21: 1})
 
     #: variants that keep a user ordering (weighted matching permutes the matrix itself)
     takes_perm = (True, True, False)
+
+    #: order in which the variants are tried (`variant_order`). With a user ordering (the
+    #: fixed-fluid path, `fdm.ordering`: no pressure and no multiplier meets a zero pivot) 1x1
+    #: diagonal pivoting goes first. Bunch-Kaufman, restricted to PARDISO's supernodes, broke
+    #: down on the 300x300 Section 5 box with no perturbed pivot at all (relative
+    #: residual 7.3e-2, the error in one corner subtree; 4.8e-2 before the zero pivots were
+    #: ordered away), while 1x1 pivoting of the same ordering gives 4e-15 there, and the same
+    #: as Bunch-Kaufman (4e-15 to 2e-14) on the box at 250x250 and 400x400 and on the Table 1
+    #: mesh at h/2, with a factorization no slower. PARDISO's own orderings ('metis-each-step',
+    #: 'amd-each-step') leave hundreds of zero pivots and keep Bunch-Kaufman first.
+    tries = {"perm": (1, 0, 2), "own": (0, 1, 2)}
+
+    @classmethod
+    def variant_order(cls, perm=None):
+        """Indices into `variants`, in the order `solve` tries them, for a solve with a user
+        ordering `perm` (or None: PARDISO orders the matrix itself)."""
+        return cls.tries["own" if perm is None else "perm"]
+
     #: MKL's conditional numerical reproducibility (iparm 34 = number of threads, with MKL_CBWR
     #: set before MKL loads, `REPRODUCIBLE`): two solves of one matrix are bit-identical
     cnr = True
@@ -281,15 +298,18 @@ def solve(U, b, backend=None, rtol=None, refine_tol=1e-13, max_refine=3, perm=No
     Returns
     -------
     x : ndarray
-    info : dict with 'backend', 'residual', 'refinements', 'variant', 'perturbed_pivots' and
-        the seconds of 'analysis', 'numeric' (their sum 'factor') and 'solve'
+    info : dict with 'backend', 'residual', 'refinements', 'variant' (index into
+        ``cls.variants`` of the one that held), 'tried' (how many variants were factored),
+        'perturbed_pivots' and the seconds of 'analysis', 'numeric' (their sum 'factor') and
+        'solve'
     """
     rtol = RTOL if rtol is None else rtol
     cls = choose(backend)
-    n_var = len(getattr(cls, "variants", (None,)))
+    order = cls.variant_order(perm) if hasattr(cls, "variant_order") else (0,)
+    n_var = len(order)
     t = {"analysis": 0.0, "numeric": 0.0, "factor": 0.0, "solve": 0.0}
     FALLBACKS["solves"] += 1
-    for variant in range(n_var):
+    for variant in order:
         x, res, k, fac, t_f, t_s = _solve_once(cls, U, b, variant, refine_tol, max_refine, perm, ordering)
         t["factor"] += t_f
         t["solve"] += t_s
@@ -305,6 +325,7 @@ def solve(U, b, backend=None, rtol=None, refine_tol=1e-13, max_refine=3, perm=No
                          f"the system is (nearly) singular")
     log.debug("%s: residual %.2e, %d refinement(s)", cls.name, res, k)
     return x, {"backend": cls.name, "residual": float(res), "refinements": k, "variant": variant,
+               "tried": order.index(variant) + 1,
                "perturbed_pivots": getattr(fac, "perturbed_pivots", None), **t}
 
 

@@ -11,7 +11,11 @@ multipliers into that ordering (`insert_multipliers`):
   Schur complement -c_i^T K^-1 c_i and PARDISO needs no perturbed pivot for it (measured on the
   150-particle Table 1 scene: 5 perturbed pivots instead of 5988 with METIS of the whole
   matrix);
-- rigid unknowns (couple to all multipliers of their particle) go last.
+- rigid unknowns (couple to all multipliers of their particle) go last;
+- the same rule holds in the fluid block itself: METIS leaves a few pressure unknowns ahead of
+  all of their velocity neighbours (exact zero pivots: 2 on the 250x250 box, 55 on 300x300,
+  21 on 400x400, 97 on the Table 1 mesh at h/2), and `delay_zero_pivots` moves each right
+  after its latest neighbour.
 
 Measured on that scene (245,852 unknowns, 2 cores): analysis 0.8 s instead of 3-4 s for
 METIS of the whole matrix each step, same numeric factorization cost, same answers to
@@ -24,19 +28,95 @@ position k the 1-based ORIGINAL index of the unknown eliminated k-th.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 
 ORDERINGS = ("fixed-fluid", "metis-each-step", "amd-each-step")
 
 
 def fluid_positions(F):
     """Elimination position of every fluid unknown under METIS of the fixed block `F`
-    (upper triangle, CSR): ``pos[j]`` = position of unknown j (computed once per mesh)."""
+    (upper triangle, CSR), zero pivots moved away (`delay_zero_pivots`): ``pos[j]`` = position
+    of unknown j (computed once per mesh; the move costs ~1-2 s on 800k unknowns, METIS ~15 s)."""
     from .backends import Pardiso
 
-    order = Pardiso.analysis_order(F)
-    pos = np.empty(order.size, dtype=np.int64)
-    pos[order] = np.arange(order.size)
+    return delay_zero_pivots(Pardiso.analysis_order(F), F)
+
+
+def _zero_rows(F):
+    """(rows, indptr, cols): the zero-diagonal unknowns of the symmetric `F` (upper triangle,
+    CSR) and, in CSR form, their neighbours (nonzero off-diagonal couplings, both triangles)."""
+    F = sp.csr_matrix(F)
+    n = F.shape[0]
+    zero = F.diagonal() == 0
+    rows = np.flatnonzero(zero)
+    idx = np.full(n, -1, dtype=np.int64)
+    idx[rows] = np.arange(rows.size)
+    R = np.repeat(np.arange(n, dtype=np.int64), np.diff(F.indptr))
+    C = F.indices.astype(np.int64)
+    ok = (F.data != 0) & (R != C)
+    up = ok & zero[R]                     # entries of a zero row (upper part)
+    lo = ok & zero[C]                     # entries of a zero column (the lower part, mirrored)
+    r = np.concatenate([idx[R[up]], idx[C[lo]]])
+    c = np.concatenate([C[up], R[lo]])
+    o = np.argsort(r, kind="stable")
+    indptr = np.zeros(rows.size + 1, dtype=np.int64)
+    np.cumsum(np.bincount(r, minlength=rows.size), out=indptr[1:])
+    return rows, indptr, c[o]
+
+
+def _neighbour_range(pos, rows, indptr, cols):
+    """Earliest and latest position among the neighbours of each of `rows` (n and -1 when none)."""
+    n = pos.size
+    first = np.full(rows.size, n, dtype=np.int64)
+    last = np.full(rows.size, -1, dtype=np.int64)
+    has = np.diff(indptr) > 0
+    if cols.size:
+        p = pos[cols]
+        first[has] = np.minimum.reduceat(p, indptr[:-1][has])
+        last[has] = np.maximum.reduceat(p, indptr[:-1][has])
+    return first, last
+
+
+def delay_zero_pivots(order, F, max_passes=4):
+    """Positions (``pos[j]``) of the elimination order `order` of the symmetric `F` (upper
+    triangle, CSR) after moving every unknown with a zero diagonal that `order` eliminates
+    before all of its neighbours to right after its latest-ordered neighbour.
+
+    Such an unknown (a pressure node whose velocity neighbours all come later) meets an exact
+    zero pivot, which PARDISO can only perturb (and then refines the solve, iparm 7 = 2).
+    METIS of the Q2-Q1 block leaves a few of them: measured 2 on the 250x250 box, 55 on
+    300x300, 21 on 400x400, 97 on the Table 1 mesh at h/2. Moved after its neighbours its pivot
+    is the Schur complement -b^T K^-1 b < 0, the rule `insert_multipliers` uses for the
+    multipliers. On the 300x300 box
+    the perturbed pivots go from 56 to 1 (1x1 pivoting), the solve phase from 1.6 to 1.1 s,
+    and the pressure level of the answer no longer drifts (bulk stress xx = -yy to 1e-8
+    instead of 4e-6). This alone does not rescue Bunch-Kaufman there (`fdm.backends.Pardiso.
+    tries`). Only these few unknowns move and all their couplings are local, so the fill
+    does not change measurably (L: 123.5M nonzeros either way on 300x300).
+    """
+    n = F.shape[0]
+    order = np.asarray(order, dtype=np.int64)
+    pos = np.empty(n, dtype=np.int64)
+    pos[order] = np.arange(n)
+    rows, indptr, cols = _zero_rows(F)
+    for _ in range(max_passes):
+        first, last = _neighbour_range(pos, rows, indptr, cols)
+        early = (pos[rows] < first) & (last >= 0)
+        if not early.any():
+            break
+        key = 2 * pos
+        key[rows[early]] = 2 * last[early] + 1
+        pos[np.argsort(key, kind="stable")] = np.arange(n)
     return pos
+
+
+def zero_pivots(pos, F):
+    """Number of zero-diagonal unknowns of `F` that the positions `pos` eliminate before all
+    of their neighbours (exact zero pivots; `delay_zero_pivots` leaves none)."""
+    pos = np.asarray(pos, dtype=np.int64)
+    rows, indptr, cols = _zero_rows(F)
+    first, last = _neighbour_range(pos, rows, indptr, cols)
+    return int(np.count_nonzero((pos[rows] < first) & (last >= 0)))
 
 
 def insert_multipliers(pos, U, n_lam, n_rigid):

@@ -266,18 +266,22 @@ def _plot(data, path):
     plt = C.pyplot()
     fig, ax = plt.subplots(1, 4, figsize=(17, 4.2))
     phis = np.array(list(PD.BIE))
-    for d in data:
-        name = d["layout"]["name"]
+    for i, d in enumerate(data):
+        name, col = d["layout"]["name"], f"C{i % 10}"        # one colour per layout in every panel
         if "array" in d:
             for k, rh in enumerate(("3", "6")):
                 a = d["array"]["by_r_over_h"]
-                ax[k].plot(phis, [100 * a[str(p)][rh]["err"] for p in phis], "o-", ms=3, label=name)
+                ax[k].plot(phis, [100 * a[str(p)][rh]["err"] for p in phis], "o-", ms=3, color=col, label=name)
         if "section5" in d:
             g = np.array([50, 100, 200])
-            ax[2].plot(0.05 * g, [100 * d["section5"][str(x)]["err"] for x in g], "o-", ms=3, label=name)
-        if "snapshots" in d:
+            ax[2].plot(0.05 * g, [100 * d["section5"][str(x)]["err"] for x in g], "o-", ms=3, color=col, label=name)
+        for key, mark, lab in (("snapshots", "o", ""), ("snapshots_table", "x", " + table")):
+            if key in d:
+                s = d[key]
+                ax[3].plot([x["phi_A"] for x in s], [100 * x["err"] for x in s], mark, ms=3, color=col, label=name + lab)
+        if d["layout"]["name"] == "ring" and "snapshots" in d:
             s = d["snapshots"]
-            ax[3].plot([x["phi_A"] for x in s], [100 * x["err"] for x in s], "o", ms=3, label=name)
+            ax[3].plot([x["phi_A"] for x in s], [100 * x["err_table"] for x in s], "x", ms=3, color="k", label="ring + table (the runs)")
     for a, t, xl in zip(ax, ("square array, R/h 3", "square array, R/h 6", "Section 5 test (single disk)",
                              "Fig. 23 snapshots, eta_r in A"), ("phi", "phi", "R/h", "phi in A")):
         a.axhline(0, color="k", lw=0.6)
@@ -287,7 +291,7 @@ def _plot(data, path):
     for a in ax[:2]:
         a.set_ylim(-30, 10)
     ax[2].set_xscale("log")
-    return C.save(fig, path, axes=ax[3:])
+    return C.save(fig, path, axes=ax[:4])
 
 
 def targets_met(d):
@@ -323,6 +327,42 @@ def headline(data=None):
     return out
 
 
+def _verdict_lines(data):
+    """Which layout meets most targets, what it misses, and the library's default."""
+    from fdm.description import DEFAULT
+
+    full = [d for d in data if targets_met(d)[1] == len(TARGETS)]
+    if not full:
+        return ["(no layout measured on every gauge yet)"]
+    best = max(full, key=lambda d: targets_met(d)[0])
+    missed = []
+    for label, get, bound in TARGETS:
+        v = get(best)
+        if v is not None and v > bound:
+            missed.append(f"{label} ({100 * v:.2f}%)")
+    L = [f"- Measured on every gauge: {', '.join(d['layout']['name'] + f' {targets_met(d)[0]}/{len(TARGETS)}' for d in full)} "
+         f"targets met. Most: **{best['layout']['name']}**; it misses {'; '.join(missed) or 'none'}.",
+         f"- The library's default description is **{DEFAULT}** (`fdm.description.DEFAULT`)."]
+    ring = next((d for d in full if d["layout"]["name"] == DEFAULT), None)
+    if ring is not None and best is not ring and "snapshots_table" in best:
+        runs, base = by_run(best["snapshots_table"]), by_run(ring["snapshots"], "err_table")
+        worse = [n for n in runs if abs(runs[n][0]) > abs(base[n][0])]
+        phi = {s["name"]: s["phi_A"] for s in best["snapshots_table"]}
+        dilute = [n for n in runs if phi[n] < 0.3]
+
+        def span(r):
+            v = [100 * r[n][0] for n in dilute]
+            return f"{min(v):+.1f}% to {max(v):+.1f}%"
+
+        L.append(f"- With the table near-contact model (the production setting), {best['layout']['name']} is worse than "
+                 f"{DEFAULT} on {len(worse)} of {len(runs)} Fig. 23 runs (its systematic is {span(runs)} on the runs below "
+                 f"phi 0.3 where {DEFAULT}'s is {span(base)}), better at the two densest; the table's retraction band "
+                 f"(max(2.5 h, R/2)) unholds the part of a disk next to its close neighbours and so re-opens the leak the "
+                 f"denser ring closed (without the model the densest run is {100 * by_run(best['snapshots'])['n_particles225_radius0.035'][0]:+.2f}%, "
+                 f"with it {100 * runs['n_particles225_radius0.035'][0]:+.2f}%). The numbers do not favour a change of the default.")
+    return L
+
+
 def render(data, outdir=None):
     """The page and the figure from the stored layouts (`cases.particle_description.stored`)."""
     md = OUT_MD if outdir is None else os.path.join(outdir, "particle_description.md")
@@ -332,7 +372,8 @@ def render(data, outdir=None):
     L = ["# Particle descriptions: the paper's ring against a held interior\n",
          f"Rendered by `{cmd}` from runs/particle_description/*.json; measured by `{solve}`.\n",
          " ".join(PD.__doc__.split("\n\n")[0].split()) + "\n",
-         f"![errors]({os.path.basename(png)})\n", "## Layouts\n", *_layout_lines(data),
+         f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), "", "## Layouts\n",
+         *_layout_lines(data),
          "\n## The acceptance targets (absolute errors; yes = met)\n", *_target_lines(data),
          "\n## Single disk: the Section 5 test, the exact strain solution, rotation\n", *_section5_lines(data),
          "\n## Square array: drag against the boundary-integral values, at R/h 3\n", *_array_lines(data, "3"),

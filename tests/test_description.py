@@ -231,6 +231,7 @@ def test_the_table_model_takes_the_table_of_the_description():
 
     pair = dict(centres=[(-0.052, 0.0), (0.052, 0.0)], radius=0.05, grid=100, lubrication=Lubrication(model="table"))
     fdm.scenes.box(**pair)                                               # the ring: its table
+    fdm.scenes.box(**pair).replace(description="ring1.25")               # the shipped ring1.25 table
     with pytest.raises(SceneError, match="no near-contact table for the particle description 'two'"):
         fdm.scenes.box(**pair).replace(description=TWO)
     for name in [n for n, d in DESCRIPTIONS.items() if not d.is_ring and os.path.exists(table_path(d))]:
@@ -254,3 +255,24 @@ def test_dense_ring_holds_the_square_array_at_r_over_h_6(phi, ring_err):
            for d in ("ring", "ring1.25")}
     assert abs(err["ring1.25"]) < 0.01, err
     assert err["ring"] < 0.5 * ring_err, err
+
+
+def test_dense_ring_with_its_table_on_two_stored_dense_snapshots():
+    """Two stored Fig. 23 configurations (runs/radius_accuracy_table: 225 disks R 0.035 and 150
+    disks R 0.04, step 1000, phi in A 0.39 and 0.37), eta_r in A (Eq. 28) against their stored P3
+    reference: "ring1.25" with its own near-contact table within 2% (measured -1.38% and +0.56%;
+    the runs' ring with its table: -2.68% and -0.47%)."""
+    import json
+
+    from cases.production_accuracy import scene
+    from fdm.lubrication import Lubrication
+    from fdm.production.region import region_stress
+
+    solver = None
+    for name, measured in (("n_particles225_radius0.035", -0.0138), ("n_particles150_radius0.04", 0.0056)):
+        with open(os.path.join(ROOT, "runs", "radius_accuracy_table", f"{name}_step1000.json")) as f:
+            d = json.load(f)
+        sc = scene(d["centres"], radius=d["radius"], lubrication=Lubrication(model="table")).replace(description="ring1.25")
+        solver = solver or fdm.Solver(sc)
+        err = region_stress(solver.solve(sc)).eta_r / d["ref_P3"]["region"]["eta_r"] - 1
+        assert abs(err) < 0.02 and abs(err - measured) < 0.002, (name, err)
