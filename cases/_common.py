@@ -151,7 +151,9 @@ def save(fig, path, axes=()):
     for a in axes:
         a.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    from fdm.outputs import write_whole
+
+    write_whole(path, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     fig.clf()
     import matplotlib.pyplot as plt
 

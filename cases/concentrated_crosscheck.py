@@ -134,7 +134,9 @@ def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
     for a in ax[1:]:
         a.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(base + ".png", dpi=110)
+    from fdm.outputs import write_whole
+
+    write_whole(base + ".png", lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
     L = ["# Concentrated dynamic cross-check (issue 12 item 3)\n", f"Command: `{CMD} --steps {n_steps}`\n",
          __doc__.split("\n\n")[1].replace("\n", " ") + "\n",

@@ -117,7 +117,9 @@ def _plot(pair, five, png):
     ax[2].set(xlabel="strain", ylabel="gap", title="pair: surface gap vs strain")
     ax[2].legend()
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
+    from fdm.outputs import write_whole
+
+    write_whole(png, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
 
 

@@ -118,7 +118,9 @@ def _plot_errors(cfgs, E, keys, png):
     for a in ax:
         a.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
+    from fdm.outputs import write_whole
+
+    write_whole(png, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
 
 

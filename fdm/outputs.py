@@ -141,3 +141,28 @@ def write_many(items, binary=False, newline=None):
             with contextlib.suppress(OSError):
                 os.remove(tmp)
     return [p for p, _ in items]
+
+
+def write_whole_by_path(path, write):
+    """`write_whole` for a writer that takes a path, not an open file (meshio): ``write(tmp)``
+    writes the temporary path `tmp` in the same folder, whose name ends like `path`'s (so a
+    writer that reads the format from the extension gets it right); `tmp` is fsynced and then
+    replaces `path`. OSError becomes a one-line SceneError naming `path`; returns `path`."""
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=os.path.splitext(path)[1] or ".tmp",
+                                   dir=os.path.dirname(os.path.abspath(path)))
+        os.close(fd)
+        write(tmp)
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, stat.S_IMODE(os.stat(path).st_mode) if os.path.isfile(path) else 0o666 & ~_UMASK)
+        os.replace(tmp, path)
+        tmp = None
+    except OSError as exc:
+        raise fs_error(exc, path) from None
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.remove(tmp)
+    return path

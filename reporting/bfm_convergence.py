@@ -208,8 +208,12 @@ def _plot(rows, fin, ref, path):
         a_.legend(fontsize=7)
     fig.suptitle("BFM reference, paper Section 5 test (vs finest highest-order level)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    from fdm.outputs import write_whole
+
+    try:
+        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=120), binary=True)
+    finally:
+        plt.close(fig)
 
 
 def _args(argv):

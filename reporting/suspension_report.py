@@ -54,8 +54,10 @@ def plot_series(cols, path, discard=0):
     for a in ax[1]:
         a.set_xlabel("strain eps t")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    try:
+        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=100), binary=True)
+    finally:
+        plt.close(fig)
 
 
 def plot_fields(res, path):
@@ -84,8 +86,10 @@ def plot_fields(res, path):
         a.set(xlim=(-ax_, ax_), ylim=(-ay_, ay_), aspect="equal", title=title)
         fig.colorbar(cs, ax=a, shrink=0.8)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    try:
+        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=100), binary=True)
+    finally:
+        plt.close(fig)
 
 
 def _cell(v):

@@ -357,8 +357,10 @@ def _plot_eps_eff(plt, path, groups, style, done, x, lin, quad, eps):
     ax.set(xlabel="phi (mean area fraction in A)", ylabel="eps_eff in A", title="effective strain rate in A")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
+    finally:
+        plt.close(fig)
 
 
 def _imposed_eps(sweep):
@@ -429,7 +431,7 @@ def _plot_memory(plt, path, sweep, results):
                title=f"memory along the runs (dotted: {1 + MAX_GROWTH:g} x the peak around step 50)")
         ax.legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(path, dpi=110)
+        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
     return drawn
 
@@ -517,8 +519,10 @@ def _plot_curve(plt, a, png):
     ax.set(xlabel="phi (mean area fraction in A)", ylabel="eta_r", title="Fig. 23: relative viscosity")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
+    try:
+        write_whole(png, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
+    finally:
+        plt.close(fig)
     return x
 
 

@@ -4,6 +4,7 @@ a refused start leaves the disk as it was, every file is written whole (a full d
 an injected ENOSPC, keeps the old file and ends in one line), and damaged stored data is one line
 naming the file. Through the CLI (`fdm.cli.main`) and the API, as a user calls them."""
 import builtins
+import contextlib
 import errno
 import hashlib
 import os
@@ -438,3 +439,83 @@ def test_a_damaged_stored_report_is_one_line_naming_the_file(tmp_path, capsys, m
     fails(capsys, ["report", "nc_opt_fig23"], "nc_opt_fig23.json is not a stored report",
           "fdm report nc_opt_fig23 --solve")
     assert open(report, "rb").read() == before
+
+
+# ------------------------------------------------------------------ --steps, plots and snapshots whole
+@pytest.mark.parametrize("steps", ["0", "-3"])
+def test_run_steps_below_one_are_refused_before_any_work(tmp_path, capsys, monkeypatch, steps):
+    """`fdm run CASE --steps 0` (or negative) was accepted."""
+    import fdm.production.run as run_mod
+
+    monkeypatch.setattr(run_mod, "make_dynamics", mock.Mock(side_effect=AssertionError("work started")))
+    path = write(tmp_path, case(tmp_path / "run"), "case.toml")
+    before = snapshot(tmp_path)
+    fails(capsys, ["run", path, "-q", "--steps", steps], "number of steps", ">= 1", steps)
+    for more in (["--resume"], ["--overwrite"]):
+        fails(capsys, ["run", path, "-q", "--steps", steps, *more], "number of steps", ">= 1")
+    assert snapshot(tmp_path) == before
+    for bad in (0, -1, 2.5, True, "3"):
+        with pytest.raises(SceneError, match="number of steps"):
+            run_mod.run_case(path, steps=bad, progress=False)
+    assert snapshot(tmp_path) == before
+
+
+def test_report_plots_on_a_full_disk_keep_the_old_png(tmp_path, full_disk):
+    """The run and sweep reports' PNGs were written by path (`savefig(path)`): a full disk left a
+    truncated plot. Now the old plot is kept and the error is one line naming it."""
+    from types import SimpleNamespace
+
+    from reporting import suspension_report, sweep_report
+
+    n = 20
+    cols = {k: np.linspace(1.0, 2.0, n) for k in ["strain", "phi", "sxx", "syy", "sxy", "d_h", "d_v", "eta_r",
+                                                  "eps_eff"]}
+    line = SimpleNamespace(curve=lambda x: 0.5 + 0 * np.asarray(x), chi2_dof=1.0)
+    plots = {
+        "series.png": lambda p: suspension_report.plot_series(cols, p),
+        "eps.png": lambda p: sweep_report._plot_eps_eff(suspension_report._plt(), p, {}, {}, [],
+                                                        np.linspace(0.1, 0.5, 5), line, None, 0.5),
+    }
+    for name, plot in plots.items():
+        png = tmp_path / name
+        plot(str(png))
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        png.write_bytes(b"old plot")
+        with disk_full_during(full_disk, tmp_path, 1000):
+            with pytest.raises(SceneError, match="No space left on device") as e:
+                plot(str(png))
+        msg = str(e.value)
+        assert "\n" not in msg and name in msg and "what was there before is kept" in msg
+        assert png.read_bytes() == b"old plot" and _leftovers(tmp_path) == []
+
+
+@contextlib.contextmanager
+def disk_full_during(full_disk, folder, budget, name=None):
+    """``with disk_full_during(full_disk, folder, budget):`` the disk under `folder` is full for
+    the block only (the `full_disk` fixture's patch of `open`, undone after)."""
+    real = builtins.open
+    full_disk(folder, budget, name)
+    try:
+        yield
+    finally:
+        builtins.open = real
+
+
+def test_vtk_snapshot_on_a_full_disk_keeps_the_old_snapshot(tmp_path, capsys, full_disk):
+    """VTK snapshots were written by path (meshio): a full disk left a truncated .vtu. Now it is
+    written to a temporary .vtu in the same folder and moved into place; the error is one line."""
+    import meshio
+
+    run, snaps = tmp_path / "run", tmp_path / "snaps"
+    path = write(tmp_path, case(run, snapshots=f'"{snaps}"', snapshot_every="1"), "case.toml")
+    assert main(["run", path, "-q", "--steps", "1"]) == 0, capsys.readouterr().err
+    capsys.readouterr()
+    vtu = snaps / "step_000000.vtu"
+    mesh = meshio.read(str(vtu))
+    assert {"velocity", "pressure"} <= set(mesh.point_data) and os.listdir(snaps) == ["step_000000.vtu"]
+    vtu.write_text("old snapshot")
+    with disk_full_during(full_disk, snaps, 1000):
+        line, _ = fails(capsys, ["run", path, "-q", "--steps", "1", "--overwrite"], "cannot write",
+                        "step_000000.vtu'", "No space left on device")
+    assert vtu.read_text() == "old snapshot" and os.listdir(snaps) == ["step_000000.vtu"]
+    assert not (run / "run.lock").exists()

@@ -217,6 +217,8 @@ def write_vtk(res, path, state=None):
     and the particle centres/radii as field data."""
     import meshio
 
+    from ..outputs import write_whole_by_path
+
     fs = res.fields["fixed"]
     m = fs.grid.mesh
     u, p = res.fields["u"], res.fields["p"]
@@ -227,9 +229,12 @@ def write_vtk(res, path, state=None):
     fd = {}
     if state is not None:
         fd = {"centres": state.centres, "radii": res.scene.radii, "time": np.array([state.t])}
-    meshio.Mesh(pts, [("quad", m.t.T)], point_data={"velocity": np.column_stack([vel, np.zeros(len(vel))]),
-                                                    "pressure": pv},
-                cell_data={"region": [reg]}, field_data=fd).write(path)
+    mesh = meshio.Mesh(pts, [("quad", m.t.T)], point_data={"velocity": np.column_stack([vel, np.zeros(len(vel))]),
+                                                           "pressure": pv},
+                       cell_data={"region": [reg]}, field_data=fd)
+    # written whole: a temporary .vtu in the same folder, moved into place (meshio writes VTU by
+    # path only); a full disk is a one-line SceneError naming `path`, the old snapshot is kept
+    write_whole_by_path(path, lambda tmp: mesh.write(tmp, file_format="vtu"))
 
 
 def _hms(s):
@@ -286,13 +291,16 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
     """
     if resume and overwrite:
         raise SceneError("--resume and --overwrite exclude each other: continue the run or start it over")
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1):
+        raise SceneError(f"number of steps (--steps) must be an integer >= 1 (the total number of configurations "
+                         f"of the run), got {steps!r}")
     if not isinstance(case, Case):
         case = read_case(case)
     o = case.run
     out = o["output"]
     n_total = int(steps if steps is not None else o["n_steps"])
-    if n_total < 0:
-        raise SceneError(f"number of steps must be >= 0, got {n_total}")
+    if n_total < 1:
+        raise SceneError(f"number of steps must be >= 1 (the total number of configurations of the run), got {n_total}")
     Dynamics.check(case.scene, float(o["dt"]))
     if dynamics is not None:
         _same_dynamics(dynamics, case, ordering)
