@@ -309,4 +309,4 @@ def test_every_shipped_case_with_lubrication_names_its_model():
                 assert "model" in lub, f"{path}: [lubrication] without a model"
                 named[path] = lub["model"]
     assert named == {"cases/suspension_150_lub.toml": "cutoff", "cases/viscosity_curve_table.toml": "table",
-                     "cases/viscosity_curve_table_dilute.toml": "table"}
+                     "cases/viscosity_curve_table_dilute.toml": "table", "cases/viscosity_curve_ring125.toml": "table"}
