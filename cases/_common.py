@@ -17,6 +17,7 @@ import os
 import time
 
 import numpy as np
+from fdm.outputs import write_whole
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -131,9 +132,8 @@ def write_md(path, title, cmd, body, elapsed, stored=None):
     how = (f"this call; rows already stored in {stored} are read back, not solved again, and their solve times above "
            "are those of the run that measured them" if stored else
            "2-core machine; the single-solve times above are wall seconds of that run")
-    with open(path, "w") as fh:
-        fh.write(f"# {title}\n\nProduced by:\n\n```\n{cmd}\n```\n\n{body.strip()}\n\n"
-                 f"Total case time {elapsed:.1f} s ({how}).\n")
+    write_whole(path, f"# {title}\n\nProduced by:\n\n```\n{cmd}\n```\n\n{body.strip()}\n\n"
+                      f"Total case time {elapsed:.1f} s ({how}).\n")
     return path
 
 
@@ -151,8 +151,6 @@ def save(fig, path, axes=()):
     for a in axes:
         a.legend(fontsize=8)
     fig.tight_layout()
-    from fdm.outputs import write_whole
-
     write_whole(path, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     fig.clf()
     import matplotlib.pyplot as plt

@@ -34,6 +34,7 @@ from fdm.production.dynamics import State, advance, overlaps
 from fdm.rheology import relative_viscosity
 from fdm.lubrication import Lubrication
 from fdm.scene import Box, Particle, Scene
+from fdm.outputs import write_whole
 
 EPS, ETA, DT, R, N, SEED = 0.5, 1.0, 0.01, 0.03, 30, 2
 HALF0 = (0.12, 0.45)
@@ -134,8 +135,6 @@ def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
     for a in ax[1:]:
         a.legend(fontsize=7)
     fig.tight_layout()
-    from fdm.outputs import write_whole
-
     write_whole(base + ".png", lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
     L = ["# Concentrated dynamic cross-check (issue 12 item 3)\n", f"Command: `{CMD} --steps {n_steps}`\n",
@@ -157,8 +156,7 @@ def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
         L.append(f"| {label} | {d[-1].max() / R:.3f} / {np.median(d[-1]) / R:.3f} | "
                  f"{d[mid].max() / R:.3f} / {np.median(d[mid]) / R:.3f} |")
     L += ["", f"![divergence, eta_r, closest pair]({os.path.basename(base)}.png)"]
-    with open(path, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(path, "\n".join(L) + "\n")
     return path
 
 

@@ -27,6 +27,7 @@ import fdm
 from fdm.production.dynamics import State, advance
 from fdm.scene import Box, Particle, Scene
 from reporting import store
+from fdm.outputs import write_whole
 
 NAME = "dynamic_crosscheck"
 #: the report (the PNG beside it)
@@ -117,8 +118,6 @@ def _plot(pair, five, png):
     ax[2].set(xlabel="strain", ylabel="gap", title="pair: surface gap vs strain")
     ax[2].legend()
     fig.tight_layout()
-    from fdm.outputs import write_whole
-
     write_whole(png, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
 
@@ -150,8 +149,7 @@ def report(pair, five, costs, path=None, cmd=None):
     path = path or REPORT
     png = os.path.splitext(path)[0] + ".png"
     _plot(pair, five, png)
-    with open(path, "w") as f:
-        f.write("\n".join(_lines(pair, five, costs, png, cmd)) + "\n")
+    write_whole(path, "\n".join(_lines(pair, five, costs, png, cmd)) + "\n")
     return path
 
 

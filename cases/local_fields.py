@@ -15,6 +15,7 @@ import csv
 import numpy as np
 
 from . import _common as C
+from fdm.outputs import write_whole
 
 TITLE = "Fig. 3: local fields on the positive x-axis"
 GRID, NC = 100, 28
@@ -82,11 +83,13 @@ def write(data, outdir, cmd, elapsed):
     plt = C.pyplot()
     x, R = data["x"], C.PAPER["radius"]
     path_csv = f"{outdir}/local_fields.csv"
-    with open(path_csv, "w", newline="") as fh:
+    def rows(fh):
         w = csv.writer(fh)
         w.writerow(["x", "speed_fdm", "p_fdm", "speed_ref", "p_ref"])
         for row in zip(x, data["speed_fdm"], data["p_fdm"], data["speed_ref"], data["p_ref"]):
             w.writerow([f"{v:.10g}" for v in row])
+
+    write_whole(path_csv, rows, newline="")
     fig, ax = plt.subplots(1, 3, figsize=(15, 4))
     sub = slice(None, None, max(1, len(x) // 125))
     for a, key, lab in ((ax[0], "speed", "|u|"), (ax[1], "p", "p"), (ax[2], "p", "p (zoom)")):

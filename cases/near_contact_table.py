@@ -37,6 +37,7 @@ import numpy as np
 from fdm.lubrication import RETRACT, RETRACT_R
 
 from . import _common as C
+from fdm.outputs import write_whole
 
 TITLE = "The grid's own near-contact resistance (the table of Lubrication(model='table'))"
 GRID = 100
@@ -175,18 +176,14 @@ def run(quick=False):
             old = next(r for r in part if r["gap_h"] == g)
             part = sorted([r for r in part if r["gap_h"] != g]
                           + [row(r_h, g, cfg["alignments"], refs=stored_refs(old))], key=lambda r: r["gap_h"])
-            with open(path + ".tmp", "w") as fh:
-                json.dump(part, fh)
-            os.replace(path + ".tmp", path)
+            write_whole(path, lambda fh: json.dump(part, fh))
             print(f"near_contact_table: R/h {r_h:g}, gap {g:g} re-measured for retract {band_of(r_h):g} h in "
                   f"{time.perf_counter() - t0:.0f} s", flush=True)
         missing = [g for g in cfg["gaps"] if g not in {r["gap_h"] for r in part}]
         if missing:
             t0 = time.perf_counter()
             part = sorted(part + [row(r_h, g, cfg["alignments"]) for g in missing], key=lambda r: r["gap_h"])
-            with open(path + ".tmp", "w") as fh:
-                json.dump(part, fh)
-            os.replace(path + ".tmp", path)
+            write_whole(path, lambda fh: json.dump(part, fh))
             print(f"near_contact_table: R/h {r_h:g}, gaps {missing} done in {time.perf_counter() - t0:.0f} s",
                   flush=True)
         rows += [r for r in part if r["gap_h"] in cfg["gaps"]]
@@ -225,9 +222,7 @@ def measure_description(desc, r_over_h=None, write_table=True, reverse=False):
             new = row(r_h, old["gap_h"], ALIGNMENTS, refs=stored_refs(old), description=desc)
             part = [r for r in _stored_rows(path, desc) if r["gap_h"] != old["gap_h"]]
             part = sorted(part + [{**new, "description": desc.as_dict()}], key=lambda r: r["gap_h"])
-            with open(path + ".tmp", "w") as fh:
-                json.dump(part, fh)
-            os.replace(path + ".tmp", path)
+            write_whole(path, lambda fh: json.dump(part, fh))
             print(f"near_contact_table [{desc.name}]: R/h {r_h:g}, gap {old['gap_h']:g} in "
                   f"{time.perf_counter() - t0:.0f} s", flush=True)
         rows += _stored_rows(path, desc)
@@ -298,8 +293,7 @@ def table(data):
 def write(data, outdir, cmd, elapsed):
     tab = table(data)
     if not data["quick"]:
-        with open(TABLE, "w") as fh:
-            json.dump(tab, fh, indent=1)
+        write_whole(TABLE, lambda fh: json.dump(tab, fh, indent=1))
     plt = C.pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(18, 4))
     for i, r_h in enumerate(tab["r_over_h"]):

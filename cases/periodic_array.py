@@ -24,6 +24,7 @@ import time
 import numpy as np
 
 from . import _common as C
+from fdm.outputs import write_whole
 
 TITLE = "Square array of cylinders: drag in a periodic cell (issue 26)"
 
@@ -333,8 +334,7 @@ def write(data, outdir, cmd, elapsed):
         C.md_table(["grid", "rms error", "max error", "sum F_x", "err sum", "wall [s]"], rtab),
     ]
     C.write_md(f"{outdir}/periodic_array.md", TITLE, cmd, "\n\n".join(body) + "\n\n" + NOTES, elapsed)
-    with open(f"{outdir}/periodic_array.json", "w") as fh:          # the stored analysis (--report-only)
-        json.dump({**data, "cmd": cmd, "elapsed": elapsed}, fh, indent=1)
+    write_whole(f"{outdir}/periodic_array.json", lambda fh: json.dump({**data, "cmd": cmd, "elapsed": elapsed}, fh, indent=1))  # the stored analysis (--report-only)
     return [png]
 
 

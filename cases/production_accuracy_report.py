@@ -10,6 +10,7 @@ import os
 import numpy as np
 
 from fdm.production.statistics import spread
+from fdm.outputs import write_whole
 
 BINS = ((0.0, 0.25), (0.25, 1.0), (1.0, 2.0), (2.0, np.inf))
 #: area-fraction bands of the systematic error of eta_r (dilute runs, suspension_150, suspension_225)
@@ -118,8 +119,6 @@ def _plot_errors(cfgs, E, keys, png):
     for a in ax:
         a.legend(fontsize=7)
     fig.tight_layout()
-    from fdm.outputs import write_whole
-
     write_whole(png, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
 
@@ -256,19 +255,19 @@ def _band_lines(bands, rk):
 def _write_json(path, n_cfgs, total, agg, n_region):
     """production_accuracy.json, read by the viscosity-curve and suspension reports."""
     full = n_region == n_cfgs
-    with open(path, "w") as f:
-        json.dump({"configurations": n_cfgs, "of": total, "settings": agg,
-                   "particle_relative_error": agg["fdm_h_off"]["particle_mean"],
-                   "particle_relative_error_std": agg["fdm_h_off"]["particle_std"],
-                   "eta_r_relative_error": agg["fdm_h_off"].get("eta_r_A_mean") if full else None,
-                   "eta_r_relative_error_std": agg["fdm_h_off"].get("eta_r_A_std") if full else None,
-                   "eta_r_A_configurations": n_region,
-                   "eta_r_by_phi": agg["fdm_h_off"].get("eta_r_A_by_phi") if full else None,
-                   "note": "particle part of the deviatoric bulk stress at the production h, no correction, "
-                           "against the reference P3 R/10 (about this times (eta_r - 1) is the error of "
-                           "eta_r); eta_r_relative_error: that of eta_r in A (Eqs. 28-29) itself, when the "
-                           "reference has the region integrals of every configuration; eta_r_by_phi: the same per "
-                           "area-fraction band (phi in A, Eq. 27)"}, f, indent=2)
+    data = {"configurations": n_cfgs, "of": total, "settings": agg,
+            "particle_relative_error": agg["fdm_h_off"]["particle_mean"],
+            "particle_relative_error_std": agg["fdm_h_off"]["particle_std"],
+            "eta_r_relative_error": agg["fdm_h_off"].get("eta_r_A_mean") if full else None,
+            "eta_r_relative_error_std": agg["fdm_h_off"].get("eta_r_A_std") if full else None,
+            "eta_r_A_configurations": n_region,
+            "eta_r_by_phi": agg["fdm_h_off"].get("eta_r_A_by_phi") if full else None,
+            "note": "particle part of the deviatoric bulk stress at the production h, no correction, "
+                    "against the reference P3 R/10 (about this times (eta_r - 1) is the error of "
+                    "eta_r); eta_r_relative_error: that of eta_r in A (Eqs. 28-29) itself, when the "
+                    "reference has the region integrals of every configuration; eta_r_by_phi: the same per "
+                    "area-fraction band (phi in A, Eq. 27)"}
+    write_whole(path, lambda f: json.dump(data, f, indent=2))
 
 
 def write(data, outdir, cmd, elapsed, radius, store, about):
@@ -294,8 +293,7 @@ def write(data, outdir, cmd, elapsed, radius, store, about):
         agg["fdm_h_off"]["eta_r_A_by_phi"] = bands.get("fdm_h_off", [])
         L += _band_lines(bands, rk)
     L += ["", "![errors vs gap](production_accuracy.png)"]
-    with open(os.path.join(outdir, "production_accuracy.md"), "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(os.path.join(outdir, "production_accuracy.md"), "\n".join(L) + "\n")
     if not data.get("quick") and "fdm_h_off" in agg:
         _write_json(os.path.join(outdir, "production_accuracy.json"), len(cfgs), total, agg, len(RE))
     return [png]

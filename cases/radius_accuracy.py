@@ -32,6 +32,7 @@ import numpy as np
 from .production_accuracy import H, _save, ref_solve, scene, separate
 from .production_accuracy_report import phi_A
 from fdm.production.statistics import spread
+from fdm.outputs import write_whole
 
 STORE = os.path.join("runs", "radius_accuracy")
 SWEEP = os.path.join("runs", "viscosity_curve")
@@ -146,8 +147,8 @@ def write(cfgs, outdir="reports"):
     rows = [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "R_over_h": d["radius"] / H,
              "nc": d["nc"], "phi": d["phi_A"], **errors(d)} for d in cfgs]
     runs = by_run(cfgs)
-    with open(os.path.join(outdir, "radius_accuracy.json"), "w") as f:
-        json.dump({"h": H, "snapshots_per_run": SNAPSHOTS, "configs": rows, "runs": runs}, f, indent=1)
+    keep = {"h": H, "snapshots_per_run": SNAPSHOTS, "configs": rows, "runs": runs}
+    write_whole(os.path.join(outdir, "radius_accuracy.json"), lambda f: json.dump(keep, f, indent=1))
     want = len(RUNS) * SNAPSHOTS
     L = ["# Fixed-grid error of eta_r at the other radii of Fig. 23\n",
          f"Regenerate: `{COMMAND}` (solves what is not in runs/radius_accuracy/; `--report-only` rereads it).\n",
@@ -186,8 +187,7 @@ def write(cfgs, outdir="reports"):
           "in the sweep report. Earlier snapshots come from the positions log (stored in single precision, "
           "3e-8 from the checkpoint's centres)."]
     path = os.path.join(outdir, "radius_accuracy.md")
-    with open(path, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(path, "\n".join(L) + "\n")
     return path
 
 

@@ -13,6 +13,7 @@ from fdm.production.statistics import spread
 
 from .production_accuracy import H
 from .production_accuracy_report import BINS, errors
+from fdm.outputs import write_whole
 
 #: neighbours closer than 0.5 h: bins of the count
 NEIGHBOUR_BINS = ((0, 0), (1, 1), (2, 99))
@@ -168,11 +169,10 @@ def write(cfgs, outdir="reports", spec=None):
     spec = spec or {"command": "(command)", "about": "", "n_runs": 0, "steps": {}}
     cmd = spec["command"]
     runs, fine, pp = by_run(cfgs), fine_rows(cfgs), per_particle(cfgs)
-    with open(os.path.join(outdir, "radius_accuracy_table.json"), "w") as f:
-        json.dump({"h": H, "model": "table", "snapshot_steps": spec["steps"],
+    write_whole(os.path.join(outdir, "radius_accuracy_table.json"), lambda f: json.dump({"h": H, "model": "table", "snapshot_steps": spec["steps"],
                    "configs": [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "phi": d["phi_A"],
                                 **{k: errors(d)["fdm_h_table"][k] for k in ("eta_r_A", "dev_A", "eps_eff_A")}} for d in cfgs],
-                   "runs": runs, "fine": fine, "per_particle": pp}, f, indent=1)
+                   "runs": runs, "fine": fine, "per_particle": pp}, f, indent=1))
     L = ["# Fixed-grid error of the table-model Fig. 23 runs on their own configurations\n",
          f"Regenerate: `{cmd}` (solves what is not in runs/radius_accuracy_table/; `--report-only` rereads it).\n",
          spec["about"] + "\n",
@@ -189,6 +189,5 @@ def write(cfgs, outdir="reports", spec=None):
          "## Per configuration\n", *_config_lines(cfgs), "",
          "The std is the spread of one configuration's error over the run's snapshots (ddof 1)."]
     path = os.path.join(outdir, "radius_accuracy_table.md")
-    with open(path, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(path, "\n".join(L) + "\n")
     return path

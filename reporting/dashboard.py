@@ -9,6 +9,7 @@ import os
 import re
 
 from .registry import REPORTS, ROOT, ordered
+from fdm.outputs import write_whole
 
 PAGE = os.path.join("reports", "README.md")
 
@@ -136,8 +137,7 @@ def write():
         make = f"`{r.command()}`" if r.stored else f"`{r.command(True)}`"
         L.append(f"| {link} | {r.about} | {h.replace('|', '/')} | {ins} | {make} | {r.cost} |")
     path = os.path.join(ROOT, PAGE)
-    with open(path, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(path, "\n".join(L) + "\n")
     return path
 
 

@@ -14,6 +14,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 from fdm.production.run import read_series  # noqa: E402
 from fdm.production.statistics import block_se  # noqa: E402
+from fdm.outputs import write_whole
 
 CMD = "fdm report lubrication_effect"
 RUNS = (("suspension_150", "paper's method"), ("suspension_150_lub", "with the lubrication correction"))
@@ -62,8 +63,7 @@ def main(argv=None):
     for k in cols[0]:
         lines.append(f"| {k} | {cols[0][k]} | {cols[1][k]} |")
     out = os.path.join(ROOT, "reports", "lubrication_effect.md")
-    with open(out, "w") as f:
-        f.write("\n".join(lines) + "\n")
+    write_whole(out, "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

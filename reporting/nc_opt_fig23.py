@@ -19,6 +19,7 @@ from cases import _common as C  # noqa: E402,F401
 from cases import nc_convergence as NC  # noqa: E402
 from fdm.scene import default_nc  # noqa: E402
 from reporting import store  # noqa: E402
+from fdm.outputs import write_whole
 
 NAME = "nc_opt_fig23"
 RADII, GRID = (0.02, 0.025, 0.03, 0.035, 0.04), 100
@@ -59,8 +60,7 @@ def render(data, elapsed, cmd):
          "|---|---|---|---|---|---|---|"]
     L += [_row_line(data["grid"], r) for r in data["rows"]]
     out = os.path.join(ROOT, "reports", "nc_opt_fig23.md")
-    with open(out, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(out, "\n".join(L) + "\n")
     print("wrote", out)
 
 

@@ -17,6 +17,7 @@ import os
 import numpy as np
 
 from reporting import store
+from fdm.outputs import write_whole
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 NAME = "near_contact_alignments"
@@ -96,8 +97,7 @@ def render(data, elapsed, cmd):
          "| gap / h | angle | offset / h | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
     L += [_row_line(names, row) for row in data["rows"]]
     path = os.path.join(ROOT, "reports", f"near_contact_alignments_r{r_h:g}.md")
-    with open(path, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(path, "\n".join(L) + "\n")
     print("wrote", path)
 
 

@@ -20,6 +20,7 @@ from fdm import paper  # noqa: E402
 from fdm.production.checkpoint import load_positions  # noqa: E402
 from fdm.production.region import DISTANCE_DEFINITIONS, half_A, neighbour_distances  # noqa: E402
 from fdm.production.statistics import block_se  # noqa: E402
+from fdm.outputs import write_whole
 
 CMD = ".venv/bin/fdm report neighbour_distances"
 RUNS = {"suspension_150 (continuation)": ("cases/suspension_150.toml", "runs/suspension_150_positions"),
@@ -75,8 +76,7 @@ def table():
                      f"{m[1]:.4f} +- {se[1]:.4f} | {m[0] / m[1]:.3f} |")
     L += ["", f"The paper's ratio h / v is {PAPER[0] / PAPER[1]:.3f}."]
     out = os.path.join(ROOT, "reports", "neighbour_distances.md")
-    with open(out, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(out, "\n".join(L) + "\n")
     print("\n".join(L))
     print("wrote", out)
 

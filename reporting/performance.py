@@ -10,6 +10,7 @@ figures, and the production step of `fdm run` side by side.
 import glob
 import json
 import os
+from fdm.outputs import write_whole
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BASE = os.path.join(ROOT, "benchmarks", "baselines")
@@ -193,8 +194,7 @@ _CHANGES = ["## Where the time went and what changed", "",
 def main(argv=None):
     L = _header() + benchmark_section() + production_section() + _CHANGES + symbolic_section() + memory_section()
     out = os.path.join(ROOT, "reports", "performance.md")
-    with open(out, "w") as f:
-        f.write("\n".join(L) + "\n")
+    write_whole(out, "\n".join(L) + "\n")
     print("wrote", out)
 
 

@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from fdm.production.statistics import spread
+from fdm.outputs import write_whole
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -87,8 +88,7 @@ def _table_with(rows_by_r_h, w, name):
     tab["retract"] = w
     os.makedirs(STORE, exist_ok=True)
     path = os.path.join(STORE, name)
-    with open(path, "w") as fh:
-        json.dump(tab, fh)
+    write_whole(path, lambda fh: json.dump(tab, fh))
     return path
 
 
@@ -204,8 +204,7 @@ def write(results, checks5=()):
           "bands of the retracted rings counted as fluid (`fdm.stress.interior_integrals`); the free pair's "
           "particle xx, whose isotropic part moves with that split, is not shown.", ""]
     L += _width_sections(results) + _r5_lines(checks5)
-    with open(os.path.join(ROOT, "reports", "retraction_width.md"), "w") as fh:
-        fh.write("\n".join(L) + "\n")
+    write_whole(os.path.join(ROOT, "reports", "retraction_width.md"), "\n".join(L) + "\n")
 
 
 def _width_sections(results):
@@ -248,8 +247,7 @@ def _stored_or(path, make):
             return json.load(fh)
     r = make()
     os.makedirs(STORE, exist_ok=True)
-    with open(path, "w") as fh:
-        json.dump(r, fh)
+    write_whole(path, lambda fh: json.dump(r, fh))
     print(f"retraction_width: {os.path.basename(path)} done in {r['seconds']:.0f} s", flush=True)
     return r
 
@@ -276,8 +274,7 @@ def main(argv=None):
         t0 = time.perf_counter()
         r["production"] = production(os.path.join(STORE, f"table_w{r['w']:g}.json"))
         r["band_split"] = True
-        with open(path, "w") as fh:
-            json.dump(r, fh)
+        write_whole(path, lambda fh: json.dump(r, fh))
         print(f"retraction_width: {os.path.basename(path)} production part redone in {time.perf_counter() - t0:.0f} s",
               flush=True)
     stored = sorted(glob.glob(os.path.join(STORE, "w*.json")))

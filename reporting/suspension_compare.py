@@ -14,6 +14,7 @@ from fdm import paper  # noqa: E402
 from fdm.production.run import read_series  # noqa: E402
 from fdm.production.statistics import stat, summarize  # noqa: E402
 from fdm.production.sweep import SUMMARY_KEYS  # noqa: E402
+from fdm.outputs import write_whole
 
 CMD = ".venv/bin/fdm report suspension_compare"
 RUNS = (("150 disks, R = 0.03, N_c 19", "runs/suspension_150"), ("225 disks, R = 0.03, N_c 20", "runs/suspension_225"))
@@ -99,8 +100,7 @@ def main(argv=None):
         text = re.sub(r"<!-- runs:begin.*?<!-- runs:end -->", lambda m: new, text, flags=re.S)
     else:
         text = text.rstrip("\n") + "\n\n" + new + "\n"
-    with open(path, "w") as f:
-        f.write(text)
+    write_whole(path, text)
     print(new)
 
 
