@@ -337,4 +337,6 @@ def write(data, outdir, cmd, elapsed):
 
 
 if __name__ == "__main__":
-    main()
+    from fdm.cli import script
+
+    script(main)

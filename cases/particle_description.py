@@ -356,7 +356,10 @@ def main(argv=None):
     gauges = a.gauges.split(",") if a.gauges else list(GAUGES)
     bad = [g for g in gauges if g not in FUNCTIONS]
     if unknown or bad:
-        raise SystemExit(f"unknown layouts {unknown} or gauges {bad}; layouts: {list(BY_NAME)}; gauges: {list(GAUGES)}")
+        from fdm.errors import SceneError
+
+        raise SceneError(f"unknown layouts {unknown} or gauges {bad}; layouts: {list(BY_NAME)}; "
+                         f"gauges: {list(FUNCTIONS)}")
     if a.cost:
         return cost([BY_NAME[n] for n in names])
     for n in names:
@@ -364,4 +367,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from fdm.cli import script
+
+    script(main)

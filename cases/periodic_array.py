@@ -390,4 +390,6 @@ NOTES = """Notes (what the numbers above say; regenerate with the command at the
 """
 
 if __name__ == "__main__":
-    main()
+    from fdm.cli import script
+
+    script(main)

@@ -263,13 +263,19 @@ def main(argv=None):
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     for h in logging.getLogger().handlers:  # libraries that set their own logger levels (dask)
         h.setLevel(level)
+    return guarded(lambda: args.fn(args))
+
+
+def guarded(fn, prog="fdm"):
+    """Run ``fn()`` and turn the project's errors into one line on stderr and an exit status (2 bad
+    input, 3 failed solve, 4 unusable file or failing file system); 0 on success."""
     try:
-        args.fn(args)
+        fn()
     except SceneError as exc:
-        print(f"fdm: invalid input: {cap(exc, MESSAGE_WIDTH)}", file=sys.stderr)
+        print(f"{prog}: invalid input: {cap(exc, MESSAGE_WIDTH)}", file=sys.stderr)
         return 2
     except SolveError as exc:
-        print(f"fdm: solve failed: {cap(exc, MESSAGE_WIDTH)}", file=sys.stderr)
+        print(f"{prog}: solve failed: {cap(exc, MESSAGE_WIDTH)}", file=sys.stderr)
         return 3
     except BrokenPipeError:
         # the reader of stdout went away (`fdm demo | head`): stop quietly, as a Unix tool does
@@ -282,11 +288,18 @@ def main(argv=None):
         if exc.filename is None:
             if exc.errno not in DISK_ERRNOS:  # not about a path of the user's: a bug or a system failure
                 raise
-            print(f"fdm: file system error: {exc.strerror or exc}", file=sys.stderr)
+            print(f"{prog}: file system error: {exc.strerror or exc}", file=sys.stderr)
             return 4
-        print(f"fdm: cannot use {show(str(exc.filename), 200)}: {exc.strerror or exc}", file=sys.stderr)
+        print(f"{prog}: cannot use {show(str(exc.filename), 200)}: {exc.strerror or exc}", file=sys.stderr)
         return 4
     return 0
+
+
+def script(main_fn, argv=None):
+    """The `__main__` of a ``python -m cases.X`` / ``reporting.X`` script: ``main_fn(argv)``
+    under `guarded`, then exit with its status (no traceback on bad input or a failing disk)."""
+    prog = os.path.basename(sys.argv[0]) or "python"
+    sys.exit(guarded(lambda: main_fn(argv), prog=prog))
 
 
 if __name__ == "__main__":

@@ -102,6 +102,10 @@ class Description:
             raise SceneError(f"description {self.name!r}: inset must be in [0, 1) h, got {show(self.inset)}")
         if self.min_r_over_h < 0:
             raise SceneError(f"description {self.name!r}: min_r_over_h must be >= 0, got {show(self.min_r_over_h)}")
+        if not (depths or fractions) and (self.density != 1.0 or self.min_r_over_h != 0.0):
+            # both act on the inner rings only: a layout without any would silently ignore them
+            raise SceneError(f"description {self.name!r}: density and min_r_over_h set the inner rings, and this "
+                             f"layout has none (give depths or fractions, or leave them out)")
 
     @property
     def is_ring(self):

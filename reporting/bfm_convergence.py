@@ -256,4 +256,6 @@ def render_stored(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from fdm.cli import script
+
+    script(main)

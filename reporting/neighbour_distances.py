@@ -92,4 +92,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from fdm.cli import script
+
+    script(main)

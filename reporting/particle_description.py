@@ -396,4 +396,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    print("wrote", *main())
+    from fdm.cli import script
+
+    script(lambda argv: print("wrote", *main(argv)))

@@ -285,4 +285,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    from fdm.cli import script
+
+    script(main, sys.argv[1:])

@@ -65,7 +65,8 @@ def test_min_r_over_h_keeps_small_disks_on_the_ring_alone():
 
 @pytest.mark.parametrize("kw, msg", [({"depths": (-1.0,)}, "depth"), ({"depths": "ab"}, "depth"),
                                      ({"density": 0.0}, "density"), ({"inset": 1.5}, "inset"),
-                                     ({"min_r_over_h": -1.0}, "min_r_over_h"), ({"name": ""}, "name")])
+                                     ({"min_r_over_h": -1.0}, "min_r_over_h"), ({"name": ""}, "name"),
+                                     ({"density": 0.5}, "has none"), ({"min_r_over_h": 3.0}, "has none")])
 def test_bad_layouts_are_refused(kw, msg):
     with pytest.raises(SceneError, match=msg):
         Description(**{"name": "x", **kw})

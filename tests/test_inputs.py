@@ -519,3 +519,21 @@ def test_vtk_snapshot_on_a_full_disk_keeps_the_old_snapshot(tmp_path, capsys, fu
                         "step_000000.vtu'", "No space left on device")
     assert vtu.read_text() == "old snapshot" and os.listdir(snaps) == ["step_000000.vtu"]
     assert not (run / "run.lock").exists()
+
+
+def test_case_and_report_scripts_end_in_one_line_not_a_traceback(tmp_path):
+    """`python -m cases.X` / `reporting.X` run under `fdm.cli.script`: bad input and a failing
+    file system are one line on stderr and a non-zero exit, as for `fdm`."""
+    import subprocess
+    import sys
+
+    from fdm.cli import guarded
+
+    r = subprocess.run([sys.executable, "-m", "cases.particle_description", "--layouts", "nosuch"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "unknown layouts ['nosuch']" in r.stderr
+
+    def full():
+        raise OSError(errno.ENOSPC, "No space left on device")
+    assert guarded(full) == 4
