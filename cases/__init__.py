@@ -68,6 +68,13 @@ def run_named(argv):
 
 
 def _cmd_case(args):
+    from fdm.outputs import check_folder
+
+    from . import _common as C
+
+    # the report folder is checked before the case computes (minutes), not when it writes
+    check_folder(args.out if args.out is not None else (C.QUICK_OUT if args.quick else C.REPORTS),
+                 "--out" if args.out is not None else "the report folder")
     _, paths = run_case(args.name, quick=args.quick, out=args.out)
     print("wrote " + ", ".join(paths))
 

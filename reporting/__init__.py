@@ -4,6 +4,7 @@ reports/README.md from the registry, and the modules here are the reports that a
 `cases/`. `add_commands` registers ``fdm report`` (entry point ``fdm.commands``)."""
 from __future__ import annotations
 
+import os
 import time
 
 
@@ -18,6 +19,11 @@ def _cmd_report(args):
     if not args.names and not args.all:
         raise SceneError("name reports (`fdm report --list` lists them) or give --all")
     todo = registry.ordered(None if args.all else args.names)
+    from fdm.outputs import check_file
+
+    for r in todo:                       # every page and figure writable before the first report is made
+        for out in r.outputs:
+            check_file(os.path.join(registry.ROOT, out), f"{r.name} output", make_folder=True)
     t_all, made = time.perf_counter(), 0
     for r in todo:
         spec = r.solve if args.solve and r.solve else r.make

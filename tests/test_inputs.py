@@ -537,3 +537,24 @@ def test_case_and_report_scripts_end_in_one_line_not_a_traceback(tmp_path):
     def full():
         raise OSError(errno.ENOSPC, "No space left on device")
     assert guarded(full) == 4
+
+
+def test_case_and_report_outputs_are_checked_before_the_work(tmp_path, capsys, monkeypatch):
+    """`fdm case NAME --out FILE` is refused before the case computes; `fdm report` refuses a
+    page that cannot be written (here: a directory in its place) before it makes any report."""
+    import cases
+
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    monkeypatch.setattr(cases, "run_case", lambda *a, **k: pytest.fail("the case ran before its --out was checked"))
+    assert main(["case", "exact_strain", "--quick", "--out", str(afile)]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err
+    from reporting import registry
+
+    fake = registry.Report("fake", "a page in the way", (str(tmp_path / "page.md"),),
+                           make=("reporting.registry", "present", []))
+    (tmp_path / "page.md").mkdir()
+    monkeypatch.setattr(registry, "BY_NAME", {**registry.BY_NAME, "fake": fake})
+    monkeypatch.setattr(registry, "call", lambda spec: pytest.fail("a report was made before the outputs were checked"))
+    assert main(["report", "fake"]) == 2
+    assert "is a directory" in capsys.readouterr().err
