@@ -160,7 +160,7 @@ def sweep_report(argv):
     sw = read_sweep(argv[0])
     sw.target_steps = sw.n_steps
     sw.command = f".venv/bin/fdm sweep {argv[0]} --report-only"
-    return write_results(sw, merge_results(list(sw.runs), []))
+    return write_results(sw, merge_results(list(sw.runs), []), note_memory=False)
 
 
 def run_report(argv):
@@ -187,7 +187,20 @@ def present(argv):
 
 
 def demo_figure(argv):
-    """`fdm demo` into reports/ (the README figure)."""
+    """`fdm demo` into reports/ (the README figure). reports/paper_single.json is kept as it was
+    when only its timings changed (they differ on every solve), so that regenerating the report
+    rewrites nothing whose content did not change."""
+    import json
+
     from fdm.cli import main
 
-    return main(["demo", "--out", os.path.join(ROOT, "reports"), "--no-reference"])
+    path = os.path.join(ROOT, "reports", "paper_single.json")
+    before = open(path, "rb").read() if os.path.exists(path) else None
+    status = main(["demo", "--out", os.path.join(ROOT, "reports"), "--no-reference"])
+    if before is not None and status == 0:
+        old, new = json.loads(before), json.load(open(path))
+        if {k: v for k, v in old.items() if k != "timings"} == {k: v for k, v in new.items() if k != "timings"}:
+            from fdm.outputs import write_whole
+
+            write_whole(path, before, binary=True)
+    return status

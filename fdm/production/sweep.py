@@ -378,8 +378,10 @@ def run_sweep(sweep, scheduler=None, workers=None, progress=True, all_runs=None)
     return out
 
 
-def write_results(sweep, results):
-    """`results.csv` in the sweep folder, and the report + plot if the sweep names one."""
+def write_results(sweep, results, note_memory=True):
+    """`results.csv` in the sweep folder, and the report + plot if the sweep names one (with
+    `note_memory`, the peak RSS of writing them at its end: a sweep that ran; a report made again
+    from the run folders leaves it out, so that regenerating it rewrites nothing that did not change)."""
     from ..outputs import write_whole
 
     try:
@@ -404,7 +406,8 @@ def write_results(sweep, results):
 
             rss_mb()                        # reset the peak: what follows is the report's own
             report = write_report(sweep, results, command=getattr(sweep, "command", None))
-            _note_report_memory(report, rss_mb(reset=False))
+            if note_memory:
+                _note_report_memory(report, rss_mb(reset=False))
     return path
 
 
@@ -437,7 +440,7 @@ def cmd_sweep(args):
         sw.command = f".venv/bin/fdm sweep {args.sweep} --report-only"
         check_outputs(sw, sw.inputs, runs=False)      # the run folders are only read
         out = merge_results(all_runs, [])
-        path = write_results(sw, out)
+        path = write_results(sw, out, note_memory=False)
         print(f"{len(out)} runs with steps on disk summarised: wrote {path}"
               + (f" and {sw.report}" if sw.report else ""))
         return
