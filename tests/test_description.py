@@ -236,7 +236,7 @@ def test_the_table_model_takes_the_table_of_the_description():
     with pytest.raises(SceneError, match="no near-contact table for the particle description 'two'"):
         fdm.scenes.box(**pair).replace(description=TWO)
     for name in [n for n, d in DESCRIPTIONS.items() if not d.is_ring and os.path.exists(table_path(d))]:
-        other = dataclasses.replace(DESCRIPTIONS[name], density=DESCRIPTIONS[name].density * 0.5)
+        other = dataclasses.replace(DESCRIPTIONS[name], ring_density=DESCRIPTIONS[name].ring_density * 1.2)
         GridTable._described.pop(name, None)
         with pytest.raises(SceneError, match="was measured for the layout"):
             fdm.scenes.box(**pair).replace(description=other)
