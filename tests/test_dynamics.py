@@ -314,7 +314,8 @@ def test_sigkill_and_resume(tmp_path):
     assert straight.relocations == resumed.relocations and np.array_equal(straight.euler, resumed.euler)
     _assert_same_series(a, b)
     assert np.array_equal(a["relocations"], b["relocations"])
-    snaps = sorted(f for f in os.listdir(tmp_path / "kvtk") if int(f[5:11]) < n)   # the killed run may have gone on
+    # the killed run may have gone on, and may have left the temporary file of a snapshot it was writing
+    snaps = sorted(f for f in os.listdir(tmp_path / "kvtk") if f.startswith("step_") and int(f[5:11]) < n)
     assert snaps == ["step_000000.vtu", "step_000004.vtu", "step_000008.vtu"]
 
 

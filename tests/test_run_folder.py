@@ -95,13 +95,13 @@ def test_start_over_an_existing_run_is_refused(run_dir, tmp_path, capsys):
     before = _snapshot(run_dir)
     assert set(before) == set(FILES)
     case = case_from_dict(_dict(run_dir))
-    for steps in (None, 0):
+    for steps in (None, 3):
         with pytest.raises(SceneError, match=r"already holds a run \(series.csv, checkpoint.npz, positions.npz\): "
                                              r"continue it with --resume or start over with --overwrite"):
             run_case(case, steps=steps, progress=False)
     path = _write_case(tmp_path, run_dir)
     _refused(capsys, f"run folder {str(run_dir)!r} already holds a run", path)
-    _refused(capsys, "already holds a run", path, "--steps", 0)
+    _refused(capsys, "already holds a run", path, "--steps", 3)
     assert _snapshot(run_dir) == before
     assert not (run_dir / LOCK).exists()
     # a series alone (first chunk killed before its first checkpoint) is a run too
