@@ -258,6 +258,7 @@ def test_dense_ring_holds_the_square_array_at_r_over_h_6(phi, ring_err):
     assert err["ring"] < 0.5 * ring_err, err
 
 
+@pytest.mark.slow
 def test_dense_ring_with_its_table_on_two_stored_dense_snapshots():
     """Two stored Fig. 23 configurations (runs/radius_accuracy_table: 225 disks R 0.035 and 150
     disks R 0.04, step 1000, phi in A 0.39 and 0.37), eta_r in A (Eq. 28) against their stored P3
