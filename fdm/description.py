@@ -157,33 +157,37 @@ def interior_points(scene):
     Ring k of a disk has its first point half a spacing after the disk's first ring point, so
     inner and outer points interleave, and an even count keeps the up-down and left-right
     mirror symmetry of the ring."""
-    desc = scene.description
-    if not (desc.depths or desc.fractions) or not scene.particles:
+    own, rad, cnt = _inner_rings(scene)
+    if not own.size:
         return np.zeros((0, 2)), np.zeros(0, np.int64)
-    own, rad, cnt, th = [], [], [], []
-    for i, p in enumerate(scene.particles):
-        radii, counts = desc.inner_counts(p.radius, scene.domain.h_at(*p.centre))
-        own += [i] * len(radii)
-        rad += radii
-        cnt += counts
-        th += [p.theta] * len(radii)
-    if not own:
-        return np.zeros((0, 2)), np.zeros(0, np.int64)
-    cnt = np.asarray(cnt, np.int64)
     ring_of = np.repeat(np.arange(cnt.size), cnt)
     k = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-    a = 0.5 * np.pi + np.asarray(th)[ring_of] + 2.0 * np.pi * (k + 0.5) / cnt[ring_of]
-    owner = np.asarray(own, np.int64)[ring_of]
-    pts = scene.centres[owner] + np.asarray(rad)[ring_of, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
+    theta = np.array([p.theta for p in scene.particles], float)[own]
+    a = 0.5 * np.pi + theta[ring_of] + 2.0 * np.pi * (k + 0.5) / cnt[ring_of]
+    owner = own[ring_of]
+    pts = scene.centres[owner] + rad[ring_of, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
     return pts, owner
+
+
+def _inner_rings(scene):
+    """(owner, radius, point count) of every inner ring of the scene's description, (m,) each."""
+    desc = scene.description
+    own, rad, cnt = [], [], []
+    if desc.depths or desc.fractions:
+        for i, p in enumerate(scene.particles):
+            radii, counts = desc.inner_counts(p.radius, scene.domain.h_at(*p.centre))
+            own += [i] * len(radii)
+            rad += radii
+            cnt += counts
+    return np.asarray(own, np.int64), np.asarray(rad, float), np.asarray(cnt, np.int64)
 
 
 def n_points(scene):
     """Points per particle before retraction and covering (n,): ring plus interior."""
     n = len(scene.particles)
     ring = np.array([scene.nc_of(i) for i in range(n)], np.int64)
-    _, owner = interior_points(scene)
-    return ring + np.bincount(owner, minlength=n)
+    own, _, cnt = _inner_rings(scene)
+    return ring + np.bincount(own, weights=cnt, minlength=n).astype(np.int64)
 
 
 def held_points(scene, drop_covered=False, min_keep=3, retract=None):
@@ -237,12 +241,15 @@ def _merge(rg, pts, owner, n):
     all_owner = np.concatenate([rg.owner, owner])
     inner = np.concatenate([np.zeros(rg.owner.size, bool), np.ones(owner.size, bool)])
     order = np.argsort(all_owner, kind="stable")
-    return _select(Ring(points=np.concatenate([rg.points, pts])[order], owner=all_owner[order],
-                        offsets=rg.offsets, inner=inner[order]), np.ones(order.size, bool), n)
+    return _grouped(np.concatenate([rg.points, pts])[order], all_owner[order], inner[order], n)
 
 
 def _select(rg, keep, n):
-    owner = rg.owner[keep]
+    """The points of `rg` where `keep`."""
+    return _grouped(rg.points[keep], rg.owner[keep], None if rg.inner is None else rg.inner[keep], n)
+
+
+def _grouped(points, owner, inner, n):
+    """A `Ring` of points already sorted by owner (its offsets from the owners)."""
     offsets = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=n))])
-    inner = None if rg.inner is None else rg.inner[keep]
-    return Ring(points=rg.points[keep], owner=owner, offsets=offsets, inner=inner)
+    return Ring(points=points, owner=owner, offsets=offsets, inner=inner)

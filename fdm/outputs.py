@@ -104,6 +104,19 @@ _UMASK = os.umask(0)
 os.umask(_UMASK)
 
 
+def _temp_beside(path, suffix=".tmp"):
+    """A new empty temporary file in the folder of `path` (hidden, named after it)."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=suffix,
+                               dir=os.path.dirname(os.path.abspath(path)))
+    os.close(fd)
+    return tmp
+
+
+def _permissions(tmp, path):
+    """Give `tmp` the permissions of the `path` it replaces, or those a plain open would give."""
+    os.chmod(tmp, stat.S_IMODE(os.stat(path).st_mode) if os.path.isfile(path) else 0o666 & ~_UMASK)
+
+
 def write_whole(path, write, binary=False, newline=None):
     """Write the file `path` whole or not at all: ``write(f)`` fills an open temporary file in the
     same folder, which then replaces `path`. `write` may also be a str (or bytes) to write;
@@ -120,9 +133,7 @@ def write_many(items, binary=False, newline=None):
     tmps, path = [], None
     try:
         for path, write in items:
-            fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".tmp",
-                                       dir=os.path.dirname(os.path.abspath(path)))
-            os.close(fd)
+            tmp = _temp_beside(path)
             tmps.append(tmp)
             with open(tmp, mode) if binary else open(tmp, mode, encoding="utf-8", newline=newline) as f:
                 if callable(write):
@@ -131,7 +142,7 @@ def write_many(items, binary=False, newline=None):
                     f.write(write)
                 f.flush()
                 os.fsync(f.fileno())
-            os.chmod(tmp, stat.S_IMODE(os.stat(path).st_mode) if os.path.isfile(path) else 0o666 & ~_UMASK)
+            _permissions(tmp, path)
         for (path, _), tmp in zip(items, tmps):
             os.replace(tmp, path)
     except OSError as exc:
@@ -150,13 +161,11 @@ def write_whole_by_path(path, write):
     replaces `path`. OSError becomes a one-line SceneError naming `path`; returns `path`."""
     tmp = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=os.path.splitext(path)[1] or ".tmp",
-                                   dir=os.path.dirname(os.path.abspath(path)))
-        os.close(fd)
+        tmp = _temp_beside(path, os.path.splitext(path)[1] or ".tmp")
         write(tmp)
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
-        os.chmod(tmp, stat.S_IMODE(os.stat(path).st_mode) if os.path.isfile(path) else 0o666 & ~_UMASK)
+        _permissions(tmp, path)
         os.replace(tmp, path)
         tmp = None
     except OSError as exc:

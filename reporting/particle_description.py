@@ -100,16 +100,23 @@ def _interior_at(lay, r_h):
     return int(sum(_desc(lay).inner_counts(r_h, 1.0)[1]))
 
 
+def target_values(d):
+    """[(label, value or None where not measured, bound)] of the acceptance targets for one layout."""
+    out = []
+    for label, get, bound in TARGETS:
+        try:
+            v = get(d)
+        except KeyError:
+            v = None
+        out.append((label, v, bound))
+    return out
+
+
 def _target_lines(data):
     L = ["| layout | " + " | ".join(t[0] for t in TARGETS) + " |", "|---|" + "---|" * len(TARGETS)]
     for d in data:
-        cells = []
-        for _, get, bound in TARGETS:
-            try:
-                v = get(d)
-            except KeyError:
-                v = None
-            cells.append("-" if v is None else f"{100 * v:.2f}% {'yes' if v <= bound else '**no**'}")
+        cells = ["-" if v is None else f"{100 * v:.2f}% {'yes' if v <= bound else '**no**'}"
+                 for _, v, bound in target_values(d)]
         L.append(f"| {d['layout']['name']} | " + " | ".join(cells) + " |")
     return L
 
@@ -296,14 +303,7 @@ def _plot(data, path):
 
 def targets_met(d):
     """(met, measured) of the acceptance targets for one stored layout."""
-    vals = []
-    for _, get, bound in TARGETS:
-        try:
-            v = get(d)
-        except KeyError:
-            v = None
-        if v is not None:
-            vals.append(v <= bound)
+    vals = [v <= bound for _, v, bound in target_values(d) if v is not None]
     return sum(vals), len(vals)
 
 
@@ -335,11 +335,7 @@ def _verdict_lines(data):
     if not full:
         return ["(no layout measured on every gauge yet)"]
     best = max(full, key=lambda d: targets_met(d)[0])
-    missed = []
-    for label, get, bound in TARGETS:
-        v = get(best)
-        if v is not None and v > bound:
-            missed.append(f"{label} ({100 * v:.2f}%)")
+    missed = [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(best) if v is not None and v > bound]
     L = [f"- Measured on every gauge: {', '.join(d['layout']['name'] + f' {targets_met(d)[0]}/{len(TARGETS)}' for d in full)} "
          f"targets met. Most: **{best['layout']['name']}**; it misses {'; '.join(missed) or 'none'}.",
          f"- The library's default description is **{DEFAULT}** (`fdm.description.DEFAULT`)."]
