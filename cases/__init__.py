@@ -5,9 +5,12 @@ Every case is a module of this package with a docstring naming the paper's figur
 module-level parameters (those of the figure caption), ``run(quick) -> data`` (the one call)
 and ``write(data, outdir, cmd, elapsed) -> [png paths]`` (the report writer, which also writes
 ``<outdir>/<case>.md``). `run_case` keeps what ``run`` returned in ``runs/reports/<case>.json``
-(`reporting.store`), so `render_case` writes the same report again without solving. Full runs write to ``reports/``; ``--quick`` runs (smaller sweeps, used
-by the regression gates in tests/test_cases.py) write to ``out/cases/`` unless ``--out`` says
-otherwise.
+(`reporting.store`), so `render_case` writes the same report again without solving.
+
+Where it writes: ``fdm case NAME`` and ``fdm case NAME --quick`` (the smaller sweeps of the
+regression gates in tests/test_cases.py) write the report and its data into the scratch folder
+``./out/cases/`` (``--out`` another); only ``--publish`` (and ``fdm report NAME --solve``, the
+registry's call) writes ``reports/`` and ``runs/reports/``.
 """
 from __future__ import annotations
 
@@ -67,23 +70,37 @@ def run_named(argv):
     return run_case(argv[0])
 
 
+#: cases that keep their resumable solves in runs/ whatever the report folder: published only
+KEEPS_RUNS = {"production_accuracy": "runs/production_accuracy/", "near_contact_table": "runs/near_contact_table/"}
+
+
 def _cmd_case(args):
+    from fdm.errors import SceneError
     from fdm.outputs import check_folder
 
     from . import _common as C
 
+    if args.publish and (args.quick or args.out is not None):
+        raise SceneError("--publish writes the full case into reports/ and runs/reports/; it takes neither "
+                         "--quick nor --out")
+    if args.name in KEEPS_RUNS and not (args.publish or args.quick):
+        raise SceneError(f"case {args.name} keeps its resumable solves in {KEEPS_RUNS[args.name]}: run it with "
+                         f"--publish (writes reports/ and runs/), or --quick for a scratch run into {C.QUICK_OUT}/")
+    out = None if args.publish else (args.out if args.out is not None else C.QUICK_OUT)
     # the report folder is checked before the case computes (minutes), not when it writes
-    check_folder(args.out if args.out is not None else (C.QUICK_OUT if args.quick else C.REPORTS),
-                 "--out" if args.out is not None else "the report folder")
-    _, paths = run_case(args.name, quick=args.quick, out=args.out)
+    check_folder(out if out is not None else C.REPORTS, "--out" if args.out is not None else "the report folder")
+    _, paths = run_case(args.name, quick=args.quick, out=out)
     print("wrote " + ", ".join(paths))
 
 
 def add_commands(sub):
     """Register the case subcommands on the `fdm` CLI (argparse subparsers)."""
-    p = sub.add_parser("case", help="run one validation case of Section 5 and write reports/<case>.md")
+    p = sub.add_parser("case", help="run one validation case of Section 5, both solvers side by side, into "
+                       "out/cases/ (--publish: reports/)")
     p.add_argument("name", choices=CASES + LONG, metavar="NAME",
                    help=f"the case: {', '.join(CASES)}; hours each: {', '.join(LONG)}")
-    p.add_argument("--quick", action="store_true", help="small sweep (the regression gates' size), to out/cases/")
-    p.add_argument("--out", default=None, help="output folder (default reports/, or out/cases/ with --quick)")
+    p.add_argument("--quick", action="store_true", help="small sweep (the regression gates' size)")
+    p.add_argument("--out", default=None, help="output folder for the report and its data (default out/cases/)")
+    p.add_argument("--publish", action="store_true", help="write the full case into the checkout's reports/ and "
+                   "runs/reports/ (what `fdm report NAME --solve` does)")
     p.set_defaults(fn=_cmd_case)

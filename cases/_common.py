@@ -22,7 +22,8 @@ from fdm.outputs import write_whole
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 REPORTS = os.path.join(REPO, "reports")
-QUICK_OUT = os.path.join(REPO, "out", "cases")
+#: scratch output of `fdm case` (relative to the working directory, like every command's ./out)
+QUICK_OUT = os.path.join("out", "cases")
 
 #: the paper's Section 5 test (caption of Figs. 3-8)
 PAPER = {"L": 1.0, "radius": 0.05, "eps": 0.5, "eta": 1.0}

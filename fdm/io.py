@@ -24,7 +24,7 @@ A scene file reads like a figure caption::
     allow_overlap = false
     [lubrication]       # optional near-contact correction (fdm.lubrication); absent = off
     enabled = true
-    model = "table"     # default; or "cutoff", "series", "grid" (fdm.lubrication.Lubrication)
+    model = "table"     # default; or "cutoff", "series", "grid" (fdm.options.LUBRICATION_MODELS)
     cutoff = 2.0        # models cutoff/series only, in element sizes h (default: fdm.lubrication.cutoff_gap)
     grid_resistance = 5.0   # beta of the default cut-off rule
     min_gap = 0.01      # cap, in reduced radii a*
@@ -40,7 +40,8 @@ A scene file reads like a figure caption::
     inset = 0.0
     min_r_over_h = 0.0
 
-Every key is type-checked (`fdm.validate`): booleans must be TOML booleans, integers integers,
+Every key is listed, with its kind, default and meaning, in `fdm.options.SCENE`, and
+type-checked against it (`fdm.validate`): booleans must be TOML booleans, integers integers,
 numbers finite; unknown keys are refused, and so is a file without a [domain], [[particles]] or
 [random] table (a [domain] alone is a particle-free box). Errors are one-line SceneErrors naming
 the table and key.
@@ -51,24 +52,17 @@ import json
 import tomllib
 
 from .errors import SceneError
-from .scene import CORNERS, Box, Particle, Periodic, Scene, ThreeLayer
+from .scene import Box, Particle, Periodic, Scene, ThreeLayer
 from .scenes import random_centres
+from .options import DOMAINS, SCENE, spec
 from .validate import cap, check_table, check_tables, check_value, regular_file, show
 
-_DOMAIN_KEYS = {"box": ("lx", "ly", "nx", "ny"), "periodic": ("lx", "ly", "nx", "ny"),
-                "three_layer": ("lxA", "lyA", "nxA", "nyA", "lxB", "lyB", "nxB", "nyB", "lxC", "lyC", "nxC", "nyC")}
-_DOMAIN = {kind: {k: "int>0" if k.startswith("n") else "float>0" for k in keys} for kind, keys in _DOMAIN_KEYS.items()}
-_DOMAIN["box"].update(n="int>0", L="float>0")
-_DOMAIN["periodic"].update(n="int>0", L="float>0", mean_velocity="vec2")
-_PARTICLE = {"centre": "vec2", "radius": "float>0", "nc": "int>0", "theta": "float", "free": "bool",
-             "velocity": "vec2", "omega": "float"}
-_RANDOM = {"n_particles": "int>=0", "radius": "float>0", "seed": "int>=0", "free": "bool", "nc": "int>0"}
-_LUBRICATION = {"enabled": "bool", "model": ("cutoff", "series", "table"), "cutoff": "float>0",
-                "grid_resistance": "float>0", "min_gap": "float>0", "tangential": "bool", "drive": "bool",
-                "retract": "float>0"}
-_DESCRIPTION = {"name": "str", "depths": "floats", "fractions": "floats", "density": "float>0", "ring_density": "float>0",
-                "inset": "float>=0", "min_r_over_h": "float>=0"}
-_TOP = ("domain", "fluid", "flow", "particles", "random", "compute", "lubrication", "description")
+_DOMAIN = {kind: spec(keys) for kind, keys in DOMAINS.items()}
+_PARTICLE = spec(SCENE["particles"])
+_RANDOM = spec(SCENE["random"])
+_LUBRICATION = spec(SCENE["lubrication"])
+_DESCRIPTION = spec(SCENE["description"])
+_TOP = tuple(SCENE)
 
 
 def scene_from_dict(d):
@@ -80,7 +74,7 @@ def scene_from_dict(d):
     if bad:
         raise SceneError(f"unknown key(s) {show(sorted(bad))} in [top level]; allowed: {sorted(_TOP)}")
     dom = d.get("domain", {})
-    kind = check_value("[domain] kind", dom.get("kind", "box"), tuple(_DOMAIN_KEYS)) if isinstance(dom, dict) else ""
+    kind = check_value("[domain] kind", dom.get("kind", "box"), tuple(DOMAINS)) if isinstance(dom, dict) else ""
     dom = check_table("domain", dom, {"kind": "str", **_DOMAIN.get(kind, {})})
     dom.pop("kind", None)
     if "n" in dom:
@@ -92,10 +86,9 @@ def scene_from_dict(d):
         dom.setdefault("lx", L)
         dom.setdefault("ly", L)
     domain = {"box": Box, "periodic": Periodic}.get(kind, ThreeLayer)(**dom)
-    fluid = check_table("fluid", d.get("fluid", {}), {"eta": "float>0"})
-    flow = check_table("flow", d.get("flow", {}), {"eps": "float", "pressure_corner": tuple(CORNERS)})
-    comp = check_table("compute", d.get("compute", {}), {"split": "bool", "backend": tuple(names()),
-                                                         "allow_overlap": "bool"})
+    fluid = check_table("fluid", d.get("fluid", {}), spec(SCENE["fluid"]))
+    flow = check_table("flow", d.get("flow", {}), spec(SCENE["flow"]))
+    comp = check_table("compute", d.get("compute", {}), {**spec(SCENE["compute"]), "backend": tuple(names())})
     parts = [Particle(**p) for p in check_tables("particles", d.get("particles", []), _PARTICLE, ("centre", "radius"))]
     if "random" in d:
         r = check_table("random", d["random"], _RANDOM, ("n_particles", "radius"))

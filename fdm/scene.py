@@ -17,14 +17,16 @@ from typing import Callable, Optional, Tuple, Union
 
 import numpy as np
 
+from . import options
 from .errors import SceneError
 from .geometry import pair_gaps  # noqa: F401  (re-exported: fdm.scene.pair_gaps)
 from .validate import boolean, check_size, finite, pair, positive, positive_int, show
 
 #: smallest disk-wall gap of a box, in elements h (`Box.wall_gap`)
 WALL_GAP_ELEMENTS = 1.0
-CORNERS = {"bottom-left": (-1, -1), "bottom-right": (1, -1), "top-left": (-1, 1), "top-right": (1, 1)}
-COMPUTE = {"bulk", "split"}
+#: the sign of (x, y) of each corner where the pressure may be pinned (`fdm.options.CORNERS`)
+CORNERS = dict(zip(options.CORNERS, ((-1, -1), (1, -1), (-1, 1), (1, 1))))
+COMPUTE = set(options.COMPUTE)
 
 
 @dataclass(frozen=True)

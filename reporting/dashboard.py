@@ -75,9 +75,19 @@ def _particle_description():
     return headline()
 
 
+def _settings():
+    """`reporting.settings_guide.headline` of its analysis (None while an input is missing)."""
+    from . import settings_guide
+    from .registry import BY_NAME, missing
+
+    if missing(BY_NAME["settings"]):
+        return None
+    return settings_guide.headline(settings_guide.analyse())
+
+
 HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy,
              "viscosity_curve": _sweep("runs/viscosity_curve"), "viscosity_curve_table": _sweep("runs/viscosity_curve_table"),
-             "performance": _performance, "particle_description": _particle_description}
+             "performance": _performance, "particle_description": _particle_description, "settings": _settings}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 

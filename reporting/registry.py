@@ -105,6 +105,15 @@ REPORTS = (
     Report("viscosity_curve_compare", "Fig. 23 by both methods point by point: raw and corrected, fits, the paper's footnote 1 (issue 23)", ("reports/viscosity_curve_compare.md", "reports/viscosity_curve_compare.png"), inputs=("runs/viscosity_curve", "runs/viscosity_curve_table"), after=("viscosity_curve", "viscosity_curve_table", "radius_accuracy", "radius_accuracy_table"), make=("reporting.viscosity_curve_compare", "main", [])),
     Report("performance", "Where a solve's time goes: orderings, reproducibility, the production step, the symbolic phase, memory", ("reports/performance.md",), inputs=("benchmarks/baselines/*", "reports/symbolic_reuse_*.json"), cost="seconds (the benchmarks: ~20 min)", make=("reporting.performance", "main", [])),
     Report("symbolic_reuse", "PARDISO's analysis kept over steps by padded patterns? (issue 24; input of performance)", ("reports/symbolic_reuse_150.json",), inputs=("reports/symbolic_reuse_150.json",), cost="~6 min", make=("reporting.registry", "present", ["reports/symbolic_reuse_150.json"]), solve=("benchmarks/symbolic_reuse.py", "main", ["--particles", "150", "--steps", "16", "--repeat", "3"])),
+    # ---- the guide over all of the above (stored data only)
+    Report("settings", "Choosing settings for an accuracy: fdm's measured error over phi and R/h per setting (grid, N_c rule, particle description, near-contact model), its cost, and the command behind each number", ("reports/settings.md", "reports/settings.png"),
+           inputs=("reports/production_accuracy.json", "runs/production_accuracy/*.json", "reports/radius_accuracy.json", "reports/radius_accuracy_table.json",
+                   "runs/particle_description/*.json", "reports/periodic_array.json", "runs/reports/nc_opt_fig23.json", "runs/reports/nc_convergence.json",
+                   "runs/reports/speed_vs_error.json", "runs/near_contact/rows.json", "runs/viscosity_curve/results.csv", "runs/viscosity_curve_table/results.csv",
+                   "runs/suspension_150/series.csv", "runs/suspension_150_lub/series.csv", "benchmarks/baselines/production_step.json",
+                   "benchmarks/baselines/memory_suspension_225_after.csv"),
+           after=("periodic_array", "production_accuracy", "radius_accuracy", "radius_accuracy_table", "viscosity_curve", "viscosity_curve_table"),
+           cost="seconds", make=("reporting.settings_guide", "main", [])),
 )
 BY_NAME = {r.name: r for r in REPORTS}
 

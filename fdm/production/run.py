@@ -48,6 +48,7 @@ import numpy as np
 
 from . import checkpoint
 from .dynamics import Dynamics, State, overlaps
+from .. import options
 from ..errors import SceneError
 from ..io import scene_from_dict
 from ..rheology import centre_in
@@ -56,13 +57,10 @@ from .run_folder import RunLock, case_toml, existing_run, record_case
 
 log = logging.getLogger(__name__)
 
-RUN_KEYS = {"name": None, "dt": 0.05, "n_steps": 100, "checkpoint_every": 10, "snapshot_every": 0, "seed": 0,
-            "output": None, "snapshots": "", "report": "", "max_draws": 1000, "plots": True, "backend": None,
-            "repulsion_range": 0.0, "repulsion_stiffness": 1.0}
-#: the kind of each [run] key (`fdm.validate`; every key of RUN_KEYS needs one)
-RUN_SPEC = {"name": "str", "dt": "float>0", "n_steps": "int>0", "checkpoint_every": "int>0", "snapshot_every": "int>=0",
-            "seed": "int>=0", "output": "str", "snapshots": "str", "report": "str", "max_draws": "int>0",
-            "plots": "bool", "backend": "str", "repulsion_range": "float>=0", "repulsion_stiffness": "float>=0"}
+#: the [run] keys and their defaults (`fdm.options.RUN`)
+RUN_KEYS = {k: o.default for k, o in options.RUN.items()}
+#: the kind of each [run] key (`fdm.validate`)
+RUN_SPEC = options.spec(options.RUN)
 
 COLUMNS = ["step", "t", "strain", "phi", "n_A", "n_int", "n_cint", "n_cext", "sxx", "syy", "sxy", "syx",
            "eps_eff", "eta_r", "p_mean", "d_h", "d_v", "relocations", "clamps", "n_overlap", "min_gap",

@@ -41,6 +41,7 @@ import time
 
 import numpy as np
 
+from .. import options
 from ..errors import SceneError
 from ..validate import check_table, check_tables, show
 # the run-folder state a sweep reads (re-exported: fdm.production.sweep.steps_done, ...)
@@ -48,10 +49,9 @@ from .run_folder import STOP_FILE, output_of as _output, steps_done, stopped  # 
 
 log = logging.getLogger(__name__)
 
-OVERRIDES = {"n_particles": "int>0", "radius": "float>0", "seed": "int>=0", "run_seed": "int>=0", "dt": "float>0",
-             "nc": "int>0", "case": "str"}
-SWEEP_KEYS = {"name": "str", "base": "str", "output": "str", "report": "str", "n_steps": "int>0", "workers": "int>0",
-              "min_steps": "int>0", "stop_se": "float>0", "chunk": "int>0", "note": "str"}
+#: keys a [[points]] entry or a [grid] axis may set, and the [sweep] keys (`fdm.options`)
+OVERRIDES = options.spec(options.SWEEP_POINT)
+SWEEP_KEYS = options.spec(options.SWEEP)
 #: the series a run is summarised by (one common MSER window over them: `summarize_run`)
 SUMMARY_KEYS = ("phi", "eta_r", "eps_eff", "sxx", "syy", "sdiff", "d_h", "d_v")
 #: seconds to wait for an existing dask scheduler (`--scheduler`) before giving up
