@@ -41,7 +41,8 @@ def run_case(name, quick=False, out=None):
     t0 = time.perf_counter()
     data = mod.run(quick=quick)
     elapsed = time.perf_counter() - t0
-    cmd = C.command(name, quick) if out is None else C.command(name, quick) + f" --out {out}"
+    cmd = C.command(name, quick) + (" --publish" if out is None and not quick else
+                                    "" if out in (None, C.QUICK_OUT) else f" --out {out}")
     # full runs keep their data beside the other runs; --quick / --out runs beside their report
     kept = [] if getattr(mod, "STORES_ITSELF", False) else \
         [store.save(name, data, elapsed, cmd, folder=None if (out is None and not quick) else outdir)]

@@ -20,11 +20,14 @@ Forces are antisymmetric pair combinations ((F_2 - F_1) / 2, which drops the dra
 stagnation point feels). The reference is solved at 0 degrees with the midpoint at the origin
 and used for every alignment (rotation invariance; the walls change it by < 0.5%, measured at
 4 h). The mean over the alignments (for the drive: over the two 0-degree ones, see `table`) is
-written to the package table `fdm/data/near_contact_table.json` read by
-`Lubrication(model='table')`; the spread (max - min over all four) is kept beside it: the part of
-the grid's resistance no (gap, R/h) table can hold.
+the package table `fdm/data/near_contact_table.json` read by `Lubrication(model='table')`; the
+spread (max - min over all four) is kept beside it: the part of the grid's resistance no
+(gap, R/h) table can hold. Measuring the rows and writing the solver's table are separate steps:
+the report only renders, and says when the shipped table differs from the stored rows.
 
-    .venv/bin/fdm case near_contact_table      (about 30 min on 2 cores; resumes per R/h)
+    .venv/bin/fdm case near_contact_table --publish       (the rows: about 30 min on 2 cores; resumes per R/h)
+    .venv/bin/python -m cases.near_contact_table --write-table     (the package table from the stored rows)
+    .venv/bin/python -m cases.near_contact_table --description NAME   (rows and table of another description)
 """
 from __future__ import annotations
 
@@ -237,9 +240,36 @@ def measure_description(desc, r_over_h=None, write_table=True, reverse=False):
     return data
 
 
+def write_ring_table():
+    """Write the ring's package table `fdm/data/near_contact_table.json` from the stored rows
+    (runs/near_contact_table/); refused while rows are missing. Returns the path."""
+    from fdm.errors import SceneError
+
+    data = stored()
+    if len(data["rows"]) < len(R_OVER_H) * len(GAPS):
+        raise SceneError(f"runs/near_contact_table/ holds {len(data['rows'])} of {len(R_OVER_H) * len(GAPS)} rows: "
+                         "measure them first (.venv/bin/fdm case near_contact_table --publish)")
+    write_whole(TABLE, lambda fh: json.dump(table(data), fh, indent=1))
+    return TABLE
+
+
+def stored():
+    """The stored rows of the ring's table (no solve; rows not measured yet are left out)."""
+    rows = []
+    for r_h in R_OVER_H:
+        path = os.path.join(STORE, f"r_over_h{r_h:g}.json")
+        if os.path.exists(path):
+            with open(path) as fh:
+                rows += [r for r in json.load(fh) if r.get("grid", GRID) == grid_of(r_h) and r["gap_h"] in GAPS
+                         and r.get("retract", 3.0) == band_of(r_h)]
+    return {"rows": rows, "r_over_h": list(R_OVER_H), "gaps": list(GAPS), "quick": False}
+
+
 def main(argv=None):
-    """``python -m cases.near_contact_table --description NAME``: the table of another particle
-    description (`measure_description`); the ring's table is `fdm case near_contact_table`."""
+    """``python -m cases.near_contact_table --write-table``: the ring's package table from the
+    stored rows; ``--description NAME``: the rows and the table of another particle description
+    (`measure_description`). Both write `fdm/data/`, on purpose; the ring's rows are measured
+    by ``fdm case near_contact_table --publish``."""
     import argparse
 
     from fdm.description import DESCRIPTIONS
@@ -248,10 +278,17 @@ def main(argv=None):
 
     known = {**BY_NAME, **DESCRIPTIONS}
     ap = argparse.ArgumentParser(description=main.__doc__.splitlines()[0])
-    ap.add_argument("--description", required=True, choices=sorted(n for n in known if n != "ring"))
+    what = ap.add_mutually_exclusive_group(required=True)
+    what.add_argument("--write-table", action="store_true", help="write fdm/data/near_contact_table.json from the "
+                      "stored rows of the ring (no solve)")
+    what.add_argument("--description", choices=sorted(n for n in known if n != "ring"),
+                      help="measure the table of this particle description (fdm only) and write it")
     ap.add_argument("--r-over-h", help="comma-separated R/h rows to measure (default: all)")
     ap.add_argument("--reverse", action="store_true", help="measure each row's gaps from the widest (a second process)")
     a = ap.parse_args(argv)
+    if a.write_table:
+        print("wrote", write_ring_table())
+        return
     rows = None if a.r_over_h is None else [float(x) for x in a.r_over_h.split(",")]
     data = measure_description(known[a.description], r_over_h=rows, reverse=a.reverse)
     from fdm.lubrication import table_path
@@ -290,10 +327,15 @@ def table(data):
             "r_over_h": data["r_over_h"], "gap_over_h": data["gaps"], **out}
 
 
+def shipped_differs(tab):
+    """True when the package table's numbers are not those of `tab` (the stored rows)."""
+    with open(TABLE) as fh:
+        ship = json.load(fh)
+    return any(ship.get(k) != tab[k] for k in ("r_over_h", "gap_over_h", "retract", "retract_radius", *KEYS.values()))
+
+
 def write(data, outdir, cmd, elapsed):
     tab = table(data)
-    if not data["quick"]:
-        write_whole(TABLE, lambda fh: json.dump(tab, fh, indent=1))
     plt = C.pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(18, 4))
     for i, r_h in enumerate(tab["r_over_h"]):
@@ -321,8 +363,11 @@ def write(data, outdir, cmd, elapsed):
     grids = ", ".join(f"R/h {r_h:g}: {grid_of(r_h)}x{grid_of(r_h)}" for r_h in tab["r_over_h"])
     body = [f"Grids ({grids}), R = (R/h) h, alignments (angle, midpoint offset in h): "
             + "; ".join(f"({a:g} deg, {o})" for a, o in ALIGNMENTS) + f". Reference bfm P{REF['order']}, "
-            f"h_surface = R/{REF['divisor']}; fdm rings retracted by max({RETRACT:g} h, {RETRACT_R:g} R) (R/h = 10: {band_of(10.0):g} h). The table below is written to `fdm/data/near_contact_table.json` "
-            "(mean +- half the spread over the alignments).",
+            f"h_surface = R/{REF['divisor']}; fdm rings retracted by max({RETRACT:g} h, {RETRACT_R:g} R) (R/h = 10: {band_of(10.0):g} h). The table below "
+            "(mean +- half the spread over the alignments) is the solver's `fdm/data/near_contact_table.json`, "
+            "written from these rows by `.venv/bin/python -m cases.near_contact_table --write-table`"
+            + (" (**the shipped table differs from these rows: run that command**)." if not data["quick"]
+               and shipped_differs(tab) else "."),
             f"![table]({os.path.basename(png)})",
             "### G: grid-resolved squeeze resistance, units eta 2 a* / h", grid_table("G"),
             "### T: missing driving force of a held pair in elongation, units eta R eps cos 2 alpha",
