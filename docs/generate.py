@@ -104,9 +104,4 @@ def write_generated(folder):
     os.makedirs(folder, exist_ok=True)
     _write(os.path.join(folder, "cli.md"), cli_page())
     _write(os.path.join(folder, "file_format.md"), file_format_page())
-    try:
-        import reporting.settings_guide  # noqa: F401
-    except ImportError:
-        _write(os.path.join(folder, "settings.md"), "# Choosing settings for an accuracy\n\nNot generated yet.\n")
-    else:
-        settings_page(folder)
+    settings_page(folder)

@@ -61,19 +61,20 @@ def _synthetic():
     band = [[0.0, 0.2, "dilute"], [0.2, None, "dense"]]
     gauge = {"key": "g", "title": "g", "regime": "phi", "bands": band}
 
-    def cell(desc, model, rh, phi, err):
+    def cell(desc, model, rh, phi, err, std=None):
         return {"gauge": "g", "description": desc, "model": model, "nc_rule": "default", "nc": 20,
                 "resolution": f"R/h {rh:g}", "r_over_h": rh, "phi": phi, "gap_h": None, "err_pct": err,
-                "std_pct": None, "n": 1, "signed": True, "source": "x.json", "command": "c"}
+                "std_pct": std, "n": 1, "signed": True, "source": "x.json", "command": "c"}
 
     cells = [cell("ring", "none", 2.0, 0.1, 1.5),          # cheapest grid, over 1%
+             cell("ring1.25", "none", 2.5, 0.1, 0.3, std=0.8),  # mean within 1%, not with its spread
              cell("ring", "none", 3.0, 0.1, -0.8),         # within 1%: the pick
              cell("ring", "none", 3.0, 0.15, 0.9),
              cell("ring", "table", 3.0, 0.1, 0.7),         # same R/h, measured dearer
              cell("ring", "none", 6.0, 0.1, 0.1),          # more accurate, finer grid
              cell("ring", "none", 3.0, 0.3, -3.0),         # dense: nothing within 1%
              cell("ring", "table", 6.0, 0.35, 2.5)]
-    relative = [{"description": "ring", "model": "none", "ratio": 1.0},
+    relative = [{"description": "ring", "model": "none", "ratio": 1.0}, {"description": "ring1.25", "model": "none", "ratio": 1.0},
                 {"description": "ring", "model": "table", "ratio": 1.3}]
     return {"gauges": [gauge], "cells": cells, "costs": {"relative": relative}, "thresholds": [1.0, 5.0]}
 
@@ -83,6 +84,8 @@ def test_the_recommendation_picks_the_cheapest_within_the_target_and_names_what_
     dilute, dense = rec
     pick = dilute["picks"]["1"]
     assert (pick["r_over_h"], pick["model"]) == (3.0, "none") and pick["worst_pct"] == pytest.approx(0.9)
+    # the cheaper R/h 2.5 setting reads 0.3% but +- 0.8 over its configurations: not within 1%
+    assert dilute["best"]["description"] == "ring" and dilute["picks"]["5"]["r_over_h"] == 2.0
     assert dilute["best"]["r_over_h"] == 6.0
     assert dense["picks"]["1"] is None and dense["picks"]["5"]["r_over_h"] == 3.0
     assert [r["regime"] for r in S.no_setting(rec, "1")] == ["dense"]
