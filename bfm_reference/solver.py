@@ -33,12 +33,14 @@ import logging
 import math
 import time
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 import scipy.sparse as sp
 
 from fdm.errors import SceneError, SolveError
 from fdm.result import Result
+from fdm.scene import Scene
 
 from .mesh import BfmMesh, build_mesh
 
@@ -476,7 +478,8 @@ def error_estimate(coarse, fine):
     return float(np.abs(a - b).max() / scale)
 
 
-def solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None, estimate=True, region=None):
+def solve(scene: Scene, h_surface=None, h_far: Optional[float] = None, order: Optional[int] = None,
+          inverse: Optional[str] = None, tol: Optional[float] = None, estimate: bool = True, region=None) -> Result:
     """Boundary-fitted reference solution of `scene` (fluid = outer rectangle minus the disks),
     with an error estimate.
 
@@ -527,6 +530,13 @@ def solve(scene, h_surface=None, h_far=None, order=None, inverse=None, tol=None,
         bad sizes, order < 2, a bad tol, a refused/unavailable solver, or a gmsh failure.
     SolveError
         No direct solver works or the residual exceeds `RESIDUAL_TOL`.
+
+    Examples
+    --------
+    >>> import bfm_reference
+    >>> ref = bfm_reference.solve(fdm.scenes.paper_single(), order=2, estimate=False)
+    >>> print(f"particle xx {ref.particle_stress[0, 0]:.5f}")
+    particle xx 0.01622
     """
     check_scene(scene, "bfm_reference.solve")
 

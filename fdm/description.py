@@ -62,6 +62,17 @@ class Description:
         The ring's points sit at R - inset h instead of on the circle (0: Eq. 18). The grid holds
         the fluid rigidly a fraction of an element beyond the points; an inset ring moves that
         reach back onto the surface.
+
+    Examples
+    --------
+    The paper's ring and one inner ring one element below the surface, on a disk of R/h = 5:
+
+    >>> from fdm.description import Description, n_points
+    >>> disk = (fdm.Particle((0.0, 0.0), 0.05),)
+    >>> ring = fdm.Scene(particles=disk)
+    >>> inner = fdm.Scene(particles=disk, description=Description(name="inner", depths=(1.0,)))
+    >>> int(n_points(ring)[0]), int(n_points(inner)[0])
+    (32, 58)
     """
 
     name: str = "ring"

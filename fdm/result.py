@@ -51,6 +51,15 @@ class Result:
     mean_pressure_gradient : (2,) array or None
         <grad p> of a periodic cell (the multiplier of its imposed mean velocity, `fdm.periodic`);
         None for a bounded domain.
+
+    Examples
+    --------
+    >>> result = fdm.solve(fdm.scenes.paper_single(grid=30, nc=None))
+    >>> import numpy as np
+    >>> bool(np.allclose(result.bulk_stress, result.fluid_stress + result.particle_stress))
+    True
+    >>> sorted(result.summary())[:4]
+    ['backend', 'bulk_stress', 'fluid_stress', 'force']
     """
 
     scene: object

@@ -50,6 +50,11 @@ class Particle:
         False: fixed, moving with the prescribed `velocity` and `omega` (no rigid unknowns).
     velocity, omega
         Prescribed rigid motion of a fixed particle.
+
+    Examples
+    --------
+    >>> fdm.Particle(centre=(0.1, 0.0), radius=0.05, free=True)
+    Particle(centre=(0.1, 0.0), radius=0.05, nc=None, theta=0.0, free=True, velocity=(0.0, 0.0), omega=0.0)
     """
 
     centre: Tuple[float, float]
@@ -96,7 +101,12 @@ class _UniformGrid:
 @dataclass(frozen=True)
 class Box(_UniformGrid):
     """A single rectangle [-lx/2, lx/2] x [-ly/2, ly/2] with a uniform nx x ny fdm grid
-    (the paper's Section 5 test: lx = ly = 1, 50x50 or 100x100)."""
+    (the paper's Section 5 test: lx = ly = 1, 50x50 or 100x100).
+
+    >>> box = fdm.Box(nx=50, ny=50)
+    >>> box.h_max, box.half
+    (0.02, (0.5, 0.5))
+    """
 
     lx: float = 1.0
     ly: float = 1.0
@@ -134,6 +144,10 @@ class ThreeLayer:
     lyC; nC elements across, trapezoidal, conforming with the B grid; Fig. 14).
 
     All lengths are centred at the origin: A = [-lxA/2, lxA/2] x [-lyA/2, lyA/2].
+
+    >>> table1 = fdm.ThreeLayer()
+    >>> table1.half_A, table1.particle_half, table1.half
+    ((0.5, 0.5), (0.75, 0.75), (1.0, 1.0))
     """
 
     lxA: float = 1.0
@@ -203,7 +217,12 @@ class Periodic(_UniformGrid):
     `mean_velocity` = (1/A) int_cell u dA, whose Lagrange multiplier is the mean pressure
     gradient (`fdm.periodic`). Disks may cross the sides (their rings wrap around); the
     pressure level is p~ = 0 at the scene's `pressure_corner` (all corners are one point).
-    The bulk stress of a periodic solve holds the periodic pressure p~ only (not G . x)."""
+    The bulk stress of a periodic solve holds the periodic pressure p~ only (not G . x).
+
+    >>> cell = fdm.Periodic(nx=40, ny=40, mean_velocity=(1.0, 0.0))
+    >>> cell.particle_half == cell.half
+    True
+    """
 
     lx: float = 1.0
     ly: float = 1.0
@@ -307,6 +326,20 @@ class Scene:
     description : fdm.description.Description, str or None
         Which points hold each disk (`fdm.description`): the paper's ring (Eq. 18) or the ring
         with a held interior; a name of `fdm.description.DESCRIPTIONS` or None (the default).
+
+    Examples
+    --------
+    A scene is validated when it is built and is immutable; `replace` and `with_particles`
+    return new ones:
+
+    >>> scene = fdm.Scene(domain=fdm.Box(nx=50, ny=50), particles=(fdm.Particle((0.0, 0.0), 0.05),),
+    ...                   compute=("bulk", "split"))
+    >>> scene.nc_of(0), round(scene.area, 3)
+    (16, 1.0)
+    >>> fdm.Scene(particles=(fdm.Particle((0.0, 0.0), 0.6),))
+    Traceback (most recent call last):
+    ...
+    fdm.errors.SceneError: particle 0 (centre (0.0, 0.0), radius 0.6) is not inside the box [-0.5, 0.5] x [-0.5, 0.5]
     """
 
     domain: Domain = field(default_factory=Box)

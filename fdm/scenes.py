@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import math
+from typing import Callable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -60,9 +61,17 @@ def _compute(where, compute):
     return compute
 
 
-def paper_single(grid=PAPER_GRID, nc=PAPER_NC, radius=0.05, theta=0.0, free=False, L=1.0, eps=0.5, eta=1.0,
-                 compute=("bulk", "split"), backend=None, boundary_velocity=None):
-    """The Section 5 validation test: one disk at the centre of an L x L box on a grid x grid mesh."""
+def paper_single(grid: int = PAPER_GRID, nc: Optional[int] = PAPER_NC, radius: float = 0.05, theta: float = 0.0,
+                 free: bool = False, L: float = 1.0, eps: float = 0.5, eta: float = 1.0,
+                 compute: Tuple[str, ...] = ("bulk", "split"), backend: Optional[str] = None,
+                 boundary_velocity: Optional[Callable] = None) -> Scene:
+    """The Section 5 validation test: one disk at the centre of an L x L box on a grid x grid mesh
+    (``nc=None``: the default rule of `fdm.default_nc`).
+
+    >>> scene = fdm.scenes.paper_single(grid=50, nc=None)
+    >>> scene.domain.nx, scene.particles[0].radius, scene.nc_of(0)
+    (50, 0.05, 16)
+    """
     compute = _compute("paper_single", compute)
     return Scene(
         domain=Box(lx=L, ly=L, nx=grid, ny=grid),
@@ -71,12 +80,19 @@ def paper_single(grid=PAPER_GRID, nc=PAPER_NC, radius=0.05, theta=0.0, free=Fals
     )
 
 
-def box(centres, radius=0.05, grid=100, free=True, nc=None, theta=0.0, L=1.0, eps=0.5, eta=1.0,
-        compute=("bulk", "split"), backend=None, allow_overlap=False, lubrication=False):
+def box(centres, radius: Union[float, Sequence[float]] = 0.05, grid: int = 100, free: bool = True,
+        nc: Optional[int] = None, theta: float = 0.0, L: float = 1.0, eps: float = 0.5, eta: float = 1.0,
+        compute: Tuple[str, ...] = ("bulk", "split"), backend: Optional[str] = None, allow_overlap: bool = False,
+        lubrication=False) -> Scene:
     """The paper's box with particles at `centres` (all the same radius, all free or all fixed).
 
     `lubrication`: False (the paper's method), True (`fdm.lubrication.Lubrication()` defaults: the table model) or
-    a `Lubrication` with other settings."""
+    a `Lubrication` with other settings.
+
+    >>> pair = fdm.scenes.box([(-0.06, 0.0), (0.06, 0.0)], radius=0.05, grid=40, lubrication=True)
+    >>> len(pair.particles), pair.lubrication.model, pair.particles[0].free
+    (2, 'table', True)
+    """
     centres = _centres("box", centres)
     radii = _radii("box", radius, len(centres))
     compute = _compute("box", compute)
@@ -86,9 +102,15 @@ def box(centres, radius=0.05, grid=100, free=True, nc=None, theta=0.0, L=1.0, ep
                  compute=compute, backend=backend, allow_overlap=allow_overlap, lubrication=lubrication)
 
 
-def random_centres(n, radius, half, seed=0, min_gap=0.0, max_tries=200_000):
+def random_centres(n: int, radius: float, half: Tuple[float, float], seed: int = 0, min_gap: float = 0.0,
+                   max_tries: int = 200_000) -> np.ndarray:
     """`n` seeded random non-overlapping disk centres inside [-hx+R, hx-R] x [-hy+R, hy-R]
-    (random sequential addition). Raises SceneError if the packing cannot be reached."""
+    (random sequential addition), as an (n, 2) array. Raises SceneError if the packing cannot
+    be reached.
+
+    >>> fdm.scenes.random_centres(3, 0.05, (0.5, 0.5), seed=1).shape
+    (3, 2)
+    """
     n = check_value("random_centres: n", n, "int>=0")
     radius = check_value("random_centres: radius", radius, "float>0")
     seed = check_value("random_centres: seed", seed, "int>=0")
@@ -111,11 +133,17 @@ def random_centres(n, radius, half, seed=0, min_gap=0.0, max_tries=200_000):
     return out
 
 
-def three_layer(n_particles=150, radius=0.03, seed=0, nc=None, free=True, eps=0.5, eta=1.0,
-                compute=("bulk",), backend=None, **table1):
+def three_layer(n_particles: int = 150, radius: float = 0.03, seed: int = 0, nc: Optional[int] = None,
+                free: bool = True, eps: float = 0.5, eta: float = 1.0, compute: Tuple[str, ...] = ("bulk",),
+                backend: Optional[str] = None, **table1) -> Scene:
     """The Table 1 three-layer domain with seeded random non-overlapping particles in A+B.
 
-    Keyword arguments in `table1` override the Table 1 mesh parameters (lxA, nxA, ...)."""
+    Keyword arguments in `table1` override the Table 1 mesh parameters (lxA, nxA, ...).
+
+    >>> scene = fdm.scenes.three_layer(n_particles=150, radius=0.03)
+    >>> len(scene.particles), scene.domain.nxA, scene.nc_of(0)
+    (150, 100, 20)
+    """
     n_particles = check_value("three_layer: n_particles", n_particles, "int>=0")
     radius = check_value("three_layer: radius", radius, "float>0")
     seed = check_value("three_layer: seed", seed, "int>=0")
@@ -126,14 +154,21 @@ def three_layer(n_particles=150, radius=0.03, seed=0, nc=None, free=True, eps=0.
     return Scene(domain=dom, particles=parts, eta=eta, eps=eps, compute=compute, backend=backend)
 
 
-def periodic_array(phi, grid=100, nc=None, lubrication=False, centre=(0.0, 0.0), L=1.0, eta=1.0, backend=None):
+def periodic_array(phi: float, grid: int = 100, nc: Optional[int] = None, lubrication: bool = False,
+                   centre: Tuple[float, float] = (0.0, 0.0), L: float = 1.0, eta: float = 1.0,
+                   backend: Optional[str] = None) -> Scene:
     """One fixed disk in an L x L periodic cell at area fraction `phi` (R = L sqrt(phi / pi)),
     imposed mean velocity (1, 0), on a grid x grid mesh: the square array of cylinders.
 
     ``fdm.solve(scene).force[0, 0] / (eta U)`` is the dimensionless drag per unit length, the
     quantity of Sangani & Acrivos (1982, Table 1) with U the superficial velocity; ``result.
     mean_pressure_gradient`` is <grad p> (= -force / L^2). `lubrication` must stay False: the
-    near-contact model does not see the disk's periodic images (a SceneError says so)."""
+    near-contact model does not see the disk's periodic images (a SceneError says so).
+
+    >>> cell = fdm.scenes.periodic_array(0.2, grid=40)
+    >>> round(cell.particles[0].radius, 4), cell.domain.mean_velocity
+    (0.2523, (1.0, 0.0))
+    """
     if isinstance(phi, bool) or not isinstance(phi, (int, float)) or not 0 < phi < math.pi / 4:
         raise SceneError(f"periodic_array: phi must be a number in (0, pi/4) (square packing), got {phi!r}")
     lub = None

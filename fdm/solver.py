@@ -18,6 +18,7 @@ from __future__ import annotations
 import logging
 import time
 from collections import OrderedDict
+from typing import Optional
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from .backends import RTOL
 from .errors import SceneError
 from .ordering import ORDERINGS, fluid_positions, insert_multipliers
 from .result import Result
+from .scene import Scene
 from .description import held_points, n_points
 from .stress import domain_average, interior_integrals, multiplier_moment
 
@@ -58,9 +60,21 @@ class Solver:
     rtol : float
         Largest accepted relative residual of the linear solve (`fdm.backends.RTOL`, 1e-12;
         above it the next pivoting variant, then `SolveError`).
+
+    Examples
+    --------
+    One solver, two configurations of the same box (the fluid blocks are assembled once):
+
+    >>> centred = fdm.scenes.box([(0.0, 0.0)], grid=30, free=False)
+    >>> solver = fdm.Solver(centred)
+    >>> moved = centred.with_particles([fdm.Particle(centre=(0.1, 0.05), radius=0.05)])
+    >>> a, b = solver.solve(centred), solver.solve(moved)
+    >>> bool(abs(a.particle_stress[0, 0] - b.particle_stress[0, 0]) > 0)
+    True
     """
 
-    def __init__(self, scene, backend=None, ordering="fixed-fluid", rtol=RTOL):
+    def __init__(self, scene: Scene, backend: Optional[str] = None, ordering: str = "fixed-fluid",
+                 rtol: float = RTOL):
         _scene_type(scene)
         if ordering not in ORDERINGS:
             raise SceneError(f"ordering must be one of {list(ORDERINGS)}, got {ordering!r}")
@@ -120,7 +134,8 @@ class Solver:
             backends.check_backend(name)
         return name
 
-    def solve(self, scene, backend=None, split=None, keep_fields=True, drop_covered=None, external_force=None):
+    def solve(self, scene: Scene, backend: Optional[str] = None, split: Optional[bool] = None,
+              keep_fields: bool = True, drop_covered: Optional[bool] = None, external_force=None) -> Result:
         """Solve the combined weak form (Eqs. 15-18) for one particle configuration.
 
         Parameters
