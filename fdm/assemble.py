@@ -70,7 +70,8 @@ class FixedSystem:
     def shifted(self, m):
         """Column indices of F shifted by m (the last m only: each copy is 8 bytes per fixed
         nonzero, ~23 MB on the Table 1 mesh, and m changes whenever the number of multipliers
-        does; five kept copies were 115 MB of a production run's peak, issue 24)."""
+        does: a copy kept per m would add one such block to a run's peak memory for every
+        multiplier count the run passes through)."""
         if m not in self._shifted:
             self._shifted.clear()
             self._shifted[m] = self.F.indices.astype(np.int64) + m
@@ -81,8 +82,8 @@ class FixedSystem:
 
         skfem's `MappingIsoparametric.J` keeps every Jacobian it evaluates in an unbounded dict
         keyed on the points (skfem 12.0.2, `mapping_isoparametric.py`); the collocation points
-        move every step, so that dict grew ~4 MB per step of a 225-disk run (issue 24: the 8 GB
-        at step 2000). The entries made while assembling the fixed blocks are kept; `Solver.solve`
+        move every step, so without this the dict grows by ~4 MB per step of a 225-disk run
+        (`reports/performance.md`, memory along a run). The entries made while assembling the fixed blocks are kept; `Solver.solve`
         calls this first, so at most one configuration's entries live at a time."""
         cache = getattr(getattr(self.grid.mesh, "_cached_mapping", None), "_cache", None)
         if cache is not None and len(cache) > len(self._jacobians_kept):

@@ -28,7 +28,7 @@ from .errors import SceneError, SolveError
 
 log = logging.getLogger(__name__)
 
-#: Bit-reproducible PARDISO (issue 11): MKL's conditional numerical reproducibility mode
+#: Bit-reproducible PARDISO: MKL's conditional numerical reproducibility mode
 #: (MKL_CBWR=AUTO, read when MKL loads, i.e. at the first PARDISO call) plus a fixed thread
 #: count in iparm 34. Together with the fixed-fluid ordering (`fdm.ordering`) two solves of one
 #: configuration give the same bits, so a resumed run continues exactly. FDM_REPRODUCIBLE=0 or
@@ -37,11 +37,11 @@ REPRODUCIBLE = os.environ.get("FDM_REPRODUCIBLE", "1") != "0"
 if REPRODUCIBLE:
     os.environ.setdefault("MKL_CBWR", "AUTO")
 
-#: largest accepted relative residual of a solve. Measured (10 disks moving with the flow,
-#: 200x200): the former METIS-every-solve path stopped at 2.7e-12 after 3 refinement steps and
-#: its particle stress was +0.58% off instead of +0.18% (residual 1.2e-14); the production runs
-#: never exceeded 1e-13. So 1e-12, not the 1e-8 used before: above it the next pivoting variant
-#: is tried, then SolveError.
+#: largest accepted relative residual of a solve; above it the next pivoting variant is tried,
+#: then SolveError. This tight because a solve that stops only a little above it after
+#: refinement (10 disks moving with the flow, 200x200, METIS of the whole matrix) already moves
+#: the particle stress measurably; the production runs stay below 1e-13.
+#: `tests/test_solver_object.py` checks that every ordering agrees under it.
 RTOL = 1e-12
 
 _REGISTRY = {}

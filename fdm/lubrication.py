@@ -1,4 +1,4 @@
-"""Short-range lubrication correction for close pairs of particles (issue 7; not in the paper).
+"""Short-range lubrication correction for close pairs of particles (not in the paper).
 
 A fixed grid cannot resolve the fluid in a gap narrower than about an element, so the
 near-contact resistance of a pair saturates at what the grid sees. This module adds, below a
@@ -46,7 +46,7 @@ Model 'series' (`Lubrication(model='series')`) replaces c(delta) - c(delta_c) of
 B(delta) - B(delta_far) with B = c_n^2 / (c_n + beta eta 2 a* / h): the grid's own squeeze
 resistance modelled as the analytic one in series with its ceiling (see `Lubrication`).
 
-Model 'table' (`Lubrication(model='table')`, issue 15) subtracts what the grid resolves as
+Model 'table' (`Lubrication(model='table')`) subtracts what the grid resolves as
 measured instead of a constant: G(gap/h, R/h), the grid-resolved squeeze resistance of a pair
 (c_n - (F_ref - F_fdm) of a prescribed squeeze against the boundary-fitted reference), is read
 from the package table `fdm/data/near_contact_table.json` (made by `cases/near_contact_table.py`,
@@ -56,11 +56,12 @@ beyond the table's largest gap and tapered smoothly to zero over its last interv
 the imposed elongation, T(gap/h, R/h) eta R (n . E . n) along the line of centres (T from held
 pairs in the same table; E the imposed rate of Eq. 5: in a suspension the local rate differs).
 Because the grid's own resistance at sub-element gaps depends on where the nodes and ring points
-fall (up to a factor 4 between alignments of one pair at 0.1 h), the 'table' model also retracts
-the collocation points from close neighbours (`fdm.rigid_ring.retract_points`, band
-`GridTable.band` = max(2.5 h, R/2): at R/h = 10 a 3 h band left the alignment spread of the
-squeeze force at 4 h at 11% of the reference, R/2 = 5 h brings it to 3%): the grid then resolves every gap below that width like one of about that
-width, the same within a few per cent in any alignment, and the table (measured with the same
+fall (one pair in four alignments, column 'off' of `reports/near_contact_alignments_r3.md`),
+the 'table' model also retracts the collocation points from close neighbours
+(`fdm.rigid_ring.retract_points`, band `GridTable.band` = max(2.5 h, R/2); the R/2 term widens
+the band at large R/h, where a band of a few h leaves the squeeze force at 4 h dependent on the
+alignment, see `cases/near_contact_table.py`): the grid then resolves every gap below that width like one of
+about that width, nearly the same in any alignment, and the table (measured with the same
 retraction) restores the squeeze, shear (Delta) and roll (S) resistance the rings no longer
 give: c - G for each, G the tabulated grid part. Below the smallest tabulated gap the entries
 are held; R/h outside the table is refused when the scene is built.
@@ -76,9 +77,9 @@ multipliers carry -F_lub and Eq. (25) already contains their pair stresslet; `pa
 computes it separately, (1/A) sum over pairs r_ij F_ij, reported as ``result.lubrication_stress``
 (a part of the bulk stress, not added to it again). With retracted rings ('table', 'grid') the
 fluid/particle split leaves the unheld band of each disk to the fluid part
-(`fdm.stress.interior_integrals`): counted as particle, it raised the table's particle part by
-about 3% (a free pair at R/h 3 and 5: +1.4..+4.4% against now +0.8..+1.6%; the 12 production
-configurations: +2.81% against now +0.04% +- 2.05%).
+(`fdm.stress.interior_integrals`): the grid resolves the gap flow there, and counting that band
+as particle would book the gap flow's stress to the particle part (the bulk stress is the same
+either way; the particle part as it stands: `reports/production_accuracy.md`).
 """
 from __future__ import annotations
 
@@ -101,9 +102,9 @@ SERIES_RANGE = 8.0
 TABLE_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "near_contact_table.json")
 MODELS = ("cutoff", "series", "table", "grid")
 #: default band of the ring retraction of models 'table' and 'grid': max(RETRACT h, RETRACT_R R)
-#: (`fdm.rigid_ring.Band`; the shipped table is measured with it). 2.5 h: at R/h = 3 against 3 h,
-#: eta_r in A of the production configurations -0.47% +- 0.99% instead of -0.93% +- 1.36% and the
-#: free pair's worst error 3.7% instead of 2.8% (reports/retraction_width.md)
+#: (`fdm.rigid_ring.Band`; the shipped table is measured with it). 2.5 h rather than 3 h: at R/h = 3
+#: it brings eta_r in A of the production configurations closer to the reference with a smaller
+#: spread, for a somewhat larger worst error of the free pair (reports/retraction_width.md)
 RETRACT = 2.5
 RETRACT_R = 0.5
 
@@ -112,32 +113,26 @@ RETRACT_R = 0.5
 class Lubrication:
     """Settings of the lubrication correction (a Scene option, off by default).
 
-    Accuracy (`reports/near_contact.md`, free pair against the reference): with the defaults the
-    separation velocity at gap = h is within 1.4% (100x100) and 3.1% (200x200) for R = 0.05;
-    below 0.5 h the corrected pair is 10-25% too slow (the fdm force on a held near-contact pair
-    is itself 7-11% low there). For R = 0.03 it over-corrects by 7-23% on 100x100; at R/h < 2
-    (R = 0.03 on 50x50) the uncorrected grid is already too slow and the correction makes it
-    worse: not advised there. Model 'table' (issue 15): a free pair's separation velocity within
-    3.7%, 4.3% and 2.2% of the reference at every gap 4 h - 0.1 h for R/h = 3, 5 and 10 (7.1% at
-    R/h 1.5), against up to -24% (cutoff) and +1500% (paper's rings); at R/h 10, 4 h, within 3.3%
-    over nine positions of the pair on the grid (reports/near_contact_offsets.md). On the 12
-    production configurations (R/h 3, reports/production_accuracy.md; spreads are sample stds)
-    eta_r in A -0.47% +- 0.99% (paper's method -0.60% +- 1.10%), the particle part +0.92% +- 1.53%
-    (+1.01% +- 1.45%).
+    Accuracy of every model against the boundary-fitted reference: `reports/near_contact.md` (a
+    held and a free pair over gaps 4 h - 0.1 h, by grid and R/h), `reports/near_contact_offsets.md`
+    and `reports/near_contact_alignments_r3.md` (the pair's position on the grid) and
+    `reports/production_accuracy.md` (eta_r and the particle part on 12 production
+    configurations). Model 'cutoff' at R/h < 2 (R = 0.03 on 50x50): the uncorrected grid is
+    already too slow there and the correction makes it slower: not advised.
 
     Parameters
     ----------
     model : {'table', 'cutoff', 'series', 'grid'}
-        'table' (default since issue 24: the closest setting measured, see above; defined for
+        'table' (default: the setting closest to the reference in the reports above; defined for
         R/h inside the measured table, a scene outside it is refused with the alternatives
-        named). 'cutoff' (the former default, issue 7): c_n(gap) - c_n(delta_c), zero above
-        delta_c. 'series': the grid's resolved squeeze resistance is modelled as the analytic one
-        in series with its ceiling G = beta eta 2 a* / h, so the correction is
+        named). 'cutoff': c_n(gap) - c_n(delta_c), zero above delta_c. 'series': the grid's
+        resolved squeeze resistance is modelled as the analytic one in series with its ceiling
+        G = beta eta 2 a* / h, so the correction is
         B(gap) = c_n^2 / (c_n + G) (-> c_n - G at contact, -> c_n^2 / G far away), minus its
         value at ``cutoff`` (default 8 h) so that it still vanishes continuously. Measured in
         `reports/near_contact.md`: 'series' has the smaller worst case on fine grids (it also
-        corrects 1.5-4 h, where the grid is already under-resolved on 200x200) but is uniformly
-        3-15% too slow, 'cutoff' is within 5% at gap = h and +-25% elsewhere. 'table': analytic
+        corrects 1.5-4 h, where the grid is already under-resolved on 200x200) but is too slow
+        at every gap, 'cutoff' is closest at gap = h and further off elsewhere. 'table': analytic
         minus the grid-resolved squeeze resistance as measured (`GridTable`, module docstring),
         on rings retracted from close neighbours (`fdm.rigid_ring.retract_points`). 'grid': the
         retracted rings alone, no added force (what the table is measured on).
@@ -152,8 +147,8 @@ class Lubrication:
     tangential : bool
         Include the shear/rotation modes (delta^(-1/2)). Off by default: measured on 100x100
         (prescribed motion, `reports/near_contact.md`), the grid already has the full tangential
-        resistance at 2 h and too much below h (+38% force at 0.25 h), so adding the analytic one
-        double-counts it; the squeeze mode is the one the grid misses.
+        resistance at 2 h and too much below h, so adding the analytic one double-counts it;
+        the squeeze mode is the one the grid misses.
     drive : bool
         Model 'table' only: also add the driving force the grid misses on a close pair in the
         imposed elongation (needs the flow of Eq. 5, not a custom boundary velocity).
@@ -196,7 +191,7 @@ class Lubrication:
                 raise SceneError(f"lubrication {name} must be true or false, got {getattr(self, name)!r}")
         if self.cutoff is not None and self.model not in ("cutoff", "series"):
             raise SceneError(f"lubrication cutoff = {self.cutoff!r} applies to the models 'cutoff' and 'series', "
-                             f"not to {self.model!r} (the default since issue 24 is 'table'): name the model, "
+                             f"not to {self.model!r} (the default model is 'table'): name the model, "
                              "e.g. model = \"cutoff\"")
 
 

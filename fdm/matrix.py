@@ -1,4 +1,4 @@
-"""The linear system of one configuration as data (issue 11): the symmetric upper triangle,
+"""The linear system of one configuration as data: the symmetric upper triangle,
 the right-hand side and the unknown layout, for benchmarking other solvers on the real system
 (``fdm matrix SCENE.toml OUT.mtx`` writes it as Matrix Market)."""
 from __future__ import annotations

@@ -8,18 +8,17 @@ multipliers into that ordering (`insert_multipliers`):
 
 - multiplier row i goes right after the latest-ordered fluid unknown it touches: when it is
   eliminated, all of its fluid neighbours are, so its (zero) diagonal has become the nonzero
-  Schur complement -c_i^T K^-1 c_i and PARDISO needs no perturbed pivot for it (measured on the
-  150-particle Table 1 scene: 5 perturbed pivots instead of 5988 with METIS of the whole
-  matrix);
+  Schur complement -c_i^T K^-1 c_i and PARDISO needs no perturbed pivot for it (the perturbed
+  pivots of both orderings on the 150-particle Table 1 scene: `reports/performance.md`);
 - rigid unknowns (couple to all multipliers of their particle) go last;
 - the same rule holds in the fluid block itself: METIS leaves a few pressure unknowns ahead of
   all of their velocity neighbours (exact zero pivots: 2 on the 250x250 box, 55 on 300x300,
   21 on 400x400, 97 on the Table 1 mesh at h/2), and `delay_zero_pivots` moves each right
   after its latest neighbour.
 
-Measured on that scene (245,852 unknowns, 2 cores): analysis 0.8 s instead of 3-4 s for
-METIS of the whole matrix each step, same numeric factorization cost, same answers to
-round-off. Written by hand because no library inserts rows into an existing ordering.
+On that scene the analysis is a fraction of that of METIS of the whole matrix each step, at
+about the same numeric factorization cost and with the same answers to round-off (stage times
+of both: `reports/performance.md`). Written by hand because no library inserts rows into an existing ordering.
 
 Convention (checked against the factor size, the reverse reading needs 50x the memory):
 PARDISO's ``perm`` array, returned (iparm 5 = 2) and taken (iparm 5 = 1), holds at 0-based

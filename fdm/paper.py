@@ -1,5 +1,5 @@
 """The paper's published numbers (D'Avino et al., ../shared/paper.md), in one place: every report
-that puts a result beside the paper takes them from here (issue 25).
+that puts a result beside the paper takes them from here.
 
 Section 7 gives them for its one production run (Figs. 20-22; 2000 time steps, phi in A = 0.277,
 which it calls the 150-particle system):"""

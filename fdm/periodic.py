@@ -1,4 +1,4 @@
-"""The doubly periodic cell (issue 26): geometry checks of its particles and the fixed Q2-Q1
+"""The doubly periodic cell (not in the paper): geometry checks of its particles and the fixed Q2-Q1
 blocks on the periodic grid.
 
 Flow: u is periodic, p = p~ + G . x with p~ periodic and G the mean pressure gradient; the

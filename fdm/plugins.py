@@ -1,5 +1,5 @@
 """Entry points through which the packages above fdm plug into it (pyproject.toml), so that fdm
-imports none of them (issue 25): CLI subcommands (``fdm.commands``), the references the demo
+imports none of them: CLI subcommands (``fdm.commands``), the references the demo
 prints (``fdm.references``), and the renderers of a finished run (``fdm.run_report``) and of a
 sweep (``fdm.sweep_report``)."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The bulk-rheology formulas of Eqs. (21)-(30), one home for each (issue 25): the Newtonian
+"""The bulk-rheology formulas of Eqs. (21)-(30), one home for each: the Newtonian
 stress of the fluid, the deviatoric normal stress of planar elongation, the effective
 elongation rate over a region and the relative viscosity of Eq. (29), and which disks count as
 inside region A. fdm (`fdm.production.region`), the reference (`bfm_reference.solver`) and the

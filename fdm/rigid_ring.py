@@ -78,12 +78,13 @@ def retract_points(scene, rg, width, r_min=R_MIN):
     """Move every point of particle i that lies closer than the band w (`width` h, or a `Band`)
     to the surface of a neighbour j radially inwards, to where its distance from that surface is w (at most to
     `r_min` R_i); the fictitious fluid inside a disk moves rigidly, so an interior point is as
-    valid a rigid constraint as one on the circle (issue 15; not in the paper).
+    valid a rigid constraint as one on the circle (not in the paper).
 
     Why: in a gap narrower than an element the grid's own squeeze resistance depends on where
-    the nodes and the ring points fall (up to a factor 4 at 0.1 h between alignments of the same
-    pair, reports/near_contact_table.md); with the points kept w apart it sees every gap below w
-    as a gap of about w, resolved to within a few per cent whatever the alignment, and
+    the nodes and the ring points fall (one pair in four alignments, column 'off' of
+    reports/near_contact_alignments_r3.md); with the points kept w apart it sees every gap below
+    w as a gap of about w, resolved nearly alike whatever the alignment
+    (reports/near_contact_table.md, per alignment), and
     `fdm.lubrication` adds the rest as a measured function of gap and R/h. The move is continuous
     in the positions (zero where the distance reaches w), so the dynamics stay smooth.
 

@@ -196,8 +196,8 @@ class ThreeLayer:
 
 @dataclass(frozen=True)
 class Periodic(_UniformGrid):
-    """A doubly periodic cell [-lx/2, lx/2] x [-ly/2, ly/2] on a uniform nx x ny grid (issue 26;
-    not in the paper), driven by the imposed mean (superficial) velocity
+    """A doubly periodic cell [-lx/2, lx/2] x [-ly/2, ly/2] on a uniform nx x ny grid (not in
+    the paper), driven by the imposed mean (superficial) velocity
     `mean_velocity` = (1/A) int_cell u dA, whose Lagrange multiplier is the mean pressure
     gradient (`fdm.periodic`). Disks may cross the sides (their rings wrap around); the
     pressure level is p~ = 0 at the scene's `pressure_corner` (all corners are one point).
@@ -235,11 +235,9 @@ def default_nc(radius, h, density=1.0):
     """Default N_c: the smallest EVEN number of at least one point per element along the
     circumference, 2 ceil(pi R / h) (at least 8).
 
-    Section 5.2 puts N_c,opt at about one point per element. `cases/nc_convergence` measured
-    (reports/nc_convergence.md) that odd N_c break the up-down mirror symmetry of the flow and
-    scatter the bulk stress by up to +-25% on 50x50, and that this even rule beats the former
-    round(2 pi R / h) for every R in 0.02-0.05 on 50x50 and 100x100 (e.g. R = 0.03 on 100x100:
-    +1.3% instead of +2.0%; R = 0.04: -0.13% instead of +5.2%)."""
+    Section 5.2 puts N_c,opt at about one point per element. Even, because odd N_c break the
+    up-down mirror symmetry of the flow and scatter the bulk stress (reports/nc_convergence.md);
+    the rule's error against N_c,opt at the Fig. 23 radii: reports/nc_opt_fig23.md."""
     return max(8, 2 * int(math.ceil(density * math.pi * radius / h - 1e-9)))
 
 
@@ -300,7 +298,7 @@ class Scene:
     backend : str or None
         fdm linear solver backend name (see `fdm.backends.available`); None = best available.
     lubrication : fdm.lubrication.Lubrication, bool or None
-        fdm short-range lubrication correction for close pairs (issue 7, not in the paper);
+        fdm short-range lubrication correction for close pairs (not in the paper);
         True = default settings, None/False = off (the paper's method).
     description : fdm.description.Description, str or None
         Which points hold each disk (`fdm.description`): the paper's ring (Eq. 18) or the ring

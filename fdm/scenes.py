@@ -5,8 +5,8 @@
 - `box`: the same box with given particles (fixed or free).
 - `three_layer`: the Table 1 domain with seeded random non-overlapping particles in A+B
   (Fig. 15).
-- `periodic_array`: one fixed disk per periodic unit cell, mean flow (1, 0) (issue 26; the
-  square array of Sangani & Acrivos 1982).
+- `periodic_array`: one fixed disk per periodic unit cell, mean flow (1, 0) (not in the
+  paper; the square array of Sangani & Acrivos 1982).
 """
 from __future__ import annotations
 

@@ -53,7 +53,7 @@ class Solver:
     ordering : str
         PARDISO fill-reducing ordering: 'fixed-fluid' (default: METIS of the fixed fluid block
         once, multipliers inserted per configuration, `fdm.ordering`), 'metis-each-step'
-        (METIS of the whole matrix every solve, the former path) or 'amd-each-step'.
+        (METIS of the whole matrix every solve, for benchmarks) or 'amd-each-step'.
         Other backends order the matrix themselves.
     rtol : float
         Largest accepted relative residual of the linear solve (`fdm.backends.RTOL`, 1e-12;
@@ -150,7 +150,7 @@ class Solver:
         split = ("split" in scene.compute) if split is None else bool(split)
         _warn_dense_nc(scene)
         fs, t = self.fixed, {}
-        fs.forget_point_caches()                                   # bounded memory over a run (issue 24)
+        fs.forget_point_caches()                                   # bounded memory over a run
 
         sysm, rg, pc = self.system(scene, drop_covered, external_force, timings=t)   # 1-2. ring, system
 

@@ -63,8 +63,8 @@ def interior_integrals(fs, scene, u, p, n_outer=6, retract=None):
     With `retract` (the band, `fdm.rigid_ring.Band`, of a retracting near-contact model),
     P is the part of the disk its retracted ring still holds rigid: the band next to a close
     neighbour (`fdm.rigid_ring.in_band`), where the grid resolves the gap flow, is left to the
-    fluid part (issue 15: counted as particle it put 3% of the particle part of a phi 0.2
-    configuration in the wrong part; the bulk stress is unchanged)."""
+    fluid part (counted as particle, the resolved gap flow would be booked to the particle part;
+    the bulk stress is the same either way)."""
     n = len(scene.particles)
     pts, wts, own = [], [], []
     for i, part in enumerate(scene.particles):

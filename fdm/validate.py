@@ -27,8 +27,8 @@ from .errors import SceneError
 MAX_UNKNOWNS = 3_000_000
 #: largest magnitude of an input number, and smallest of a positive one: the system multiplies
 #: inputs together (eta eps, eta U / R, lengths squared ...), so each must stay far enough inside
-#: double precision (1.8e308) that a product of a few of them cannot overflow (issue 24: an
-#: eta of 1e300 gave inf stresses and no error)
+#: double precision (1.8e308) that a product of a few of them cannot overflow (an eta of 1e300
+#: would give inf stresses and no error)
 MAX_MAGNITUDE = 1e100
 MIN_POSITIVE = 1e-100
 #: largest input file read (a TOML scene, case or sweep file is a few kB)

@@ -1,9 +1,9 @@
-"""Gates of the lubrication correction (issue 7, `fdm.lubrication`).
+"""Gates of the lubrication correction (`fdm.lubrication`).
 
 The analytic coefficients are checked against the boundary-fitted reference (prescribed motion,
 quiescent fluid), the correction's algebra (symmetry, semi-definiteness, rigid-motion invariance,
-cut-off continuity, cap) on its own, and the acceptance test of the issue (free pair at gap = h
-on 100x100 within 5% of the reference) end to end.
+cut-off continuity, cap) on its own, and the cut-off model's gate (free pair at gap = h on
+100x100 within 5% of the reference) end to end.
 """
 import functools
 
@@ -18,7 +18,7 @@ from fdm.lubrication import Lubrication, c_normal, c_tangential, cutoff_gap, pai
 from fdm.scene import Box, Particle, Scene
 from fdm.scenes import box
 
-#: issue 7's cut-off model, named: the default model is the table since issue 24
+#: the cut-off model, named (the default model is the table)
 CUTOFF = Lubrication(model="cutoff")
 
 R = 0.05
@@ -207,7 +207,7 @@ def test_far_apart_pairs_are_unchanged():
 
 @pytest.fixture(scope="module")
 def gate():
-    """Free pair R = 0.05 at gap = h on 100x100 (the issue's acceptance test)."""
+    """Free pair R = 0.05 at gap = h on 100x100 (the cut-off model's gate)."""
     d = R + 0.005
     ref = bfm_reference.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100), h_surface=R / 10, order=3, estimate=False)
     off = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",)), keep_fields=False)
@@ -275,7 +275,7 @@ def test_scene_file_switches_it_on_and_rejects_bad_settings():
 
 def test_default_model_is_the_table_and_the_cutoff_needs_its_model_named():
     """`Lubrication()`, `lubrication=True` and `[lubrication] enabled = true` all mean the table
-    model (issue 24); a cut-off given without its model, or a scene outside the table's R/h
+    model; a cut-off given without its model, or a scene outside the table's R/h
     range, is refused with the alternatives named."""
     assert Lubrication().model == "table"
     d = R + 0.002
@@ -295,8 +295,8 @@ def test_default_model_is_the_table_and_the_cutoff_needs_its_model_named():
 
 
 def test_every_shipped_case_with_lubrication_names_its_model():
-    """Issue 24 changed what `enabled = true` alone means (cut-off -> table): a shipped case file
-    must name its model, so that no stored run changes its physics under it."""
+    """A shipped case file with lubrication names its model: the physics of its stored run must
+    not depend on what `enabled = true` alone means."""
     import glob
     import tomllib
 

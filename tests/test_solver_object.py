@@ -1,5 +1,5 @@
-"""The solver object (issue 11): one `fdm.Solver` per domain / fluid / flow, the fixed fluid
-ordering against the former METIS-every-solve path, reproducibility, and the system as data."""
+"""The solver object: one `fdm.Solver` per domain / fluid / flow, the fixed fluid ordering
+against METIS of the whole matrix every solve, reproducibility, and the system as data."""
 import subprocess
 import sys
 
@@ -112,11 +112,10 @@ def test_fdm_package_import_loads_no_solver_libraries():
 
 @pytest.mark.slow
 def test_ten_disk_plateau_was_the_linear_solver():
-    """Issue 12 item 5: the 10-disk `speed_vs_error` case (fixed disks moving with the flow) had
-    +0.59% / +0.58% on 100x100 / 200x200. On 200x200 the former METIS-every-solve path stopped
-    at residual 2.7e-12 (1297 perturbed pivots) with +0.58%; AMD and the fixed fluid ordering
-    reach ~1e-14 and +0.18%. With RTOL = 1e-12 every path must now agree (the former one falls
-    back to the next pivoting variant)."""
+    """The 10-disk `speed_vs_error` case (fixed disks moving with the flow) on 200x200: METIS of
+    the whole matrix every solve stops at a residual above 1e-12 after refinement (many perturbed
+    pivots) and its particle stress is off; AMD and the fixed fluid ordering reach ~1e-14. With
+    RTOL = 1e-12 the METIS path falls back to the next pivoting variant and every path agrees."""
     from cases.speed_vs_error import multi_scenes
 
     base = multi_scenes()[1]["moving with the imposed flow"]
@@ -129,6 +128,6 @@ def test_ten_disk_plateau_was_the_linear_solver():
         assert out[o].residual <= 1e-12
     particle = 0.232   # particle xx of the converged reference (reports/speed_vs_error.md), a scale only
     # measured: amd 1e-6, metis (after falling back to variant 2) 1.7e-5 of the particle part;
-    # before RTOL = 1e-12 the metis path was 4e-3 (0.4%) off
+    # without the fallback the metis path is 4e-3 off
     assert abs(out["amd-each-step"].bulk_stress[0, 0] - out["fixed-fluid"].bulk_stress[0, 0]) < 1e-5 * particle
     assert abs(out["metis-each-step"].bulk_stress[0, 0] - out["fixed-fluid"].bulk_stress[0, 0]) < 1e-4 * particle

@@ -7,7 +7,7 @@ run starts from bit-identical data; the scalars and the relocation RNG state
 temporary name, fsynced and renamed (and the folder fsynced), so a run killed while writing
 leaves the previous checkpoint.
 
-Version 2 (issue 14) adds, in the meta dict written by `fdm.production.run.run_case`, the physics record
+Version 2 adds, in the meta dict written by `fdm.production.run.run_case`, the physics record
 of the case (`physics_record`: everything that changes the trajectory, as a flat readable
 dict) and its hash; `verify` compares it with the case of a resume and names what changed.
 Version 1 checkpoints (meta: name, n_particles, dt, case) are still read; `verify` checks what

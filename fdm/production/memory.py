@@ -1,6 +1,7 @@
-"""Memory of a run (issue 24): the ``rss_mb`` column of series.csv (peak resident set size of
-each step, `fdm.production.run.rss_mb`) summarised as the growth after step 50, the gate of
-issue 24 (the peak of the last steps within 10% of the peak around step 50)."""
+"""Memory of a run: the ``rss_mb`` column of series.csv (peak resident set size of each step,
+`fdm.production.run.rss_mb`) summarised as the growth after step 50, and its gate: the peak of
+the last steps within `MAX_GROWTH` (10%) of the peak around step 50, i.e. memory bounded over a
+run."""
 from __future__ import annotations
 
 import numpy as np
@@ -37,4 +38,4 @@ def line(cols):
     verdict = "within" if s["growth"] <= MAX_GROWTH else "ABOVE"
     return (f"Memory (rss_mb, peak RSS per step): {s['reference_mb']:.0f} MB around step 50, {s['last_mb']:.0f} MB "
             f"in the last {LAST_SHARE:.0%} of the {s['steps']} steps ({s['growth']:+.1%}, {verdict} the "
-            f"{MAX_GROWTH:.0%} of issue 24); largest {s['max_mb']:.0f} MB.")
+            f"{MAX_GROWTH:.0%} gate); largest {s['max_mb']:.0f} MB.")

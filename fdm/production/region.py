@@ -256,7 +256,7 @@ def neighbour_distances(centres, half, definition="two-sided"):
     For each particle with its centre in A, the horizontal distance is that to the closest
     other particle (anywhere in A+B) inside a 90-degree window about the x-axis; the vertical
     one uses the window about the y-axis. Both are averaged over the particles in A that have
-    such a neighbour. The paper does not define the window exactly, so (issue 13):
+    such a neighbour. The paper does not define the window exactly, so four definitions:
 
     - 'two-sided' (the series' d_h, d_v): window |dy| <= |dx| on either side, centre distance;
     - 'one-sided': only the neighbours to the right (dx > 0, |dy| <= dx) / above;

@@ -1,4 +1,4 @@
-"""Production runs of suspension dynamics (issue 5): ``fdm run CASE.toml [--resume] [--steps N]``.
+"""Production runs of suspension dynamics (Section 7): ``fdm run CASE.toml [--resume] [--steps N]``.
 
 A case file is a scene file (`fdm.io`) plus a ``[run]`` table::
 
@@ -29,7 +29,7 @@ PARDISO is not bitwise reproducible from one call to the next (~1e-15), so two u
 runs differ at that level too (and, the dynamics being chaotic, such differences grow over
 thousands of steps; statistics are unaffected).
 
-A run folder owns its run (issue 14, `fdm.production.run_folder`): a start over an existing run is refused
+A run folder owns its run (`fdm.production.run_folder`): a start over an existing run is refused
 unless ``--overwrite`` (or ``--resume``) is given; ``run.lock`` keeps a second writer out (the
 stale lock of a killed run is reported and taken over); ``--resume`` refuses a case whose
 physics differs from the checkpoint's record (`fdm.production.checkpoint.verify`) and names what changed;
@@ -70,7 +70,7 @@ COLUMNS = ["step", "t", "strain", "phi", "n_A", "n_int", "n_cint", "n_cext", "sx
            "rss_mb"]
 #: the machine-dependent columns (wall times, residual, memory): not part of a run's physics
 TIMING = [c for c in COLUMNS if c.startswith("t_")] + ["residual", "rss_mb"]
-#: the header of series written before the rss_mb column (issue 24): still resumable and readable
+#: the header of a series without the rss_mb column (older run folders): still resumable and readable
 OLD_COLUMNS = COLUMNS[:-1]
 
 
@@ -279,8 +279,8 @@ def run_case(case, resume=False, steps=None, progress=True, on_step=None, overwr
     on_step : callable(step, row) called after each row is written (tests use it to stop a run)
     overwrite : start over in an output folder that already holds a run; without it (and
         without `resume`) such a start is refused
-    ordering : PARDISO ordering of the run's `fdm.solver.Solver` ('fixed-fluid'; the former
-        'metis-each-step' is kept for benchmarks; answers agree to round-off)
+    ordering : PARDISO ordering of the run's `fdm.solver.Solver` ('fixed-fluid';
+        'metis-each-step' is there for benchmarks; answers agree to round-off)
     dynamics : a `Dynamics` of this case to reuse (`make_dynamics`; a sweep's chunks share one,
         so the fixed blocks and the fluid ordering are built once per run), or None
 

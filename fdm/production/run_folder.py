@@ -1,4 +1,4 @@
-"""A run folder owns its run (issue 14): the lock that keeps a second writer out, the test
+"""A run folder owns its run: the lock that keeps a second writer out, the test
 for an existing run that `fdm run` must not start over silently, and the record of the case
 file the run was started with (``case.toml``).
 

@@ -1,4 +1,4 @@
-"""Time averages of correlated series with honest standard errors (Section 7, issue 5).
+"""Time averages of correlated series with honest standard errors (Section 7).
 
 - `block_se`: Flyvbjerg-Petersen blocking. The series is halved into block means repeatedly;
   the naive SE of the block means grows with the block size until the blocks are longer than
@@ -118,7 +118,7 @@ def summarize(columns, keys, transient_key="eta_r", min_blocks=16):
 def spread(x):
     """The spread of a set of independent errors (configurations, snapshots): the sample standard
     deviation (ddof 1), 0.0 for a single value. The one definition every systematic-error
-    spread of the reports uses (issue 25: the R = 0.03 bands used ddof 0, the per-run snapshots
-    ddof 1, and both fed one column of the viscosity-curve report)."""
+    spread of the reports uses, so that spreads from different sources (phi bands of
+    configurations, per-run snapshots) can share one column of a report."""
     x = np.asarray(x, float)
     return float(np.std(x, ddof=1)) if x.size > 1 else 0.0

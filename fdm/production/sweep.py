@@ -1,4 +1,4 @@
-"""Sweeps of independent production runs on dask.distributed (issue 6; Fig. 23).
+"""Sweeps of independent production runs on dask.distributed (Fig. 23).
 
 A sweep file names a base case (a `fdm run` case file: scene + ``[run]``) and the points to
 run, as an explicit list or a grid (product) over the overrides below::
@@ -412,8 +412,8 @@ def write_results(sweep, results, note_memory=True):
 
 
 def _note_report_memory(report, peak_mb):
-    """Append the peak RSS of writing the report (the end of a sweep's runs, issue 24: each run's
-    own peaks are in its series and memory.json; the report is written by the sweep process)."""
+    """Append the peak RSS of writing the report (the end of a sweep's runs: each run's own
+    peaks are in its series and memory.json; the report is written by the sweep process)."""
     if report and np.isfinite(peak_mb):
         with open(report, "a") as f:
             f.write(f"\nPeak RSS while writing results.csv, this report and its plots: {peak_mb:.0f} MB "
