@@ -1,10 +1,10 @@
-"""pytest-benchmark timings of the fdm solver (issue 11); not part of the default test run.
+"""pytest-benchmark timings of the fdm solver; not part of the default test run.
 
     .venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines --benchmark-autosave
     .venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines --benchmark-compare
 
-Each scene is timed with today's path (`ordering='fixed-fluid'`) and the former one
-(`'metis-each-step'`) in the same run; `reports/performance.py` turns the saved JSON into
+Each scene is timed with the default ordering (`ordering='fixed-fluid'`) and with METIS of the
+whole matrix every solve (`'metis-each-step'`) in the same run; `reports/performance.py` turns the saved JSON into
 `reports/performance.md`.
 """
 import os

@@ -1,9 +1,9 @@
-"""RSS along a production run, with and without the fix of issue 24 (one process each).
+"""RSS along a production run, with and without `forget_point_caches` (one process each).
 
 Runs `steps` steps of a case's dynamics (no files but the CSV) and logs per step the resident
 set size at the end of the step and the peak within it (VmHWM, reset every step). ``--before``
-switches the fix off (`fdm.assemble.FixedSystem.forget_point_caches` made a no-op, so
-scikit-fem's Jacobian cache keeps every configuration's points, as before issue 24).
+turns the clearing off (`fdm.assemble.FixedSystem.forget_point_caches` made a no-op, so
+scikit-fem's Jacobian cache keeps every configuration's points).
 Writes benchmarks/baselines/memory_<name>_<after|before>.csv; `reports/performance.py` plots
 and tabulates them.
 
@@ -33,7 +33,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("case")
     ap.add_argument("--steps", type=int, default=80)
-    ap.add_argument("--before", action="store_true", help="without the issue-24 fix")
+    ap.add_argument("--before", action="store_true", help="without clearing the Jacobian cache (forget_point_caches a no-op)")
     a = ap.parse_args(argv)
     if a.before:
         import fdm.assemble

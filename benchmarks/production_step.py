@@ -1,6 +1,6 @@
-"""Production step side by side (issue 11): `fdm run` of the 150-disk Table 1 case and of a
-20-disk case for 10 steps with today's ordering ('fixed-fluid') and the former one
-('metis-each-step'), in one process; medians of t_step over steps 2-10 (everything included),
+"""Production step side by side: `fdm run` of the 150-disk Table 1 case and of a 20-disk case
+for 10 steps with the default ordering ('fixed-fluid') and with METIS of the whole matrix every
+solve ('metis-each-step'), in one process; medians of t_step over steps 2-10 (everything included),
 the answers of both paths compared, and the committed suspension_150 checkpoint resumed one
 step with both. Writes benchmarks/baselines/production_step.json (read by reports/performance.py).
 

@@ -1,9 +1,9 @@
-"""Can PARDISO's symbolic phase leave the production step? (issue 24) A measurement, not a path.
+"""Can PARDISO's symbolic phase leave the production step? A measurement, not a path.
 
 PARDISO can skip its analysis (phase 11) only when the matrix pattern and the permutation are
 those of the last analysis. The multiplier rows of the collocation points couple to the velocity
 dofs of the element that holds each point, and the points move with the disks, so the pattern
-changes every step. The remedy the issue proposes: give each multiplier row the pattern of a
+changes every step. The remedy measured here: give each multiplier row the pattern of a
 patch of k x k elements around the element that held its point at the last analysis (explicit
 zeros), and analyse again only when a point leaves its patch.
 

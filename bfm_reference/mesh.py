@@ -204,7 +204,7 @@ def _classify_curves(gmsh, occ, scene, out):
 
 
 def _gap_fields(fm, scene, hs, h_far, threshold):
-    """Refine the thin gaps between close pairs (near-contact cases, issue 7); returns the
+    """Refine the thin gaps between close pairs (near-contact cases); returns the
     smallest size asked for."""
     size_min = min(hs) if hs else h_far
     if len(scene.particles) < 2:

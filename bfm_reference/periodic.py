@@ -1,4 +1,4 @@
-"""Boundary-fitted reference for a doubly periodic cell (issue 26): fixed disks in the
+"""Boundary-fitted reference for a doubly periodic cell: fixed disks in the
 `fdm.scene.Periodic` cell, Stokes flow driven by an imposed mean velocity.
 
 Problem (as `fdm.periodic`): u periodic, p = p~ + G . x with p~ periodic, u = the prescribed

@@ -1,4 +1,4 @@
-"""A second, independent reference for the square array of cylinders (issue 26): a boundary
+"""A second, independent reference for the square array of cylinders: a boundary
 integral equation, spectrally accurate, sharing no code with the finite-element references.
 
 One fixed disk of radius R = sqrt(phi / pi) at the centre of the unit periodic cell, superficial

@@ -1,4 +1,4 @@
-"""Validation cases of Section 5 (issue 4). `add_commands` registers `fdm case NAME [--quick]`;
+"""Validation cases of Section 5. `add_commands` registers `fdm case NAME [--quick]`;
 every report, these included, is made by `fdm report` (`reporting.registry`).
 
 Every case is a module of this package with a docstring naming the paper's figure, a few

@@ -1,10 +1,10 @@
-"""Concentrated dynamic cross-check (issue 12 item 3): 30 free disks R = 0.03 released in a
+"""Concentrated dynamic cross-check: 30 free disks R = 0.03 released in a
 narrow strip of the unit box on 100x100, stepped with the same integrator (Euler then AB2,
 Eqs. 19-20) by fdm with the paper's method, with the cutoff lubrication correction and with the
-measured-grid-resistance model 'table' (issue 15), and by the boundary-fitted reference remeshed
-every step (it resolves the gaps, so its disks never overlap). It asks whether fdm's frequent
-overlaps (1985 of 2000 steps of suspension_150) are a discretisation artefact, and which fdm
-setting follows the reference.
+measured-grid-resistance model 'table', and by the boundary-fitted reference remeshed every
+step (it resolves the gaps, so its disks never overlap). It asks whether fdm's frequent overlaps
+(most steps of suspension_150 have one: reports/suspension_150.md) are a discretisation
+artefact, and which fdm setting follows the reference.
 
 Parameters (a figure caption): unit box, eps = 0.5, eta = 1, 30 disks R = 0.03 at seeded random
 non-overlapping positions in |x| <= 0.12, |y| <= 0.45 (area fraction 0.39 there, 0.085 in the
@@ -137,7 +137,7 @@ def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
     fig.tight_layout()
     write_whole(base + ".png", lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
-    L = ["# Concentrated dynamic cross-check (issue 12 item 3)\n", f"Command: `{CMD} --steps {n_steps}`\n",
+    L = ["# Concentrated dynamic cross-check\n", f"Command: `{CMD} --steps {n_steps}`\n",
          __doc__.split("\n\n")[1].replace("\n", " ") + "\n",
          f"Steps compared: {k} (strain {EPS * DT * k:.2f}).\n",
          "| solver | steps with an overlap | overlapping pairs per step (max) | deepest overlap / R | min gap / h "

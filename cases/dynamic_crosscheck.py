@@ -1,4 +1,4 @@
-"""Dynamic cross-check (issue 6): free disks released near each other in planar elongation,
+"""Dynamic cross-check: free disks released near each other in planar elongation,
 stepped with the same integrator (Euler then Adams-Bashforth 2, Eqs. 19-20,
 `fdm.production.dynamics.advance`) by fdm (fixed grid, fixed blocks reused) and by the boundary-fitted
 reference (a new gmsh mesh every step). The paper validated only a static particle.

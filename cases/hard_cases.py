@@ -1,4 +1,4 @@
-"""Hard cases (issue 4, numerical stability): they must run and give defined results.
+"""Hard cases (numerical stability): they must run and give defined results.
 
 - Two fixed particles R = 0.05 on the x-axis at gaps 2h, h, 0.25h (100x100, h = 0.01, default
   N_c): residual and bulk stress against the boundary-fitted reference (P4, h_surface = R/8, its

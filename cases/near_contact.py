@@ -1,8 +1,8 @@
-"""Near contact (issue 7; the paper does not address it): two equal free disks in the paper's box
+"""Near contact (the paper does not address it): two equal free disks in the paper's box
 (L = 1, eps = 0.5, eta = 1) at surface gaps from 4 h down to 0.1 h and slightly overlapping,
 line of centres along x, along y and at 45 degrees, R = 0.05 and 0.03, fdm on 50x50, 100x100 and
-200x200 (default N_c) without and with the lubrication correction (`fdm.lubrication`, default
-settings), against the boundary-fitted reference at the same configuration (P3, h_surface = R/10,
+200x200 (default N_c) without and with the near-contact models of `fdm.lubrication` ('cutoff',
+'series', 'table'), against the boundary-fitted reference at the same configuration (P3, h_surface = R/10,
 the gap refined to gap/2).
 
 Calibration of the cut-off rule (`fdm.lubrication.cutoff_gap`): the pair moves with prescribed
@@ -36,7 +36,7 @@ TANGENTIAL_GAPS = (2.0, 1.0, 0.5, 0.25)   # prescribed shear / rotation on 100x1
 QUICK = {"radii": (0.05,), "grids": (100,), "angles": (0.0,), "gaps": (4.0, 1.0), "overlaps": (-0.25,),
          "calibration": (1.0,), "tangential": ()}
 REF = {"order": 3, "divisor": 10}
-#: the issue-15 targets: |error| of the relative velocity over gaps 4 h - 0.1 h, per R/h
+#: accuracy targets of the table model: worst |error| of the relative velocity over gaps 4 h - 0.1 h, per R/h
 TARGETS = {3.0: 0.05, 5.0: 0.05, 10.0: 0.05, 1.5: 0.10}
 
 
@@ -221,7 +221,7 @@ def run(quick=False):
 
 def summary(rows):
     """Worst |error| of U2-U1 (along at 0 and 90 degrees, across at 45) over the gaps, per
-    (R/h, angle) and setting, against the issue-15 target of that R/h."""
+    (R/h, angle) and setting, against the target of that R/h (`TARGETS`)."""
     out = []
     for r_h in sorted({r["radius"] * r["grid"] for r in rows}):
         for angle in ANGLES:
@@ -242,7 +242,7 @@ def summary(rows):
 
 
 def gate_row(data, radius=0.05, grid=100, angle=0.0, gap_h=1.0):
-    """The row of the issue's acceptance test (free pair at gap = h on 100x100)."""
+    """The gate row of the cut-off model (free pair at gap = h on 100x100)."""
     for r in data["rows"]:
         if (r["radius"], r["grid"], r["angle"], r["gap_h"]) == (radius, grid, angle, gap_h):
             return r
@@ -289,13 +289,13 @@ def _settings_lines(data, rows, radii, grids):
             f"gap {lub.min_gap} a*, tangential modes {'on' if lub.tangential else 'off'}. Reference: bfm "
             f"P{REF['order']}, h_surface = R/{REF['divisor']}, gap refined to gap/2. 'off' = the paper's method; "
             "'series' = `Lubrication(model='series')` (same beta, range 8 h); 'table' = "
-            "`Lubrication(model='table')` (issue 15: analytic minus the grid-resolved squeeze resistance "
+            "`Lubrication(model='table')` (analytic minus the grid-resolved squeeze resistance "
             "of `fdm/data/near_contact_table.json`, plus the missing drive, on rings retracted by "
             "max(2.5 h, R/2); the table is measured for R/h 1.5, 2, 3, 4, 5 on 100x100 and 6, 10 on 200x200, "
             "in four grid alignments, one of which, the line of centres along x with the pair centred on "
             "a node, is that of the 0- and 90-degree rows below; the 45-degree rows and R/h 2.5 are outside "
             "what it was measured on).",
-            "### Worst error over gaps 4 h - 0.1 h (the issue-15 targets)",
+            "### Worst error over gaps 4 h - 0.1 h (against the table model's targets)",
             summary(rows),
             "Errors of the relative velocity are divided by |U2 - U1| of the reference (so the 45-degree "
             "pair, which the strain shears rather than separates, is measured across the line of centres), "

@@ -1,4 +1,4 @@
-"""The grid's own near-contact resistance, tabulated (issue 15; the paper has no lubrication):
+"""The grid's own near-contact resistance, tabulated (the paper has no lubrication):
 two equal disks in the paper's box (L = 1, eta = 1) on a 100x100 grid (200x200 for R/h = 10, so
 that R <= 0.05 = R/L everywhere: at R = 0.1 the walls change the single-disk drag error that the
 antisymmetric forces carry at the larger gaps), radius R = (R/h) h for R/h = 1.5-10, at surface gaps 0.1 h to 8 h, in four grid alignments (line of centres at 0, 30
@@ -51,9 +51,9 @@ MODES = ("squeeze", "drive", "shear", "roll")
 QUICK = {"r_over_h": (3.0,), "gaps": (1.0, 0.25), "alignments": ALIGNMENTS[:2]}
 REF = {"order": 3, "divisor": 10}
 #: the ring retraction band the table is measured with is max(RETRACT h, RETRACT_R R) (`band_of`;
-#: fdm.lubrication's defaults: 2.5 h from reports/retraction_width.md, R/2 because at R/h = 10 the
-#: four alignments' squeeze forces at 4 h spread by 11.4% of the reference with a 3 h band, 2.8%
-#: with 5 h)
+#: fdm.lubrication's defaults: 2.5 h from reports/retraction_width.md; R/2 because at R/h = 10 a
+#: 3 h band leaves the four alignments' squeeze forces at 4 h far apart, the 5 h of R/2 brings them
+#: together: the spread with R/2 is the R/h = 10 rows of reports/near_contact_table.md)
 
 
 def band_of(r_h):

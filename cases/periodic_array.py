@@ -1,4 +1,4 @@
-"""Square array of cylinders (issue 26; not in the paper): the drag of one fixed disk per
+"""Square array of cylinders (not in the paper): the drag of one fixed disk per
 periodic unit cell at area fraction phi, mean (superficial) velocity U = (1, 0), eta = 1, against
 the published multipole values of Sangani & Acrivos (1982), Hasimoto's (1959) dilute expansion
 and the boundary-fitted periodic reference (`bfm_reference.periodic`); plus a random periodic
@@ -26,7 +26,7 @@ import numpy as np
 from . import _common as C
 from fdm.outputs import write_whole
 
-TITLE = "Square array of cylinders: drag in a periodic cell (issue 26)"
+TITLE = "Square array of cylinders: drag in a periodic cell"
 
 # Parameters
 #: Sangani & Acrivos (1982), Int. J. Multiphase Flow 8, 193-206, Table 1 (square array):
@@ -66,8 +66,8 @@ def rounding(phi):
 
 def hasimoto(phi):
     """Dilute expansion F / (eta U) = 4 pi / (-ln(phi)/2 - 0.738 + phi - 0.887 phi^2): Hasimoto
-    (1959, J. Fluid Mech. 5, 317) to O(phi), the phi^2 term as quoted in issue 26 (Sangani &
-    Acrivos 1982 give further terms; not checked against the paper here)."""
+    (1959, J. Fluid Mech. 5, 317) to O(phi); the phi^2 term is taken as commonly quoted, not
+    checked against a primary source here (Sangani & Acrivos 1982 give further terms)."""
     phi = np.asarray(phi, float)
     return 4.0 * np.pi / (-0.5 * np.log(phi) - 0.738 + phi - 0.887 * phi ** 2)
 

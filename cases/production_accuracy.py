@@ -1,7 +1,7 @@
-"""Validation where the production runs live (issue 12): configurations taken from the
+"""Validation where the production runs live: configurations taken from the
 production runs (Table 1 mesh, R = 0.03 on h = 0.01, many gaps below h), solved by fdm at the
 production h and at h/2, without and with the lubrication correction (and at h with the
-measured-grid-resistance model 'table' of issue 15, with and without its drive term, and with
+measured-grid-resistance model 'table', with and without its drive term, and with
 its retracted rings alone), and by the
 boundary-fitted reference at P2 and P3 (h_surface = R/10; P3 is the reference, P2 - P3 its
 error estimate).
@@ -215,7 +215,7 @@ def _stale(entry, lub):
 def _cutoff():
     from fdm.lubrication import Lubrication
 
-    return Lubrication(model="cutoff")          # issue 7's model (the default before issue 24)
+    return Lubrication(model="cutoff")          # the cut-off model, named (the default is 'table')
 
 
 def _table(drive=True):
@@ -230,8 +230,8 @@ def _grid():
     return Lubrication(model="grid")            # the table's band (RETRACT, RETRACT_R)
 
 
-#: (level, name, lubrication) of the fdm solves per configuration: 'lub' is the default cut-off
-#: correction, 'table' the measured-grid-resistance model of issue 15, 'table_nodrive' the same
+#: (level, name, lubrication) of the fdm solves per configuration: 'lub' is the cut-off
+#: correction, 'table' the measured-grid-resistance model, 'table_nodrive' the same
 #: without its drive term, 'grid' the table's retracted rings alone (no added force: what the
 #: table's forces have to make up). Settings added later are solved for the stored
 #: configurations on the next run.

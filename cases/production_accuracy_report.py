@@ -1,4 +1,4 @@
-"""The report half of `cases.production_accuracy` (issue 12): per-configuration errors against
+"""The report half of `cases.production_accuracy`: per-configuration errors against
 the reference, their aggregates (by setting, by gap bin, by area-fraction band), the Markdown
 report with its PNG, and `reports/production_accuracy.json`, the systematic error of production
 eta_r read by `reporting.sweep_report.systematic`."""
@@ -130,7 +130,7 @@ def _intro_lines(cfgs, total, cmd, elapsed, store, about, keys):
             f"All {total} configurations done.\n",
             about + "\n",
             "Settings (columns h_* at the production h = 0.01, h/2_* on the Table 1 mesh with every element halved): off = the "
-            "paper's method; lub = the cut-off lubrication correction of issue 7 (`Lubrication(model='cutoff')`); table = `Lubrication(model='table')` "
+            "paper's method; lub = the cut-off lubrication correction (`Lubrication(model='cutoff')`); table = `Lubrication(model='table')` "
             "(rings retracted from close neighbours, plus the tabulated resistance the grid then misses); "
             "table_nodrive = the same without its drive term; grid = the retracted rings alone, no added force "
             "(what the table's forces have to make up).\n",

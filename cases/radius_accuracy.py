@@ -1,4 +1,4 @@
-"""Fixed-grid error of production eta_r at the other radii of Fig. 23 (issue 13).
+"""Fixed-grid error of production eta_r at the other radii of Fig. 23.
 
 `cases.production_accuracy` measured the systematic error of eta_r in A at R = 0.03 only
 (R/h = 3). The viscosity curve also runs R = 0.02 (R/h = 2, N_c 10), 0.025, 0.035 and 0.04

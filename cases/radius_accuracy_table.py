@@ -1,4 +1,4 @@
-"""Fixed-grid error of the table-model Fig. 23 runs on their own configurations (issue 23).
+"""Fixed-grid error of the table-model Fig. 23 runs on their own configurations.
 
 The runs of `cases/viscosity_curve_table.toml` (the table near-contact model, N_c by the default
 rule) are solved again at logged steps after the start-up transient: by fdm exactly as the run

@@ -1,4 +1,4 @@
-"""The report half of `cases.radius_accuracy_table` (issue 23): per-run systematic error of the
+"""The report half of `cases.radius_accuracy_table`: per-run systematic error of the
 table-model curve, the reference's own error at the smallest gaps (P3 against P4), fdm at h/2 at
 the two densest points, and where the rest lives (per-particle errors by gap and by neighbours
 closer than 0.5 h). Writes reports/radius_accuracy_table.md and .json."""

@@ -1,4 +1,4 @@
-"""Speed against error (issue 4): the error of the particle contribution to sigma_xx against
+"""Speed against error: the error of the particle contribution to sigma_xx against
 the converged reference versus wall time, measured in one run, for fdm (grids 50..200, N_c the
 default and the a-posteriori optimum of the `nc_convergence` scan, backends pardiso and superlu
 on the smaller grids) and for the boundary-fitted reference (mesh levels and orders, meshing

@@ -1,4 +1,4 @@
-"""The report layer (issue 25): every report of `reports/` is registered in
+"""The report layer: every report of `reports/` is registered in
 `reporting.registry` (inputs, outputs, cost, how to make it), `reporting.dashboard` writes
 reports/README.md from the registry, and the modules here are the reports that are not a case of
 `cases/`. `add_commands` registers ``fdm report`` (entry point ``fdm.commands``)."""

@@ -1,4 +1,4 @@
-"""Effect of the lubrication correction (issue 7) on the production run: the first N steps of
+"""Effect of the cut-off lubrication correction on the production run: the first N steps of
 `suspension_150` (paper's method) and `suspension_150_lub` (same case, same seeds, with
 `[lubrication] enabled = true`) side by side: overlaps, smallest gap, eta_r, cost per step.
 Writes reports/lubrication_effect.md.

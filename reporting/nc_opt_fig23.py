@@ -1,4 +1,4 @@
-"""N_c,opt for the radii of Fig. 23 (issue 13), by the paper's procedure (Section 5.2): the
+"""N_c,opt for the radii of Fig. 23, by the paper's procedure (Section 5.2): the
 single-disk Section 5 test at radius R on 100x100 (h = 0.01, the A-region element of Table 1),
 every even N_c from 0.6 to 1.7 points per element against the converged boundary-fitted
 reference of that radius; N_c,opt = smallest |error| of the particle contribution. Beside it

@@ -1,4 +1,4 @@
-"""Free pair in elongation at four grid alignments (issue 15): separation velocity error of fdm
+"""Free pair in elongation at four grid alignments: separation velocity error of fdm
 without correction, with the cutoff model, with the table model and with the table model without
 its drive term, against the boundary-fitted reference (P3, R/10). Alignments 15 degrees offset
 (0.23, -0.31) h and 60 degrees offset (0.4, 0.1) h are not in the near-contact table.

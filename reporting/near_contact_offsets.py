@@ -1,12 +1,12 @@
-"""Grid-offset scan of the free pair in elongation (issue 15): the R/h = 10 row of the near-contact
+"""Grid-offset scan of the free pair in elongation: the R/h = 10 row of the near-contact
 targets (R = 0.05 on 200x200, line of centres along x) at gap 4 h, with the pair's midpoint moved
 off the node it sits on in `cases/near_contact` by fractions of h along x and y. Separation
 velocity error of fdm, the paper's method and the table model, against the boundary-fitted
 reference (P3, h_surface = R/10) solved once at the centred position (the walls change it by
 < 0.5% for shifts of a few h: cases/near_contact_table.py).
 
-Why: the 4 h error of `reports/near_contact.md` at R/h = 10 (table +6.6%, target 5%) is measured
-at the node-centred alignment only. This shows how much of it is the grid offset (which no
+Why: the 4 h error of `reports/near_contact.md` at R/h = 10 (the table model against its
+target, `cases.near_contact.TARGETS`) is measured at the node-centred alignment only. This shows how much of it is the grid offset (which no
 (gap, R/h) table can hold) and what the table gives over the offsets.
 
     .venv/bin/fdm report near_contact_offsets        (about 3 minutes on 2 cores)

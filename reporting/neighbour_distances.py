@@ -1,4 +1,4 @@
-"""Closest-neighbour distances of Fig. 21 under four definitions (issue 13), from the particle
+"""Closest-neighbour distances of Fig. 21 under four definitions, from the particle
 positions a run folder stores at every checkpoint (`positions.npz`), so the paper's 0.111 /
 0.106 (horizontal / vertical) can be bracketed.
 
@@ -49,7 +49,7 @@ def continue_150(n_steps):
 def table():
     from fdm.production.run import read_case
 
-    L = ["# Closest-neighbour distances under four definitions (Fig. 21, issue 13)\n",
+    L = ["# Closest-neighbour distances under four definitions (Fig. 21)\n",
          f"Command: `{CMD}` (positions of every checkpoint in the run folders). Mean over the stored "
          "configurations (steps >= 100 for runs that store positions from the start) of the per-configuration "
          "mean over particles with centre in A; +- the blocking standard error over configurations. "

@@ -17,7 +17,7 @@ from cases import particle_description as PD
 OUT_MD = os.path.join(C.REPORTS, "particle_description.md")
 OUT_PNG = os.path.join(C.REPORTS, "particle_description.png")
 
-#: the issue's acceptance targets: (label, gauge reader, bound)
+#: accuracy targets of a particle description: (label, gauge reader, bound)
 TARGETS = (
     ("array R/h 6, phi <= 0.3: 1%", lambda d: _arr_max(d, "6", (0.05, 0.1, 0.2, 0.3)), 0.01),
     ("array R/h 6, phi 0.4: 3%", lambda d: _arr_max(d, "6", (0.4,)), 0.03),

@@ -1,6 +1,6 @@
-"""reports/performance.md from the saved benchmark runs (issue 11): the per-configuration stage
-table old path ('metis-each-step': METIS of the whole matrix every solve) against the new one
-('fixed-fluid': the fixed fluid ordering reused, multipliers inserted), the pytest-benchmark
+"""reports/performance.md from the saved benchmark runs: the per-configuration stage table of
+'metis-each-step' (METIS of the whole matrix every solve; "old" in the tables) against the default
+'fixed-fluid' (the fixed fluid ordering reused, multipliers inserted; "new"), the pytest-benchmark
 figures, and the production step of `fdm run` side by side.
 
     .venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines --benchmark-save=solver
@@ -31,11 +31,11 @@ def latest_benchmark(name="solver"):
 
 
 def symbolic_section():
-    """Issue 24: the patch-pattern experiment of benchmarks/symbolic_reuse.py (measured, not shipped)."""
+    """The patch-pattern experiment of benchmarks/symbolic_reuse.py (measured, not shipped)."""
     files = sorted(glob.glob(os.path.join(ROOT, "reports", "symbolic_reuse_*.json")))
     if not files:
         return []
-    L = ["## The symbolic phase: keep the pattern fixed inside a patch? (issue 24)", "",
+    L = ["## The symbolic phase: keep the pattern fixed inside a patch?", "",
          "PARDISO can skip its analysis only when the pattern (and the permutation) is that of the last analysis. "
          "The multiplier rows move with the points, so today every step is analysed. The idea measured: pad each "
          "multiplier row with explicit zeros to the velocity dofs of a k x k patch of cells around its point's cell "
@@ -57,8 +57,8 @@ def symbolic_section():
                      f"**{r['speedup']:.2f}** | {r['x_rel_diff']:.1e} |")
         best = max((r for r in d["patches"] if r["k"] > 1), key=lambda r: r["speedup"])
         verdict = ("shipped" if best["speedup"] >= 1.2 else
-                   f"not shipped: the best patch (k = {best['k']}) gives {best['speedup']:.2f}x, below the 1.2x the "
-                   "issue asks for")
+                   f"not shipped: the best patch (k = {best['k']}) gives {best['speedup']:.2f}x, below the 1.2x "
+                   "that shipping it requires")
         L += ["", f"Verdict: {verdict}.", ""]
     L += ["Why it cannot pay at the production time step: a disk moves up to eps |x| dt ~ 0.5 x 0.75 x 0.05 = 0.019 "
           "(about 2 h) per step near the outflow sides of B, a rotating ring moves its points further, and every "
@@ -70,7 +70,8 @@ def symbolic_section():
 
 
 def memory_section():
-    """Issue 24: RSS along a run with and without the Jacobian-cache fix (benchmarks/memory_run.py)."""
+    """RSS along a run with scikit-fem's Jacobian cache left unbounded ('before') and cleared every
+    solve ('after', what `Solver.solve` does), benchmarks/memory_run.py."""
     rows = []
     for tag in ("before", "after"):
         for path in sorted(glob.glob(os.path.join(BASE, f"memory_*_{tag}.csv"))):
@@ -82,10 +83,10 @@ def memory_section():
             rows.append((tag, path, cmd, cols))
     if not rows:
         return []
-    L = ["## Memory along a run (issue 24)", "",
-         "Peak RSS within each step (VmHWM reset every step) of the same case, one process each, before the fix "
-         "(scikit-fem's `MappingIsoparametric.J` keeps every Jacobian it evaluates, keyed on the points, in an "
-         "unbounded dict; the collocation points move every step) and after it "
+    L = ["## Memory along a run", "",
+         "Peak RSS within each step (VmHWM reset every step) of the same case, one process each: 'before' with "
+         "scikit-fem's cache left as it is (`MappingIsoparametric.J` keeps every Jacobian it evaluates, keyed on the "
+         "points, in an unbounded dict; the collocation points move every step), 'after' with it cleared "
          "(`fdm.assemble.FixedSystem.forget_point_caches`, called by every `Solver.solve`).", "",
          "| run | steps | peak step 10 [MB] | peak step 50 [MB] | peak last step [MB] | growth per step after 10 [MB] | command |",
          "|---|---|---|---|---|---|---|"]
@@ -102,7 +103,7 @@ def memory_section():
 
 
 def _header():
-    return ["# Performance of fdm (issue 11): the fixed fluid ordering against METIS every solve\n",
+    return ["# Performance of fdm: the fixed fluid ordering against METIS every solve\n",
             f"Regenerate: `{CMD_BENCH}`, then `{CMD_PROD}`, then `{CMD}`. Both paths run in the same process "
             "(`fdm.Solver(scene, ordering=...)`), so their ratio is meaningful even on a shared machine; "
             "absolute seconds are not (2 cores, other jobs at low priority).\n"]
@@ -178,10 +179,10 @@ def production_section():
                 "eta_r and the rigid velocities agree to ~1e-13).", ""]
 
 
-_CHANGES = ["## Where the time went and what changed", "",
-            "- Before: PARDISO's analysis (METIS of the whole 246k matrix, iparm 2 = 2) every configuration, "
+_CHANGES = ["## Where the time goes, by ordering", "",
+            "- 'metis-each-step' (old): PARDISO's analysis (METIS of the whole 246k matrix, iparm 2 = 2) every configuration, "
             "75-80% of a production step, and 5988 perturbed pivots (the multipliers' zero diagonal).",
-            "- Now (`fdm.ordering`): METIS of the fixed fluid block once per run; each multiplier row is placed "
+            "- 'fixed-fluid' (new, the default; `fdm.ordering`): METIS of the fixed fluid block once per run; each multiplier row is placed "
             "right after the latest-ordered fluid unknown it touches, rigid unknowns last, and the result is given "
             "to PARDISO as a user permutation (iparm 5 = 1). Analysis drops to the symbolic factorization; 5 "
             "perturbed pivots remain, so the pivot perturbation is 1e-10 (iparm 10 = 10) and no refinement step "

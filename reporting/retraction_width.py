@@ -1,11 +1,11 @@
-"""Ring-retraction band width of the table model at R/h = 3 (issue 15): an experiment, not the
+"""Ring-retraction band width of the table model at R/h = 3: an experiment, not the
 shipped table. For each width w (in h) the R/h = 3 row of the near-contact table is measured again
 with the rings retracted by w (fdm solves only: the reference forces are the stored ones of
 `runs/near_contact_table/r_over_h3.json`), put into a copy of the package table, and the table
 model built on it is evaluated where R/h = 3 matters:
 
 - the free pair R = 0.03 on 100x100 (line of centres 0, 90, 45 degrees, gaps 4 h - 0.1 h) against
-  the stored references of `runs/near_contact/rows.json` (the issue-15 target: 5%);
+  the stored references of `runs/near_contact/rows.json` (target: 5%, `cases.near_contact.TARGETS`);
 - eta_r in A (Eqs. 28-29), the whole-domain particle part and bulk deviatoric stress on the 12
   production configurations of `runs/production_accuracy/` against their reference P3.
 

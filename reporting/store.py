@@ -1,4 +1,4 @@
-"""What a report computed, kept as JSON so that the report renders again without solving (issue 25).
+"""What a report computed, kept as JSON so that the report renders again without solving.
 
 A computed report is ``analyse() -> data`` followed by ``render(data)``; `save` writes ``data``
 (with the wall time of the computation and the command that made it) to one JSON file and `load`

@@ -1,4 +1,4 @@
-"""The 150- and 225-disk production runs side by side (issue 13), written into
+"""The 150- and 225-disk production runs side by side, written into
 reports/suspension.md between its `<!-- runs:begin -->` / `<!-- runs:end -->` markers.
 
     .venv/bin/fdm report suspension_compare

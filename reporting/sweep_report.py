@@ -125,7 +125,7 @@ def near_contact_model(sweep):
     """The near-contact model of a sweep's runs ('table', 'cutoff', ...), None for the paper's
     method. The fixed grid's systematic error is measured per method: the paper's method in
     `SYSTEMATIC` / `BY_RADIUS`, another model in ``reports/production_accuracy_<model>.json`` /
-    ``reports/radius_accuracy_<model>.json`` (issue 23) where they exist."""
+    ``reports/radius_accuracy_<model>.json`` where they exist."""
     models = set()
     for _, c in getattr(sweep, "runs", []):
         lub = c.get("lubrication") or {}
@@ -145,10 +145,10 @@ def systematic_sources(model):
 def _systematic_text(sysm, model=None):
     if sysm is None and model is not None:
         return (f"not yet measured for the {model!r} near-contact model of these runs (`{systematic_sources(model)[1]}`"
-                ", issue 23, will hold it); the paper's method's values (`reports/radius_accuracy.md`) do not apply "
+                " will hold it); the paper's method's values (`reports/radius_accuracy.md`) do not apply "
                 "to them, so no column is corrected.")
     if sysm is None:
-        return ("not yet measured (the production-accuracy case, issue 12, will add it as gray bars); the "
+        return ("not yet measured (the production-accuracy case, `cases.production_accuracy`, adds it as gray bars); the "
                 "single-disk particle stress at R = 0.03 on h = 0.01 is +1.3% (N_c 20) / +2.0% (N_c 19), "
                 "reports/nc_convergence.md, and one 150-disk configuration is +1.5% against the reference.")
     m, sd, of, a = sysm
@@ -392,12 +392,14 @@ def _mb(v):
 
 
 def _memory_section(results):
-    """Issue 24: each run's peak RSS per step around step 50 and in its last 10% of steps, and at
-    the end of its last chunk (empty for runs made before the rss_mb column)."""
+    """Each run's peak RSS per step around step 50 and in its last 10% of steps, and at the end of
+    its last chunk (empty for runs whose series has no rss_mb column)."""
+    from fdm.production.memory import MAX_GROWTH
+
     have = [r for r in results if np.isfinite(r.get("rss_ref_mb", float("nan")))]
     if not have:
         return []
-    L = ["", "Memory per run (`rss_mb`, the peak RSS of each step; issue 24 asks the end within 10% of step 50):", "",
+    L = ["", f"Memory per run (`rss_mb`, the peak RSS of each step; the gate asks the end within {MAX_GROWTH:.0%} of step 50):", "",
          "| run | steps | around step 50 [MB] | last 10% of steps [MB] | growth | end of the last chunk [MB] |",
          "|---|---|---|---|---|---|"]
     for r in have:
@@ -408,7 +410,7 @@ def _memory_section(results):
 
 def _plot_memory(plt, path, sweep, results):
     """rss_mb against step for every run with the column (the peak per step, a 10-step running
-    maximum), each with its issue-24 ceiling (1.1 x the peak around step 50). False if none has it."""
+    maximum), each with its ceiling (1 + `MAX_GROWTH` times the peak around step 50). False if none has it."""
     from fdm.production.memory import MAX_GROWTH
     from fdm.production.run import read_series
 

@@ -1,4 +1,4 @@
-"""Fig. 23 by both methods side by side (issue 23, item 5): the paper's method
+"""Fig. 23 by both methods side by side: the paper's method
 (`cases/viscosity_curve.toml`) and the table near-contact model (`cases/viscosity_curve_table.toml`),
 point by point (same disks, radius, seeds and time step), raw and corrected for each method's own
 fixed-grid error (`reports/radius_accuracy.json` / `reports/radius_accuracy_table.json`, through
@@ -191,7 +191,7 @@ def render(data, cmd=CMD):
     path_md, path_png = OUT + ".md", OUT + ".png"
     _plot(data, os.path.join(ROOT, path_png))
     fits = data["fits"]
-    L = ["# Fig. 23 by both methods: the paper's and the table near-contact model (issue 23)", "",
+    L = ["# Fig. 23 by both methods: the paper's and the table near-contact model", "",
          f"Produced by `{cmd}` from the run folders and each method's stored fixed-grid error.", "",
          " ".join(__doc__.split("\n\n")[0].split()), "", f"![both curves]({os.path.basename(path_png)})", "",
          f"## Point by point (`{cmd}`)", "", *_table(data["rows"]), "",
