@@ -8,7 +8,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def pytest_terminal_summary(terminalreporter):
-    """How often PARDISO's first pivoting variant failed and the next one was tried (issue 14)."""
+    """How often PARDISO's first pivoting variant failed and the next one was tried."""
     mod = sys.modules.get("fdm.backends")
     if mod is not None:
         f = mod.FALLBACKS

@@ -330,7 +330,7 @@ def test_scene_validation_still_applies():
         Scene(domain=Box(), particles=(Particle(centre=(0.48, 0.0), radius=0.05),))
 
 
-# ------------------------------------------------------------------ error estimate and tol (issue 12)
+# ------------------------------------------------------------------ error estimate and tol
 def test_error_estimate_matches_the_true_error(paper):
     """P2 at R/10: its estimate (difference to P3 on the same mesh) against its true error
     (against the converged P4 R/8 reference, another mesh and order): measured 2.67e-4 vs

@@ -1,4 +1,4 @@
-"""Regression gates of the Section 5 validation cases (cases/, issue 4).
+"""Regression gates of the Section 5 validation cases (cases/).
 
 They run the `--quick` variants of the cases (the same code as `fdm case NAME`, smaller sweeps)
 and compare with the boundary-fitted reference computed at test time
@@ -171,7 +171,7 @@ def test_speed_vs_error_quick(tmp_path):
 
 
 def test_hard_cases_defined(ref):
-    """Hard cases that must give defined results (issue 4). An overlap (gap -0.25 h, allowed
+    """Hard cases that must give defined results. An overlap (gap -0.25 h, allowed
     explicitly) solves to finite stresses with residual < 1e-10 (measured 3e-15) and the
     reference refuses to mesh it with a SceneError instead of returning garbage; N_c = max_nc
     (4 points per element; on 50x50 here to keep the gate fast) is solvable with residual
@@ -206,7 +206,7 @@ def test_hard_cases_quick():
 
 @pytest.mark.slow
 def test_near_contact_quick(tmp_path, monkeypatch):
-    """The gap-sweep case runs end to end and its gate row holds (issue 7).
+    """The gap-sweep case runs end to end and its gate row holds.
 
     The quick sweep without its far row (gap 4 h: one more reference and three fdm solves on
     100x100, ~7 s): that a pair beyond the cut-off gets no correction and the same solution is
@@ -228,7 +228,7 @@ def test_near_contact_quick(tmp_path, monkeypatch):
 
 
 def test_production_configuration_gate():
-    """Issue 12: fdm against the reference (P2 R/10) on one production configuration (the
+    """fdm against the reference (P2 R/10) on one production configuration (the
     20-disk dilute run's last checkpoint, Table 1 mesh, R = 0.03 on h = 0.01, N_c 19), computed
     here. Measured: particle part of the deviatoric bulk stress +2.83% (the single disk at this
     R/h and N_c is +2.0%, reports/nc_convergence.md), rigid velocities 0.04% median / 0.10% max;

@@ -1,4 +1,4 @@
-"""Every CLI failure ends in one line on stderr and a non-zero exit (issue 14): one test per class
+"""Every CLI failure ends in one line on stderr and a non-zero exit: one test per class
 of failure (file, TOML types, values, output path, scheduler), run in-process through
 `fdm.cli.main`. All of them are refused before any solve."""
 import os
@@ -264,7 +264,7 @@ def test_sweep_values_refused_before_any_run(tmp_path, capsys, points, expect):
 
 def test_special_files_are_refused_without_blocking(tmp_path, capsys):
     """A FIFO given as a scene, case or sweep file would block `open` until a writer comes, a
-    device would never end (issue 24): refused from its stat, before any read."""
+    device would never end: refused from its stat, before any read."""
     fifo = str(tmp_path / "pipe.toml")
     os.mkfifo(fifo)
     t0 = time.perf_counter()
@@ -287,7 +287,7 @@ def test_special_files_are_refused_without_blocking(tmp_path, capsys):
     ('[flow]\neps = -1e200\n', "[flow] eps = -1e+200 is out of range"),
 ])
 def test_values_whose_products_overflow_are_refused_with_the_key(tmp_path, capsys, table, message):
-    """eta = 1e300 gave inf stresses without an error (issue 24): each input number must stay
+    """An eta of 1e300 would give inf stresses without an error: each input number must stay
     within 1e-100 .. 1e100 in magnitude, the key named."""
     fails(capsys, ["solve", write(tmp_path, BOX + DISK + table)], message)
     with pytest.raises(SceneError, match="viscosity eta = 1e\\+300 is out of range"):

@@ -1,4 +1,4 @@
-"""Gate of the dynamic cross-check (issue 6): two free disks stepped with the same integrator
+"""Gate of the dynamic cross-check: two free disks stepped with the same integrator
 (Euler, then AB2) by fdm and by the remeshing boundary-fitted reference."""
 from cases.dynamic_crosscheck import R, compare
 

@@ -1,4 +1,4 @@
-"""Suspension dynamics (issue 5): integrator, relocation, Eq. (27)/(28) measurements,
+"""Suspension dynamics (Section 7): integrator, relocation, Eq. (27)/(28) measurements,
 statistics, overlap handling, kill-and-resume of `fdm run`."""
 import os
 import shutil
@@ -158,7 +158,7 @@ def test_neighbour_distances_lattice():
 
 def test_neighbour_distance_definitions_by_hand():
     """One particle in A at the origin; right (0.1, 0.05), left (-0.09, 0), above (0.02, 0.2),
-    below (0, -0.15): the four definitions of issue 13 computed by hand."""
+    below (0, -0.15): the four definitions of `neighbour_distances` computed by hand."""
     c = [(0, 0), (0.1, 0.05), (-0.09, 0), (0.02, 0.2), (0, -0.15)]
     expect = {"two-sided": (0.09, 0.15), "one-sided": (np.hypot(0.1, 0.05), np.hypot(0.02, 0.2)),
               "component": (0.09, 0.15), "one-sided component": (0.1, 0.2)}
@@ -378,7 +378,7 @@ def test_case_files_parse():
 
 
 def test_case_file_switches_on_lubrication_for_the_dynamics(tmp_path):
-    """`[lubrication]` in a case file reaches every step's solve (issue 7)."""
+    """`[lubrication]` in a case file reaches every step's solve."""
     d = read_case_dict()
     d["run"].update({"output": str(tmp_path / "out"), "snapshots": "", "report": "", "plots": False})
     d["lubrication"] = {"enabled": True, "model": "cutoff", "cutoff": 3.0, "min_gap": 0.02}

@@ -1,4 +1,4 @@
-"""Regression gates of the fdm solver for one configuration (issue 2)."""
+"""Regression gates of the fdm solver for one configuration."""
 import numpy as np
 import pytest
 from skfem import Basis, ElementQuad2, ElementVector, Functional
@@ -172,7 +172,7 @@ def test_pardiso_survives_points_on_grid_vertices():
 
 
 def test_one_shot_cache_follows_the_backend_asked_for():
-    """The one-shot cache is keyed on the solver path (issue 24): a solve on SuperLU (by the
+    """The one-shot cache is keyed on the solver path: a solve on SuperLU (by the
     scene's backend or the call's) never leaves a later default solve on the same mesh on it,
     and the two answers agree."""
     from fdm.solver import clear_cache
@@ -191,8 +191,8 @@ def test_one_shot_cache_follows_the_backend_asked_for():
 
 def test_solver_memory_stays_bounded_over_configurations():
     """scikit-fem caches every Jacobian evaluation of the mesh mapping keyed on the points; the
-    collocation points move each step, so before issue 24 the cache (and the RSS) grew every
-    solve. A Solver now keeps one configuration's entries at most."""
+    collocation points move each step, so left alone the cache (and the RSS) grows every solve.
+    A Solver keeps one configuration's entries at most."""
     s = fdm.scenes.paper_single(grid=16, nc=8)
     solver = fdm.Solver(s)
     cache = solver.fixed.grid.mesh._cached_mapping._cache

@@ -1,4 +1,4 @@
-"""The import structure (issue 25): fdm imports neither cases, bfm_reference nor reporting (the
+"""The import structure: fdm imports neither cases, bfm_reference nor reporting (the
 CLI and the run/sweep renderers are found through entry points, `fdm.plugins`), and no module imports itself back through others.
 Read from the source with `ast` (every import statement, lazy ones inside functions included)."""
 import ast
@@ -84,8 +84,8 @@ def test_no_import_cycle():
 
 
 def test_no_function_over_100_lines():
-    """Issue 25: long functions that compute and render at once were split (the report layer's
-    now read analyse -> render); none of the packages holds one over 100 lines."""
+    """No function of the packages is over 100 lines (the report layer's computed reports read
+    analyse -> render rather than computing and rendering in one function)."""
     long = []
     for name, path in _modules().items():
         for node in ast.walk(ast.parse(open(path).read())):
@@ -95,7 +95,7 @@ def test_no_function_over_100_lines():
 
 
 def test_report_layer_functions_under_60_lines():
-    """Issue 25: in the report layer (cases/, reporting/) no function is over 60 lines (the
+    """In the report layer (cases/, reporting/) no function is over 60 lines (the
     longest, the page writers, are 50-59)."""
     long = []
     for name, path in _modules().items():

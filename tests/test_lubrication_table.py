@@ -1,4 +1,4 @@
-"""Model 'table' of the near-contact correction (issue 15): the shipped table of the grid's own
+"""Model 'table' of the near-contact correction: the shipped table of the grid's own
 resistance, its interpolation and limits, and free pairs against the boundary-fitted reference
 at R/h = 3 and 5, gaps h and h/4, in a grid alignment that is not one of the table's."""
 from __future__ import annotations
@@ -132,9 +132,9 @@ def test_table_model_stress_is_carried_by_the_multipliers(free_pair):
 
 
 #: |error| gates of the separation velocity (measured at this alignment with the band max(2.5 h, R/2):
-#: -0.3%, +0.8%, +3.8%, +1.4%; R/h 5 at gap h was +0.5% with the 3 h band, and its gate is the
-#: issue-15 target 5%: the narrower band trades it for eta_r of the production configurations,
-#: reports/retraction_width.md; at the alignments of reports/near_contact.md within 4.3%)
+#: -0.3%, +0.8%, +3.8%, +1.4%; R/h 5 at gap h is gated at its near-contact target 5%
+#: (`cases.near_contact.TARGETS`): the 2.5 h band trades accuracy there for eta_r of the production
+#: configurations, reports/retraction_width.md)
 GATES = {(0.03, 1.0): 0.02, (0.03, 0.25): 0.02, (0.05, 1.0): 0.05, (0.05, 0.25): 0.03}
 
 

@@ -1,4 +1,4 @@
-"""The memory gate of issue 24 on hand-made rss_mb series, and the column a real run writes."""
+"""The memory gate (`fdm.production.memory`) on hand-made rss_mb series, and the column a real run writes."""
 import json
 import os
 

@@ -1,4 +1,4 @@
-"""fdm.paper holds the paper's published numbers (issue 25): each appears in the paper's text
+"""fdm.paper holds the paper's published numbers: each appears in the paper's text
 (../shared/paper.md, laid beside the checkout for sessions and CI)."""
 import os
 

@@ -1,4 +1,4 @@
-"""Tests of the periodic cell (issue 26): `fdm.scene.Periodic` / `fdm.periodic`, the boundary-fitted
+"""Tests of the periodic cell: `fdm.scene.Periodic` / `fdm.periodic`, the boundary-fitted
 `bfm_reference.periodic` and the square-array case (`cases/periodic_array.py`).
 
 Expected values are the published drags of Sangani & Acrivos (1982, Table 1; `cases.periodic_array.

@@ -1,4 +1,4 @@
-"""The boundary-integral reference for the square array (`bfm_reference.periodic_bie`, issue 26):
+"""The boundary-integral reference for the square array (`bfm_reference.periodic_bie`):
 its periodic Stokeslet (Ewald-independent, periodic, divergence-free, continuous minus the free
 one), its exponential convergence in the number of points, and its dilute limit against the
 published expansion of Hasimoto (1959) / Sangani & Acrivos (1982),

@@ -58,7 +58,7 @@ def test_report_feeds_the_sweep_report(tmp_path):
     assert json.loads((tmp_path / "radius_accuracy.json").read_text())["snapshots_per_run"] == RA.SNAPSHOTS
 
 
-# ------------------------------------------------------------ the table-model version (issue 23)
+# ------------------------------------------------------------ the table-model version
 def _tcfg(name, step, ref, fdm_, phi, fine=None, rigid_err=0.0):
     reg = lambda e: {"eta_r": e, "dev": 2 * e, "eps_eff": 0.5}                     # noqa: E731
     rig = [[1.0, 0.0, 0.1], [0.0, 1.0, -0.1], [0.5, 0.5, 0.0]]

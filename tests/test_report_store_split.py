@@ -1,5 +1,5 @@
-"""The five computed reports split into ``analyse -> data`` and ``render(data, elapsed, cmd)``
-(issue 25): data of the shape `analyse` returns renders to the same bytes before and after a
+"""The five computed reports split into ``analyse -> data`` and ``render(data, elapsed, cmd)``:
+data of the shape `analyse` returns renders to the same bytes before and after a
 round trip through `reporting.store`, and `render_stored` reads the stored file (no solve).
 Synthetic numbers, no solve: seconds."""
 import importlib

@@ -1,4 +1,4 @@
-"""The report registry (issue 25): every file of reports/ belongs to a registered report, the
+"""The report registry: every file of reports/ belongs to a registered report, the
 order follows the declared dependencies, stored reports regenerate to the committed bytes, and
 the CLI refuses what it cannot make in one line."""
 import glob

@@ -1,4 +1,4 @@
-"""fdm.rheology against hand values (issue 25: one home for Eqs. 1, 29 and the region-A mask)."""
+"""fdm.rheology against hand values (the one home of Eqs. 1, 29 and the region-A mask)."""
 import numpy as np
 
 from fdm.rheology import centre_in, eps_eff, half_difference, newtonian_stress, relative_viscosity

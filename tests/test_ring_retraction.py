@@ -1,4 +1,4 @@
-"""Ring retraction of the near-contact model 'table' (issue 15, `fdm.rigid_ring.retract_points`):
+"""Ring retraction of the near-contact model 'table' (`fdm.rigid_ring.retract_points`):
 what it moves, that it moves continuously, and that it makes the grid's squeeze resistance of a
 close pair independent of the grid alignment (the reason it exists)."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""A run folder owns its run (issue 14): no silent start over an existing run, one writer at a
+"""A run folder owns its run: no silent start over an existing run, one writer at a
 time (run.lock, stale locks taken over), resume only with the same physics (and the key that
 changed named), one-line errors for damaged checkpoints and series, old (version 1)
 checkpoints still resumable, the positions log and the recorded case file.
@@ -318,7 +318,7 @@ def test_unwritable_output_folder_is_one_line(tmp_path, capsys):
 
 # ------------------------------------------------------------------ old checkpoints
 def _as_version_1(ck):
-    """Rewrite a checkpoint the way the code before issue 14 wrote it."""
+    """Rewrite a checkpoint in format version 1 (no physics record in its meta)."""
     with np.load(ck) as z:
         arrays = {k: z[k] for k in z.files}
     info = json.loads(str(arrays["info"]))

@@ -1,4 +1,4 @@
-"""Stored report data (`reporting.store`, issue 25): what a computed report keeps comes back
+"""Stored report data (`reporting.store`): what a computed report keeps comes back
 unchanged, what cannot be kept is refused by name, and a case's report rendered from its stored
 data is the report its run wrote (byte for byte)."""
 import filecmp

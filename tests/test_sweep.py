@@ -1,4 +1,4 @@
-"""The dask sweep machinery (issue 6): a tiny grid of smoke runs on a LocalCluster, a restart
+"""The dask sweep machinery: a tiny grid of smoke runs on a LocalCluster, a restart
 that skips finished runs, and an interrupted run that the sweep resumes to the same
 trajectory as an uninterrupted one."""
 import copy
@@ -52,7 +52,7 @@ def test_sweep_runs_skips_finished_and_resumes_interrupted(tmp_path):
     assert [r["ran_steps"] for r in res2] == [0, 0]
     assert os.path.getmtime(tmp_path / "runs" / names[0] / "series.csv") == mt
     assert [r["eta_r"] for r in res2] == [r["eta_r"] for r in res]
-    # issue 24: the report ends with the peak RSS of writing it, once (rewritten, not appended to)
+    # the report ends with the peak RSS of writing it, once (rewritten, not appended to)
     md = (tmp_path / "tiny.md").read_text()
     assert md.count("Peak RSS while writing") == 1
     peak = float(md.rsplit("Peak RSS while writing", 1)[1].split(":")[1].split("MB")[0])
@@ -321,7 +321,7 @@ def test_a_run_measured_at_its_own_radius_takes_its_own_error(tmp_path):
 
 
 def test_chunks_of_a_point_share_one_solver_and_match_an_uninterrupted_run(tmp_path, monkeypatch):
-    """Issue 24: the early-stop chunks of a sweep point reuse one Dynamics (Solver, fixed blocks,
+    """The early-stop chunks of a sweep point reuse one Dynamics (Solver, fixed blocks,
     fluid ordering) instead of assembling per chunk, and the series equals that of one
     uninterrupted `fdm run` of the same case (to round-off), with the rss_mb column logged."""
     import fdm.solver
@@ -346,7 +346,7 @@ def test_chunks_of_a_point_share_one_solver_and_match_an_uninterrupted_run(tmp_p
 
 def test_a_table_model_sweep_is_not_corrected_with_the_paper_methods_systematic(tmp_path):
     """The fixed-grid systematic of reports/radius_accuracy.json was measured with the paper's
-    method; the table campaign (issue 23) must not borrow it."""
+    method; the table campaign must not borrow it."""
     from reporting.sweep_report import near_contact_model, systematic_sources
 
     table, paper = read_sweep("cases/viscosity_curve_table.toml"), read_sweep("cases/viscosity_curve.toml")
