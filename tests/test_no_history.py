@@ -1,6 +1,7 @@
 """The code, its tests and its reports state what the code does and why, not the history of the
 issue tracker: no tracked text file under the checked folders refers to an issue by number
-("issue 24", "issues 7 and 15"). A reader of the checkout has no tracker to look the number up in.
+(the word, a space and its number, `PATTERN`). A reader of the checkout has no tracker to look the
+number up in.
 """
 import os
 import re
@@ -60,7 +61,8 @@ def offending_lines(paths=CHECKED):
 
 
 def test_pattern_finds_issue_numbers_and_nothing_else():
-    for s in ("(issue 24)", "Issue 7: the cut-off", "issues 7 and 15", "ISSUE 3"):
+    w = "issue"      # not written out next to a number, so that this file passes its own test
+    for s in (f"({w} 24)", f"{w.title()} 7: the cut-off", f"{w}s 7 and 15", f"{w.upper()} 3"):
         assert PATTERN.search(s), s
     for s in ("tissue 3", "the issue's target", "issues", "no issue here"):
         assert not PATTERN.search(s), s
