@@ -91,6 +91,7 @@ from typing import Optional
 import numpy as np
 
 from .errors import SceneError
+from .options import LUBRICATION_MODELS
 from .geometry import pair_gaps
 
 
@@ -100,7 +101,8 @@ GRID_RESISTANCE = 5.0
 SERIES_RANGE = 8.0
 #: the grid's measured near-contact resistance (model 'table'; cases/near_contact_table.py)
 TABLE_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "near_contact_table.json")
-MODELS = ("cutoff", "series", "table", "grid")
+#: the near-contact models, from the one list of options (`fdm.options.LUBRICATION_MODELS`)
+MODELS = LUBRICATION_MODELS
 #: default band of the ring retraction of models 'table' and 'grid': max(RETRACT h, RETRACT_R R)
 #: (`fdm.rigid_ring.Band`; the shipped table is measured with it). 2.5 h rather than 3 h: at R/h = 3
 #: it brings eta_r in A of the production configurations closer to the reference with a smaller
@@ -155,6 +157,16 @@ class Lubrication:
     retract : float or None
         Models 'table' and 'grid': a fixed band width w (in h) of the ring retraction. None: the
         band the table was measured with ('table'), max(`RETRACT` h, `RETRACT_R` R) ('grid').
+
+    Examples
+    --------
+    >>> from fdm.lubrication import Lubrication
+    >>> Lubrication().model, Lubrication().ring_retraction
+    ('table', Band(h=2.5, radius=0.5))
+    >>> Lubrication(model="table", cutoff=2.0)
+    Traceback (most recent call last):
+    ...
+    fdm.errors.SceneError: lubrication cutoff = 2.0 applies to the models 'cutoff' and 'series', not to 'table' (the default model is 'table'): name the model, e.g. model = "cutoff"
     """
 
     model: str = "table"

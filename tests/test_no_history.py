@@ -10,7 +10,8 @@ import subprocess
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 #: folders (and files) whose tracked text files are checked
-CHECKED = ("fdm", "cases", "reporting", "bfm_reference", "benchmarks", "tests", "reports", "pyproject.toml")
+CHECKED = ("fdm", "cases", "reporting", "bfm_reference", "benchmarks", "tests", "reports", "docs", "README.md",
+           "pyproject.toml", ".ci")
 
 #: "issue" or "issues", a space and a digit; built from pieces so that this file does not match itself
 PATTERN = re.compile(r"\b" + "issue" + r"s?" + " " + r"\d", re.IGNORECASE)

@@ -559,5 +559,5 @@ def add_commands(sub):
     p.add_argument("--steps", type=int, default=None, help="total number of steps (overrides [run] n_steps)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress line per step")
     p.add_argument("--ordering", default="fixed-fluid", choices=["fixed-fluid", "metis-each-step", "amd-each-step"],
-                   help="PARDISO ordering (default fixed-fluid; metis-each-step is the former path, for benchmarks)")
+                   help="PARDISO ordering (default fixed-fluid; metis-each-step and amd-each-step order the whole matrix every step, for benchmarks)")
     p.set_defaults(fn=cmd_run)
