@@ -1,6 +1,11 @@
 import os
 import sys
 
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # one test process per core (pytest -n 2): one MKL / OpenMP thread each, set before MKL loads
+    os.environ.setdefault("MKL_NUM_THREADS", "1")
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 import matplotlib
 
 matplotlib.use("Agg")
