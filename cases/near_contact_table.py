@@ -4,7 +4,7 @@ that R <= 0.05 = R/L everywhere: at R = 0.1 the walls change the single-disk dra
 antisymmetric forces carry at the larger gaps), radius R = (R/h) h for R/h = 1.5-10, at surface gaps 0.1 h to 8 h, in four grid alignments (line of centres at 0, 30
 and 60 degrees, the pair's midpoint on a node or shifted by a fraction of h), fdm with the rings
 retracted from the neighbour by max(RETRACT h, RETRACT_R R) (`band_of`, `Lubrication(model='grid')`,
-`fdm.rigid_ring.retract_points`) against the boundary-fitted reference (P3, h_surface = R/10,
+`fdm.description.retract_points`) against the boundary-fitted reference (P3, h_surface = R/10,
 the gap refined to gap/2). Four modes, each giving what the grid resolves or misses:
 
 - squeeze: closing speed 1, quiescent box: G = c_n(gap) - (F_ref - F_fdm) in units eta 2 a*/h

@@ -196,7 +196,7 @@ def fdm_solve(c, nc, lev, lub, solvers, radius=R):
 
 
 def _band(lub):
-    """[h, radius] of the ring retraction band of `lub` (`fdm.rigid_ring.Band`), None without."""
+    """[h, radius] of the ring retraction band of `lub` (`fdm.description.Band`), None without."""
     b = getattr(lub, "ring_retraction", None)
     return None if b is None else [b.h, b.radius]
 

@@ -12,9 +12,9 @@ those of the ring (the bulk stress is the moment of all multipliers).
 
 What a solve asks here once per configuration (`held_points`):
 1. the ring (`fdm.rigid_ring`, Eq. 18) and the inner rings of the description;
-2. near-contact retraction (`fdm.rigid_ring.retract_points`, the table model of
+2. near-contact retraction (`retract_points`, the table model of
    `fdm.lubrication`): ring points move inwards away from a close neighbour; inner points inside
-   the band that the retracted ring leaves unheld (`fdm.rigid_ring.in_band`) are dropped, so the
+   the band that the retracted ring leaves unheld (`in_band`) are dropped, so the
    band is unheld for every description;
 3. overlaps (`drop_covered`): every point inside another disk is dropped.
 """
@@ -27,8 +27,30 @@ from typing import Tuple
 import numpy as np
 
 from .errors import SceneError
-from .rigid_ring import Ring, covered, in_band, retract_points, ring_points
+from .geometry import pair_gaps
+from .rigid_ring import Ring, ring_points
 from .validate import finite, show
+
+#: the innermost radius (in R) a retracted point moves to (`retract_points`)
+R_MIN = 0.5
+
+
+@dataclass(frozen=True)
+class Band:
+    """Width of the retraction band of a close pair: max(`h` element sizes, `radius` times the
+    pair's 2 a* = 2 R_i R_j / (R_i + R_j), i.e. R for equal disks). A float means Band(h=float)."""
+
+    h: float
+    radius: float = 0.0
+
+    @classmethod
+    def of(cls, x):
+        return x if isinstance(x, cls) else cls(h=float(x))
+
+    def width(self, r_over_h):
+        """The band in element sizes h for a pair whose 2 a* / h is `r_over_h`."""
+        return np.maximum(self.h, self.radius * np.asarray(r_over_h, float))
+
 
 #: inner rings closer to the centre than this many h hold nothing useful (a single point's
 #: neighbourhood) and are left out
@@ -212,7 +234,7 @@ def held_points(scene, drop_covered=False, min_keep=3, retract=None):
         Drop the points of particle i strictly inside another particle j (Section 7: "the
         overlapping leads to a single bigger particle"); a particle that would keep fewer than
         `min_keep` points keeps all of them.
-    retract : float, fdm.rigid_ring.Band or None
+    retract : float, Band or None
         The retraction band of a retracting near-contact model (`fdm.lubrication`); None leaves
         the points where the description puts them.
     """
@@ -264,3 +286,100 @@ def _grouped(points, owner, inner, n):
     """A `Ring` of points already sorted by owner (its offsets from the owners)."""
     offsets = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=n))])
     return Ring(points=points, owner=owner, offsets=offsets, inner=inner)
+
+
+# ------------------------------------------------ near-contact retraction and overlap covering
+def retraction_pairs(scene, width):
+    """Ordered pairs (i, j) of particles closer than their band w (`width`: a `Band` or a width in
+    h; h at the pair's midpoint) and that w, (m,) each: the bands of `retract_points` (i's points
+    near j's surface)."""
+    band = Band.of(width)
+    c, r = scene.centres, scene.radii
+    g = pair_gaps(c, r)
+    i, j = np.nonzero(g < np.maximum(band.h * scene.domain.h_max, band.radius * np.maximum.outer(r, r)))
+    if not i.size:                                            # ordered pairs, both directions
+        return i, j, np.zeros(0)
+    mid = 0.5 * (c[i] + c[j])
+    h = np.array([scene.domain.h_at(*m) for m in mid])
+    w = band.width(2 * r[i] * r[j] / (r[i] + r[j]) / h) * h
+    near = g[i, j] < w
+    return i[near], j[near], w[near]
+
+
+def retract_points(scene, rg, width, r_min=R_MIN):
+    """Move every point of particle i that lies closer than the band w (`width` h, or a `Band`)
+    to the surface of a neighbour j radially inwards, to where its distance from that surface is w (at most to
+    `r_min` R_i); the fictitious fluid inside a disk moves rigidly, so an interior point is as
+    valid a rigid constraint as one on the circle (not in the paper).
+
+    Why: in a gap narrower than an element the grid's own squeeze resistance depends on where
+    the nodes and the ring points fall (one pair in four alignments, column 'off' of
+    reports/near_contact_alignments_r3.md); with the points kept w apart it sees every gap below
+    w as a gap of about w, resolved nearly alike whatever the alignment
+    (reports/near_contact_table.md, per alignment), and
+    `fdm.lubrication` adds the rest as a measured function of gap and R/h. The move is continuous
+    in the positions (zero where the distance reaches w), so the dynamics stay smooth.
+
+    The part of disk i that the moved points no longer hold (`in_band`) is fluid-like: the grid
+    resolves the gap flow there, and the fluid/particle split counts it as fluid."""
+    c, r = scene.centres, scene.radii
+    i, j, w = retraction_pairs(scene, width)
+    if not i.size:
+        return rg
+    counts = rg.offsets[i + 1] - rg.offsets[i]
+    k = _ranges(rg.offsets[i], counts)                       # point index of each (pair, point)
+    pi, pj, pw = np.repeat(i, counts), np.repeat(j, counts), np.repeat(w, counts)
+    rel = rg.points[k] - c[pi]
+    rad = np.hypot(rel[:, 0], rel[:, 1])
+    e = rel / rad[:, None]
+    D = c[pj] - c[pi]
+    ed = np.einsum("ij,ij->i", e, D)
+    disc = ed * ed - np.einsum("ij,ij->i", D, D) + (r[pj] + pw) ** 2
+    hit = (ed > 0) & (disc > 0)
+    # the ray X_i + s e enters the band |x - X_j| < R_j + w at s = ed - sqrt(disc)
+    s_in = np.where(hit, ed - np.sqrt(np.where(hit, disc, 0.0)), np.inf)
+    target = np.full(rg.points.shape[0], np.inf)
+    np.minimum.at(target, k, np.maximum(s_in, r_min * r[pi]))
+    moved = np.isfinite(target)
+    rel_all = rg.points - c[rg.owner]
+    rad_all = np.hypot(rel_all[:, 0], rel_all[:, 1])
+    scale = np.where(moved, np.minimum(1.0, target / rad_all), 1.0)
+    return Ring(points=c[rg.owner] + rel_all * scale[:, None], owner=rg.owner, offsets=rg.offsets, inner=rg.inner)
+
+
+def in_band(scene, width, points, owner, r_min=R_MIN):
+    """True for each point x of particle `owner` inside the part of its disk that
+    `retract_points` leaves unheld: |x - X_j| < R_j + w for a band pair (i, j) and
+    |x - X_i| > r_min R_i (the points stop at r_min R_i). Vectorised over (point, pair)."""
+    c, r = scene.centres, scene.radii
+    out = np.zeros(len(owner), bool)
+    i, j, w = retraction_pairs(scene, width)
+    if not i.size:
+        return out
+    order = np.argsort(owner, kind="stable")
+    start = np.searchsorted(owner[order], np.arange(len(r) + 1))
+    counts = start[i + 1] - start[i]
+    k = order[_ranges(start[i], counts)]
+    pi, pj, pw = np.repeat(i, counts), np.repeat(j, counts), np.repeat(w, counts)
+    x = points[k]
+    hit = (np.hypot(*(x - c[pj]).T) < r[pj] + pw) & (np.hypot(*(x - c[pi]).T) > r_min * r[pi])
+    out[k[hit]] = True
+    return out
+
+
+def _ranges(start, count):
+    """The ranges start[m] ... start[m] + count[m] - 1, concatenated (vectorised)."""
+    return np.repeat(start - (np.cumsum(count) - count), count) + np.arange(count.sum())
+
+
+def covered(scene, rg):
+    """Boolean mask of the points of `rg` that lie strictly inside a particle other than their
+    owner (only pairs of overlapping particles are examined)."""
+    c, r = scene.centres, scene.radii
+    ov = pair_gaps(c, r) < 0
+    out = np.zeros(rg.points.shape[0], dtype=bool)
+    for i, j in zip(*np.nonzero(ov)):
+        sl = slice(rg.offsets[i], rg.offsets[i + 1])
+        q = rg.points[sl]
+        out[sl] |= np.hypot(q[:, 0] - c[j, 0], q[:, 1] - c[j, 1]) < r[j] * (1.0 - 1e-9)
+    return out

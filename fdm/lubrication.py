@@ -58,7 +58,7 @@ pairs in the same table; E the imposed rate of Eq. 5: in a suspension the local 
 Because the grid's own resistance at sub-element gaps depends on where the nodes and ring points
 fall (one pair in four alignments, column 'off' of `reports/near_contact_alignments_r3.md`),
 the 'table' model also retracts the collocation points from close neighbours
-(`fdm.rigid_ring.retract_points`, band `GridTable.band` = max(2.5 h, R/2); the R/2 term widens
+(`fdm.description.retract_points`, band `GridTable.band` = max(2.5 h, R/2); the R/2 term widens
 the band at large R/h, where a band of a few h leaves the squeeze force at 4 h dependent on the
 alignment, see `cases/near_contact_table.py`): the grid then resolves every gap below that width like one of
 about that width, nearly the same in any alignment, and the table (measured with the same
@@ -104,7 +104,7 @@ TABLE_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "n
 #: the near-contact models, from the one list of options (`fdm.options.LUBRICATION_MODELS`)
 MODELS = LUBRICATION_MODELS
 #: default band of the ring retraction of models 'table' and 'grid': max(RETRACT h, RETRACT_R R)
-#: (`fdm.rigid_ring.Band`; the shipped table is measured with it). 2.5 h rather than 3 h: at R/h = 3
+#: (`fdm.description.Band`; the shipped table is measured with it). 2.5 h rather than 3 h: at R/h = 3
 #: it brings eta_r in A of the production configurations closer to the reference with a smaller
 #: spread, for a somewhat larger worst error of the free pair (reports/retraction_width.md)
 RETRACT = 2.5
@@ -136,7 +136,7 @@ class Lubrication:
         corrects 1.5-4 h, where the grid is already under-resolved on 200x200) but is too slow
         at every gap, 'cutoff' is closest at gap = h and further off elsewhere. 'table': analytic
         minus the grid-resolved squeeze resistance as measured (`GridTable`, module docstring),
-        on rings retracted from close neighbours (`fdm.rigid_ring.retract_points`). 'grid': the
+        on rings retracted from close neighbours (`fdm.description.retract_points`). 'grid': the
         retracted rings alone, no added force (what the table is measured on).
     cutoff : float or None
         Models 'cutoff' and 'series' only (refused with the others): cut-off gap in units of the
@@ -179,8 +179,8 @@ class Lubrication:
 
     @property
     def ring_retraction(self):
-        """The ring retraction band (`fdm.rigid_ring.Band`), or None (the paper's rings)."""
-        from .rigid_ring import Band
+        """The ring retraction band (`fdm.description.Band`), or None (the paper's rings)."""
+        from .description import Band
 
         if self.model not in ("table", "grid"):
             return None
@@ -233,7 +233,7 @@ class GridTable:
         self.r_over_h = np.asarray(d["r_over_h"], float)
         self.gap_over_h = np.asarray(d["gap_over_h"], float)
         self.values = {k: np.asarray(d[k], float) for k in self.KEYS}
-        from .rigid_ring import Band
+        from .description import Band
 
         self.retract = float(d["retract"])
         self.band = Band(h=self.retract, radius=float(d.get("retract_radius", 0.0)))

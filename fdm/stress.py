@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .quadrature import disk_rule, evaluate
-from .rigid_ring import in_band
+from .description import in_band
 
 
 def domain_average(fs, u, p):
@@ -60,9 +60,9 @@ def particle_stresslets(result):
 def interior_integrals(fs, scene, u, p, n_outer=6, retract=None):
     """int_P p dA and int_P D dA of every particle, (n,) and (n, 2, 2), by `disk_rule`.
 
-    With `retract` (the band, `fdm.rigid_ring.Band`, of a retracting near-contact model),
+    With `retract` (the band, `fdm.description.Band`, of a retracting near-contact model),
     P is the part of the disk its retracted ring still holds rigid: the band next to a close
-    neighbour (`fdm.rigid_ring.in_band`), where the grid resolves the gap flow, is left to the
+    neighbour (`fdm.description.in_band`), where the grid resolves the gap flow, is left to the
     fluid part (counted as particle, the resolved gap flow would be booked to the particle part;
     the bulk stress is the same either way)."""
     n = len(scene.particles)

@@ -14,7 +14,7 @@ import pytest
 import fdm
 from fdm.description import DESCRIPTIONS, Description, held_points, interior_points, n_points
 from fdm.errors import SceneError
-from fdm.rigid_ring import Band, in_band
+from fdm.description import Band, in_band
 from fdm.scene import Box, Particle, Periodic, Scene, ThreeLayer
 
 INNER = Description("inner", depths=(1.0,))

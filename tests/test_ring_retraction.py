@@ -1,4 +1,4 @@
-"""Ring retraction of the near-contact model 'table' (`fdm.rigid_ring.retract_points`):
+"""Ring retraction of the near-contact model 'table' (`fdm.description.retract_points`):
 what it moves, that it moves continuously, and that it makes the grid's squeeze resistance of a
 close pair independent of the grid alignment (the reason it exists)."""
 from __future__ import annotations
@@ -9,7 +9,7 @@ import pytest
 import fdm
 from fdm.lubrication import Lubrication
 from fdm.description import held_points as ring
-from fdm.rigid_ring import in_band
+from fdm.description import in_band
 from fdm.scene import Box, Particle, Scene
 
 R, H = 0.03, 0.01
@@ -72,7 +72,7 @@ def test_the_unheld_band_is_where_the_points_moved_and_has_the_lens_area():
 def test_the_band_widens_with_the_radius_where_half_a_radius_exceeds_3_h():
     """Band(3, 0.5) = max(3 h, R / 2): at R/h = 10 (R = 0.05 on 200x200) a pair 4 h apart is
     retracted (band 5 h), with a fixed 3 h band it is not; at R/h = 3 both are 3 h."""
-    from fdm.rigid_ring import Band
+    from fdm.description import Band
 
     h = 1.0 / 200
     d = 0.05 + 2.0 * h
