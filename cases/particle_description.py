@@ -257,6 +257,44 @@ def snapshots(desc, solvers, lubrication=False):
     return out
 
 
+#: the stored production configurations (runs/production_accuracy/: R = 0.03, 12) and the Fig. 23
+#: radius-accuracy ones (runs/radius_accuracy/: R = 0.02-0.04, 21), each with its P3 reference
+CONFIGS = (("production_accuracy", os.path.join(C.REPO, "runs", "production_accuracy")),
+           ("radius_accuracy", os.path.join(C.REPO, "runs", "radius_accuracy")))
+
+
+def configs(desc, solvers, lubrication=False):
+    """eta_r in A of the 12 + 21 stored production / radius-accuracy configurations against their
+    P3 references (fdm only: the references are stored), N_c by the description's rule; the
+    stored fdm of the paper's method (at the N_c it was solved with) beside it."""
+    from fdm.production.region import region_stress
+
+    from .production_accuracy import R, scene
+
+    out = []
+    for study, folder in CONFIGS:
+        for p in sorted(glob.glob(os.path.join(folder, "*.json"))):
+            with open(p) as f:
+                d = json.load(f)
+            radius = d.get("radius", R)
+            sc = scene(d["centres"], radius=radius, lubrication=lubrication, split=False).replace(description=desc)
+            t0 = time.perf_counter()
+            r = solvers.solve(sc, keep_fields=True)
+            wall = time.perf_counter() - t0
+            eta, ref = float(region_stress(r).eta_r), d["ref_P3"]["region"]["eta_r"]
+            out.append({"study": study, "name": d["name"], "n": d["n"], "radius": radius, "nc": sorted(set(r.info["nc"])),
+                        "phi_A": d.get("phi_A"), "eta_r": eta, "eta_r_ref": ref, "err": eta / ref - 1.0,
+                        "err_stored_paper": d["fdm_h_off"]["region"]["eta_r"] / ref - 1.0,
+                        "nc_stored": d.get("nc"), "wall": wall, "n_interior": r.info["n_interior"]})
+            r = None
+    return out
+
+
+def configs_table(desc, solvers):
+    """`configs` with the table near-contact model measured for the description."""
+    return configs(desc, solvers, lubrication=_table_model())
+
+
 #: the production configurations timed by `cost` (stored snapshots: 150 and 225 disks, R 0.035)
 COST_SNAPSHOTS = ("n_particles150_radius0.035_step1000", "n_particles225_radius0.035_step1000")
 
@@ -296,7 +334,8 @@ def cost(layouts, repeat=3):
 
 
 FUNCTIONS = {"section5": section5, "exact": exact, "rotation": rotation, "array": array, "random": random,
-             "pairs": pairs, "snapshots": snapshots, "pairs_table": pairs_table, "snapshots_table": snapshots_table}
+             "pairs": pairs, "snapshots": snapshots, "pairs_table": pairs_table, "snapshots_table": snapshots_table,
+             "configs": configs, "configs_table": configs_table}
 
 
 # ------------------------------------------------------------------------------------ store
