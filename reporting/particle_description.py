@@ -202,6 +202,29 @@ def _snapshot_lines(data):
     return L
 
 
+def _config_lines(data):
+    """eta_r in A of the 12 + 21 stored production / radius-accuracy configurations, per layout
+    and study: mean +- std and the worst configuration; the paper's method as stored beside."""
+    rows = [(d["layout"]["name"] + " (no model)", d["configs"], "err") for d in data if "configs" in d]
+    rows += [(d["layout"]["name"] + " + its table model", d["configs_table"], "err") for d in data if "configs_table" in d]
+    if not rows:
+        return ["Not measured yet (`--gauges configs,configs_table`)."]
+    ring = next((d["configs"] for d in data if d["layout"]["name"] == "ring" and "configs" in d), None)
+    if ring is not None:
+        rows.insert(0, ("paper's method as stored (its own N_c)", ring, "err_stored_paper"))
+    studies = [s for s, _ in PD.CONFIGS]
+    L = ["| layout | " + " | ".join(f"{s} (mean +- std, worst)" for s in studies) + " |",
+         "|---|" + "---|" * len(studies)]
+    for label, cfgs, key in rows:
+        cells = []
+        for st in studies:
+            e = np.array([c[key] for c in cfgs if c["study"] == st])
+            cells.append(f"{100 * e.mean():+.2f}% +- {100 * e.std(ddof=1):.2f}, {100 * np.abs(e).max():.2f}% "
+                         f"({e.size})" if e.size else "-")
+        L.append(f"| {label} | " + " | ".join(cells) + " |")
+    return L
+
+
 #: per-disk attribution: configurations at phi in A >= POOL_PHI, bins of the smallest gap / h and
 #: of the number of neighbours closer than 0.5 h
 POOL_PHI, GAP_BINS, NEAR_BINS = 0.3, ((0.0, 0.25), (0.25, 1.0), (1.0, 1e9)), ((0, 0), (1, 1), (2, 2), (3, 99))
@@ -380,7 +403,9 @@ def render(data, outdir=None):
          *_pair_lines(data),
          "\n## Fig. 23 snapshots: eta_r in A against P3, per run (mean +- std over its snapshots)\n",
          *_snapshot_lines(data), "\n## Fig. 23 snapshots per disk: stresslet errors by gap and by close neighbours\n",
-         *_disk_lines(data), "\n## Cost of a production solve\n", *_cost_lines(), ""]
+         *_disk_lines(data),
+         "\n## Stored production and radius-accuracy configurations: eta_r in A against P3 (fdm only)\n",
+         *_config_lines(data), "\n## Cost of a production solve\n", *_cost_lines(), ""]
     from fdm.outputs import write_whole
 
     write_whole(md, "\n".join(L) + "\n")
