@@ -270,6 +270,25 @@ def _eta_particle_description():
                 nc = default_nc(R, h, lay["ring_density"])
                 out.append(_cell("eta_r", src, mean, R / h, description=lay["name"], model=model, nc=nc,
                                  phi=np.mean([s["phi_A"] for s in mine]), std=std if n > 1 else None, n=n))
+        out += _eta_configs(d, src, h)
+    return out
+
+
+def _eta_configs(d, src, h):
+    """eta_r cells of a layout on the stored radius-accuracy configurations (three of each
+    paper-method Fig. 23 run), per run: the ``configs`` gauges of `cases.particle_description`."""
+    out = []
+    lay = d["layout"]
+    for key, model in (("configs", "none"), ("configs_table", "table")):
+        runs = {}
+        for c in d.get(key) or []:
+            if c["study"] == "radius_accuracy":
+                runs.setdefault(c["name"].split("_step")[0], []).append(c)
+        for cs in runs.values():
+            e = np.array([c["err"] for c in cs])
+            out.append(_cell("eta_r", src, e.mean(), cs[0]["radius"] / h, description=lay["name"], model=model,
+                             nc=cs[0]["nc"][0], phi=np.mean([c["phi_A"] for c in cs]),
+                             std=e.std(ddof=1) if e.size > 1 else None, n=e.size))
     return out
 
 
