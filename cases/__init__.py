@@ -2,9 +2,9 @@
 every report, these included, is made by `fdm report` (`reporting.registry`).
 
 Every case is a module of this package with a docstring naming the paper's figure, a few
-module-level parameters (those of the figure caption), ``run(quick) -> data`` (the one call)
-and ``write(data, outdir, cmd, elapsed) -> [png paths]`` (the report writer, which also writes
-``<outdir>/<case>.md``). `run_case` keeps what ``run`` returned in ``runs/reports/<case>.json``
+module-level parameters (those of the figure caption), ``run(quick) -> data`` (the analysis)
+and ``render(data, outdir, made) -> [paths]`` (the page: ``<outdir>/<case>.md`` and its figures;
+``made``: `reporting.store.Made`, the command and wall time of ``run``). `run_case` keeps what ``run`` returned in ``runs/reports/<case>.json``
 (`reporting.store`), so `render_case` writes the same report again without solving.
 
 Where it writes: ``fdm case NAME`` and ``fdm case NAME --quick`` (the smaller sweeps of the
@@ -30,6 +30,14 @@ def load(name):
     return importlib.import_module(f"{__name__}.{name}")
 
 
+def _keeps_own_files(name):
+    """True when the case's registered report reads its data from the case's own resumable files
+    (a ``load`` in `reporting.registry`), so that no copy goes to the report store."""
+    from reporting.registry import BY_NAME
+
+    return BY_NAME[name].load is not None
+
+
 def run_case(name, quick=False, out=None):
     """Run one case and write its report; returns (data, [written paths])."""
     from . import _common as C
@@ -40,14 +48,13 @@ def run_case(name, quick=False, out=None):
     outdir = C.out_dir(quick, out)
     t0 = time.perf_counter()
     data = mod.run(quick=quick)
-    elapsed = time.perf_counter() - t0
-    cmd = C.command(name, quick) + (" --publish" if out is None and not quick else
-                                    "" if out in (None, C.QUICK_OUT) else f" --out {out}")
+    made = store.Made(C.command(name, quick) + (" --publish" if out is None and not quick else
+                                                "" if out in (None, C.QUICK_OUT) else f" --out {out}"),
+                      time.perf_counter() - t0)
     # full runs keep their data beside the other runs; --quick / --out runs beside their report
-    kept = [] if getattr(mod, "STORES_ITSELF", False) else \
-        [store.save(name, data, elapsed, cmd, folder=None if (out is None and not quick) else outdir)]
-    pngs = mod.write(data, outdir, cmd, elapsed)
-    return data, [f"{outdir}/{name}.md", *pngs, *kept]
+    kept = [] if _keeps_own_files(name) else \
+        [store.save(name, data, made.elapsed, made.command, folder=None if (out is None and not quick) else outdir)]
+    return data, [*mod.render(data, outdir, made), *kept]
 
 
 def render_case(name, folder=None, out=None):
@@ -55,20 +62,8 @@ def render_case(name, folder=None, out=None):
     from . import _common as C
     from reporting import store
 
-    mod = load(name)
     data, elapsed, cmd = store.load(name, folder)
-    outdir = C.out_dir(False, out)
-    return [f"{outdir}/{name}.md", *mod.write(data, outdir, cmd, elapsed)]
-
-
-def render_named(argv):
-    """`render_case(argv[0])`: the registry's call for a stored case."""
-    return render_case(argv[0])
-
-
-def run_named(argv):
-    """`run_case(argv[0])`: the registry's call (`reporting.registry`)."""
-    return run_case(argv[0])
+    return load(name).render(data, C.out_dir(False, out), store.Made(cmd, elapsed))
 
 
 #: cases that keep their resumable solves in runs/ whatever the report folder: published only

@@ -10,13 +10,12 @@ Parameters (unit box, eps = 0.5, eta = 1, dt = 0.05, R = 0.05, far from the wall
 fdm: 100x100 Q2-Q1, default N_c; reference: P2-P1, h_surface = R/10.
 
 Run: .venv/bin/python -m cases.dynamic_crosscheck [--quick]   (full: about 10 minutes)
-Writes reports/dynamic_crosscheck.md and .png. ``analyse(argv) -> data`` steps both solvers
-(numbers and arrays only), `main` keeps the data in runs/reports/dynamic_crosscheck.json
-(`reporting.store`) and renders; `render_stored` renders again from the stored data, without solving.
+Writes reports/dynamic_crosscheck.md and .png. ``analyse(quick) -> data`` steps both solvers
+(numbers and arrays only), ``render(data, out_dir, made)`` writes the page; the registry keeps
+the data in runs/reports/dynamic_crosscheck.json and renders it again without solving.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import time
 
@@ -26,13 +25,9 @@ import bfm_reference
 import fdm
 from fdm.production.dynamics import State, advance
 from fdm.scene import Box, Particle, Scene
-from reporting import store
 from fdm.outputs import write_whole
 
 NAME = "dynamic_crosscheck"
-#: the report (the PNG beside it)
-REPORT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "reports", "dynamic_crosscheck.md")
-CMD = ".venv/bin/python -m cases.dynamic_crosscheck"
 
 # Parameters
 EPS, ETA, DT, R, L = 0.5, 1.0, 0.05, 0.05, 1.0
@@ -124,7 +119,7 @@ def _plot(pair, five, png):
 
 def _lines(pair, five, costs, png, cmd):
     lines = ["# Dynamic cross-check: fdm against the boundary-fitted reference\n",
-             f"Command: `{cmd or CMD}`\n",
+             f"Command: `{cmd}`\n",
              "Free disks R = 0.05 in the unit box, eps = 0.5, dt = 0.05, Euler then AB2 for both solvers; "
              "fdm 100x100 default N_c, reference P2-P1 with h_surface = R/10 remeshed every step.\n",
              "| case | steps | max trajectory difference | largest displacement | relative | max velocity difference / max velocity | min gap fdm | min gap ref | fdm s/step | ref s/step |",
@@ -144,55 +139,29 @@ def _lines(pair, five, costs, png, cmd):
     return lines
 
 
-def report(pair, five, costs, path=None, cmd=None):
-    """Write the report (default `REPORT`) and its PNG from the data of `analyse`; returns the path."""
-    path = path or REPORT
+def report(pair, five, costs, path, cmd):
+    """Write the report at ``path`` and its PNG beside it from the data of `analyse`; returns the path."""
     png = os.path.splitext(path)[0] + ".png"
     _plot(pair, five, png)
     write_whole(path, "\n".join(_lines(pair, five, costs, png, cmd)) + "\n")
     return path
 
 
-def _args(argv):
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true", help="10 steps, no 150-particle cost")
-    return ap.parse_args(argv)
-
-
-def command(argv=None):
-    """The command printed in the report."""
-    return CMD + (" --quick" if _args(argv).quick else "")
-
-
-def analyse(argv=None):
+def analyse(quick=False):
     """{"pair": `compare` of the pair, "five": of the five disks, "costs": {n: (fdm s, reference s,
-    meshing s)}}: arrays and numbers only."""
-    args = _args(argv)
-    n = 10 if args.quick else 30
-    pair = compare(PAIR, 10 if args.quick else 70)
+    meshing s)}}: arrays and numbers only (``quick``: 10 steps, no 150-particle cost)."""
+    n = 10 if quick else 30
+    pair = compare(PAIR, 10 if quick else 70)
     print(f"pair: max trajectory difference {pair['max_diff']:.2e} ({pair['rel_diff']:.2%} of the displacement)")
     five = compare(five_centres(), n)
     print(f"five: max trajectory difference {five['max_diff']:.2e} ({five['rel_diff']:.2%} of the displacement)")
-    costs = {k: step_cost(k) for k in ((2, 5, 10) if args.quick else (2, 5, 10, 150))}
+    costs = {k: step_cost(k) for k in ((2, 5, 10) if quick else (2, 5, 10, 150))}
     print({k: tuple(round(x, 2) for x in v) for k, v in costs.items()})
     return {"pair": pair, "five": five, "costs": costs}
 
 
-def render(data, elapsed, cmd):
-    """reports/dynamic_crosscheck.md and .png (``elapsed`` is not printed in them)."""
-    print("wrote", report(data["pair"], data["five"], data["costs"], cmd=cmd))
-
-
-def main(argv=None):
-    store.compute(NAME, analyse, render, argv, command(argv))
-
-
-def render_stored(argv=None):
-    """The report from runs/reports/dynamic_crosscheck.json (no solve; ``argv`` is not used)."""
-    store.rerender(NAME, render)
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+def render(data, out_dir, made):
+    """<out_dir>/dynamic_crosscheck.md and .png (the wall time is not printed in them); returns the paths."""
+    path = report(data["pair"], data["five"], data["costs"], os.path.join(out_dir, "dynamic_crosscheck.md"),
+                  cmd=made.command)
+    return [path, os.path.splitext(path)[0] + ".png"]

@@ -12,6 +12,7 @@ stresslet), relative to S_xx/A.
 """
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -110,7 +111,9 @@ def run(quick=False):
     return out
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     plt = C.pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 5))
     for name, mk in (("fdm", "o"), ("bfm", "s")):
@@ -140,4 +143,4 @@ def write(data, outdir, cmd, elapsed):
             "![exact](exact_strain.png)",
             C.md_table(["solver", "level", "h", "u L2", "order", "p L2", "order", "bulk err", "order", "time [s]"], rows)]
     C.write_md(f"{outdir}/exact_strain.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "exact_strain.md"), png]

@@ -12,6 +12,7 @@
 """
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -118,7 +119,9 @@ def run(quick=False):
             "ref_level": f"P{(QUICK_REF if quick else REF_LEVEL)[0]}, h_surface = R/{(QUICK_REF if quick else REF_LEVEL)[1]}"}
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     def f(v, fmt):
         return "" if v is None else format(v, fmt)
 
@@ -138,4 +141,4 @@ def write(data, outdir, cmd, elapsed):
             "is the guard, and N_c = max_nc + 1 is refused with a SceneError "
             f"({'checked' if data['max_nc_refused'] else 'NOT refused'})."]
     C.write_md(f"{outdir}/hard_cases.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return []
+    return [os.path.join(outdir, "hard_cases.md")]

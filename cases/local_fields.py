@@ -11,6 +11,7 @@ reference surface pressure |p_ref(R)|, minus R.
 from __future__ import annotations
 
 import csv
+import os
 
 import numpy as np
 
@@ -79,7 +80,9 @@ def run(quick=False):
             "far": float(np.max(np.abs(pf[x > 0.2] - pr[x > 0.2])))}
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     plt = C.pyplot()
     x, R = data["x"], C.PAPER["radius"]
     path_csv = f"{outdir}/local_fields.csv"
@@ -119,4 +122,4 @@ def write(data, outdir, cmd, elapsed):
         ]),
     ]
     C.write_md(f"{outdir}/local_fields.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png, path_csv]
+    return [os.path.join(outdir, "local_fields.md"), png, path_csv]

@@ -9,6 +9,7 @@ Caption parameters: one fixed disk R = 0.05 at the centre of the unit box, eps =
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -80,7 +81,8 @@ def run(quick=False):
     return data
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    cmd, elapsed = made           # the page of ``data`` into ``outdir``; returns the paths written
     plt = C.pyplot()
     ref = data["ref"]
     grids = list(data["scans"])
@@ -138,7 +140,7 @@ def write(data, outdir, cmd, elapsed):
                                  proposed_nc(d["radius"], d["grid"]), _err_at(d, proposed_nc(d["radius"], d["grid"])))
                                 for d in data["radii"]]))
     C.write_md(f"{outdir}/nc_convergence.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "nc_convergence.md"), png]
 
 
 def proposed_nc(radius, grid):

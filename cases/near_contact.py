@@ -364,7 +364,9 @@ def _row_lines(data, rows, radii, angles):
     return body
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     rows = [r for r in data["rows"] if "ref" in r]
     radii = sorted({r["radius"] for r in rows}, reverse=True)
     angles = [a for a in ANGLES if any(r["angle"] == a for r in rows)]
@@ -372,4 +374,4 @@ def write(data, outdir, cmd, elapsed):
     png = _plot(C.pyplot(), rows, radii, angles, grids, outdir)
     body = _settings_lines(data, rows, radii, grids) + _tangential_lines(data) + _row_lines(data, rows, radii, angles)
     C.write_md(f"{outdir}/near_contact.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "near_contact.md"), png]

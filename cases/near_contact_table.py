@@ -157,9 +157,6 @@ def row(r_h, g, alignments, refs=None, description=None):
     return out
 
 
-#: the rows live in runs/near_contact_table/ (the case reads them back instead of solving)
-STORES_ITSELF = True
-
 def run(quick=False):
     cfg = QUICK if quick else {"r_over_h": R_OVER_H, "gaps": GAPS, "alignments": ALIGNMENTS}
     store = os.path.join(C.QUICK_OUT, "near_contact_table") if quick else STORE
@@ -334,7 +331,9 @@ def shipped_differs(tab):
     return any(ship.get(k) != tab[k] for k in ("r_over_h", "gap_over_h", "retract", "retract_radius", *KEYS.values()))
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     tab = table(data)
     plt = C.pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(18, 4))
@@ -378,7 +377,7 @@ def write(data, outdir, cmd, elapsed):
             C.md_table(["R/h", "gap/h", "mode", "ref", "(fdm - ref) / ref per alignment"], rel)]
     C.write_md(os.path.join(outdir, "near_contact_table.md"), TITLE, cmd, "\n\n".join(body), elapsed,
                stored=STORE if not data.get("quick") else None)
-    return [png]
+    return [os.path.join(outdir, "near_contact_table.md"), png]
 
 
 if __name__ == "__main__":

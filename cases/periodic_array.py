@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 
 import numpy as np
@@ -176,9 +177,6 @@ def run_random(grids):
                                if max(abs(p.centre[0]), abs(p.centre[1])) + p.radius > 0.5))}
 
 
-#: the case writes reports/periodic_array.json itself (read by --report-only)
-STORES_ITSELF = True
-
 def run(quick=False):
     phis, grids = (QUICK_PHIS, QUICK_GRIDS) if quick else (PHIS, GRIDS)
     sphis, sorders, srefined = QUICK_STUDY if quick else (STUDY_PHIS, STUDY_ORDERS, STUDY_REFINED)
@@ -203,7 +201,7 @@ def run(quick=False):
 
 
 def analyse(data):
-    """Derived numbers of a run (also applied to the stored JSON by --report-only): the observed
+    """Derived numbers of a run: the observed
     fdm order per phi, the reference minus the published value in printed roundings, and the
     reference's own P2 mesh-convergence order (against its highest order on the default mesh)."""
     grids = data["grids"]
@@ -282,7 +280,9 @@ def _drag_tables(rows, grids):
     return head, table, times
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     png = _plot(data, outdir)
     rows, grids = data["rows"], data["grids"]
     head, table, times = _drag_tables(rows, grids)
@@ -334,24 +334,8 @@ def write(data, outdir, cmd, elapsed):
         C.md_table(["grid", "rms error", "max error", "sum F_x", "err sum", "wall [s]"], rtab),
     ]
     C.write_md(f"{outdir}/periodic_array.md", TITLE, cmd, "\n\n".join(body) + "\n\n" + NOTES, elapsed)
-    write_whole(f"{outdir}/periodic_array.json", lambda fh: json.dump({**data, "cmd": cmd, "elapsed": elapsed}, fh, indent=1))  # the stored analysis (--report-only)
-    return [png]
-
-
-def main(argv=None):
-    """``python -m cases.periodic_array --report-only [--out DIR]``: re-render the report from the
-    stored JSON of the last run (no solve)."""
-    import argparse
-
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--report-only", action="store_true", required=True)
-    ap.add_argument("--out", default=C.REPORTS)
-    a = ap.parse_args(argv)
-    with open(f"{a.out}/periodic_array.json") as fh:
-        data = json.load(fh)
-    for r in data["rows"]:
-        r["fdm"] = {int(g): v for g, v in r["fdm"].items()}
-    write(analyse(data), a.out, data.pop("cmd"), data.pop("elapsed"))
+    write_whole(f"{outdir}/periodic_array.json", lambda fh: json.dump({**data, "cmd": cmd, "elapsed": elapsed}, fh, indent=1))  # read by the settings guide
+    return [os.path.join(outdir, "periodic_array.md"), png]
 
 
 NOTES = """Notes (what the numbers above say; regenerate with the command at the top):
@@ -388,8 +372,3 @@ NOTES = """Notes (what the numbers above say; regenerate with the command at the
   grids, not monotone. This is much worse than the single disk at the same phi (-0.25% on 200x200):
   small disks (R/h below 10) with neighbours at 0.25-1 R are where fdm is weakest.
 """
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)

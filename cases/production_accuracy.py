@@ -240,11 +240,13 @@ SETTINGS = (("h", "off", False), ("h", "lub", _cutoff), ("h/2", "off", False), (
 
 
 
-def write(data, outdir, cmd, elapsed):
-    """The report (`cases.production_accuracy_report.write`, given this case's R, store and
+def render(data, outdir, made):
+    """The page (`cases.production_accuracy_report.write`, given this case's R, store and
     description)."""
-    return _report.write(data, outdir, cmd, elapsed, radius=R, store=STORE,
-                         about=__doc__.split("\n\n")[1].replace("\n", " "))
+    cmd, elapsed = made
+    return [os.path.join(outdir, "production_accuracy.md"),
+            *_report.write(data, outdir, cmd, elapsed, radius=R, store=STORE,
+                           about=__doc__.split("\n\n")[1].replace("\n", " "))]
 
 def _save(path, d):
     with open(path + ".tmp", "w") as f:
@@ -312,22 +314,22 @@ def stored():
 
 
 def main(argv=None):
-    """`python -m cases.production_accuracy --report-only`: the report from the stored
-    configurations without solving (a partial run's report)."""
+    """``python -m cases.production_accuracy --stored-only``: solve only the fdm settings the stored
+    configurations lack (no new reference solve), then write the report. The full case is
+    ``fdm case production_accuracy --publish``; ``fdm report production_accuracy`` renders the
+    stored configurations (`reporting.registry`)."""
     import argparse
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--report-only", action="store_true")
-    ap.add_argument("--stored-only", action="store_true",
+    ap.add_argument("--stored-only", action="store_true", required=True,
                     help="solve only the settings the stored configurations lack (no new reference solves)")
-    args = ap.parse_args(argv)
+    ap.parse_args(argv)
     t0 = time.perf_counter()
-    data = stored() if args.report_only else run(stored_only=args.stored_only)
-    if args.stored_only:
-        data["total"] = len(sources())
-    cmd = ".venv/bin/python -m cases.production_accuracy --report-only" if args.report_only else \
-        ".venv/bin/fdm case production_accuracy"
-    print("wrote", write(data, "reports", cmd, time.perf_counter() - t0))
+    data = {**run(stored_only=True), "total": len(sources())}
+    from reporting.store import Made
+
+    made = Made(".venv/bin/python -m cases.production_accuracy --stored-only", time.perf_counter() - t0)
+    print("wrote", render(data, "reports", made))
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ Caption parameters: one fixed disk R = 0.05 at the centre of the unit box, eps =
 """
 from __future__ import annotations
 
+import os
 import numpy as np
 
 from . import _common as C
@@ -36,7 +37,9 @@ def run(quick=False):
             "period_diff": abs(rows[-1]["bulk_xx"] - rows[0]["bulk_xx"]) / ref["particle_xx"]}
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     plt = C.pyplot()
     rows, ref = data["rows"], data["ref"]
     th = np.degrees([r["theta"] for r in rows])
@@ -66,4 +69,4 @@ def write(data, outdir, cmd, elapsed):
                          f"{r['wall']:.2f}")
                         for r in rows])]
     C.write_md(f"{outdir}/rotation_invariance.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "rotation_invariance.md"), png]

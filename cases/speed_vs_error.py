@@ -11,6 +11,7 @@ Writes reports/speed_vs_error.md/.png. Times are wall seconds on the machine of 
 """
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -202,7 +203,9 @@ def _plot(ax, rows, title):
               fontsize=7)
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     plt = C.pyplot()
     multi_d = data["multi"]
     variants = multi_d["variants"] if multi_d else {}
@@ -238,4 +241,4 @@ def write(data, outdir, cmd, elapsed):
                      f"particle xx {v['ref_particle']:.8f}, {v['ref_time']:.2f} s); its own error is at most the "
                      f"difference to P3 R/8 / P4 R/4: {C.sci(v['ref_err_est'] or float('nan'))}.", _table(v["rows"])]
     C.write_md(f"{outdir}/speed_vs_error.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "speed_vs_error.md"), png]

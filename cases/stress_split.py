@@ -10,6 +10,7 @@ eta = 1. The decomposition below explains where fdm's fluid part is off: Eq. (26
 """
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -111,7 +112,9 @@ def _quadrature_table(q):
     ])
 
 
-def write(data, outdir, cmd, elapsed):
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     rows, ref, q, s = data["rows"], data["ref"], data["quad"], data["summary"]
     png = _plot(rows, ref, outdir)
 
@@ -158,4 +161,4 @@ def write(data, outdir, cmd, elapsed):
         _quadrature_table(q),
     ]
     C.write_md(f"{outdir}/stress_split.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "stress_split.md"), png]

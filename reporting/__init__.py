@@ -26,23 +26,23 @@ def _cmd_report(args):
             check_file(os.path.join(registry.ROOT, out), f"{r.name} output", make_folder=True)
     t_all, made = time.perf_counter(), 0
     for r in todo:
-        spec = r.solve if args.solve and r.solve else r.make
-        if spec is None:
+        solve = args.solve and r.computes
+        if not solve and not r.stored:
             msg = f"{r.name}: nothing stored to make it from; `{r.command(True)}` computes it ({r.cost})"
             if args.all:
                 print("skipped " + msg, flush=True)
                 continue
             raise SceneError(msg)
         gone = registry.missing(r)
-        if gone and spec is r.make:
-            fix = f"; `{r.command(True)}` computes {'them' if len(gone) > 1 else 'it'} ({r.cost})" if r.solve else ""
+        if gone and not solve:
+            fix = f"; `{r.command(True)}` computes {'them' if len(gone) > 1 else 'it'} ({r.cost})" if r.computes else ""
             msg = f"{r.name}: stored input(s) missing: {', '.join(gone)}{fix}"
             if args.all:                      # --all makes what it can and says what it skipped
                 print("skipped " + msg, flush=True)
                 continue
             raise SceneError(msg)
         t0 = time.perf_counter()
-        registry.call(spec)
+        registry.make(r, solve=solve)
         made += 1
         print(f"{r.name}: {time.perf_counter() - t0:.1f} s -> {', '.join(r.outputs)}", flush=True)
     path = dashboard.write()

@@ -3,28 +3,25 @@ Section 5 test: one fixed disk R = 0.05 at the centre of the unit box, eps = 0.5
 Eq. (5) on the box, p = 0 at the bottom-left corner. Bulk stress per Eqs. (21)-(22).
 
 Writes ``reports/bfm_reference.md`` (tables; the producing command at the top) and
-``reports/bfm_convergence.png``. ``analyse(argv) -> data`` solves (numbers only: one dict per
-level), `main` keeps the data in ``runs/reports/bfm_convergence.json`` (`reporting.store`) and
-renders; `render_stored` renders the same files again from the stored data, without solving.
+``reports/bfm_convergence.png``. ``analyse(quick) -> data`` solves (numbers only: one dict per
+level), ``render(data, out_dir, made)`` writes the page; the registry (`reporting.registry`) keeps
+the data in ``runs/reports/bfm_convergence.json`` and renders it again without solving.
 
 Usage::
 
-    .venv/bin/fdm report bfm_convergence [--quick]
+    .venv/bin/fdm report bfm_convergence [--solve]
 """
 from __future__ import annotations
 
-import argparse
 import os
 
 import numpy as np
 
-HERE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "reports")
 
 import bfm_reference  # noqa: E402
 import fdm.exact as exact  # noqa: E402
 from fdm.scene import Box, Particle, Scene  # noqa: E402
 from fdm.scenes import paper_single  # noqa: E402
-from reporting import store  # noqa: E402
 
 NAME = "bfm_convergence"
 R = 0.05
@@ -216,46 +213,21 @@ def _plot(rows, fin, ref, path):
         plt.close(fig)
 
 
-def _args(argv):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer/coarser levels")
-    return ap.parse_args(argv)
+def analyse(quick=False):
+    """Solve every level (``quick``: the smaller study): {"paper": [level dicts], "exact":
+    [[order, d, h, ndof, u_l2, p_l2, S err variational, S err direct, seconds], ...]}."""
+    return {"paper": run_paper(QUICK if quick else STUDY), "exact": run_exact(EXACT)}
 
 
-def command(argv=None):
-    """The command printed at the top of the report (it reproduces the data)."""
-    return ".venv/bin/fdm report bfm_convergence" + (" --quick" if _args(argv).quick else "")
-
-
-def analyse(argv=None):
-    """Solve every level: {"paper": [level dicts], "exact": [[order, d, h, ndof, u_l2, p_l2,
-    S err variational, S err direct, seconds], ...]}."""
-    args = _args(argv)
-    return {"paper": run_paper(QUICK if args.quick else STUDY), "exact": run_exact(EXACT)}
-
-
-def render(data, elapsed, cmd):
-    """reports/bfm_reference.md and reports/bfm_convergence.png from `analyse`'s data."""
+def render(data, out_dir, made):
+    """<out_dir>/bfm_reference.md and bfm_convergence.png from `analyse`'s data; returns the paths."""
+    cmd, elapsed = made
     rows, ex = data["paper"], data["exact"]
     top, tops, lower_row, fin, ref, est = _reference(rows)
     L = _converged_lines(cmd, top, tops, lower_row, fin, ref, est) + _level_lines(rows, fin, ref) + _exact_lines(ex)
     L.append(f"Total script time {elapsed:.1f} s (2-core machine).\n")
-    with open(os.path.join(HERE, "bfm_reference.md"), "w") as f:
+    md, png = os.path.join(out_dir, "bfm_reference.md"), os.path.join(out_dir, "bfm_convergence.png")
+    with open(md, "w") as f:
         f.write("\n".join(L))
-    _plot(rows, fin, ref, os.path.join(HERE, "bfm_convergence.png"))
-    print("wrote reports/bfm_reference.md and reports/bfm_convergence.png")
-
-
-def main(argv=None):
-    store.compute(NAME, analyse, render, argv, command(argv))
-
-
-def render_stored(argv=None):
-    """The report from runs/reports/bfm_convergence.json (no solve; ``argv`` is not used)."""
-    store.rerender(NAME, render)
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    _plot(rows, fin, ref, png)
+    return [md, png]

@@ -7,18 +7,15 @@ the default rule 2 ceil(pi R / h) and the difference of the two errors, which ti
 
     .venv/bin/fdm report nc_opt_fig23
 
-``analyse(argv) -> data`` scans (one row of numbers per radius), `main` keeps the data in
-runs/reports/nc_opt_fig23.json (`reporting.store`) and renders; `render_stored` renders again
-from the stored data, without solving.
+``analyse() -> data`` scans (one row of numbers per radius), ``render(data, out_dir, made)``
+writes the page; the registry keeps the data in runs/reports/nc_opt_fig23.json and renders it
+again without solving.
 """
 import os
-
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 from cases import _common as C  # noqa: E402,F401
 from cases import nc_convergence as NC  # noqa: E402
 from fdm.scene import default_nc  # noqa: E402
-from reporting import store  # noqa: E402
 from fdm.outputs import write_whole
 
 NAME = "nc_opt_fig23"
@@ -42,9 +39,8 @@ def _radius(R, grid):
             "err_default": float(ed)}
 
 
-def analyse(argv=None):
-    """{"grid": GRID, "rows": [{R, nc_opt, err_opt, default, err_default} per radius of RADII]}
-    (``argv`` is not used)."""
+def analyse():
+    """{"grid": GRID, "rows": [{R, nc_opt, err_opt, default, err_default} per radius of RADII]}."""
     rows = []
     for R in RADII:
         rows.append(_radius(R, GRID))
@@ -52,28 +48,14 @@ def analyse(argv=None):
     return {"grid": GRID, "rows": rows}
 
 
-def render(data, elapsed, cmd):
-    """reports/nc_opt_fig23.md from `analyse`'s data (``elapsed`` is not printed in it)."""
+def render(data, out_dir, made):
+    """<out_dir>/nc_opt_fig23.md from `analyse`'s data (the wall time is not printed in it)."""
+    cmd = made.command
     L = ["# N_c,opt for the Fig. 23 radii (single disk, 100x100, h = 0.01)\n", f"Command: `{cmd}`\n",
          __doc__.split("\n\n")[0].replace("\n", " ") + "\n",
          "| R | R/h | N_c,opt | err at N_c,opt | default 2 ceil(pi R/h) | err at default | default - opt |",
          "|---|---|---|---|---|---|---|"]
     L += [_row_line(data["grid"], r) for r in data["rows"]]
-    out = os.path.join(ROOT, "reports", "nc_opt_fig23.md")
+    out = os.path.join(out_dir, "nc_opt_fig23.md")
     write_whole(out, "\n".join(L) + "\n")
-    print("wrote", out)
-
-
-def main(argv=None):
-    store.compute(NAME, analyse, render, argv, CMD)
-
-
-def render_stored(argv=None):
-    """The report from runs/reports/nc_opt_fig23.json (no solve; ``argv`` is not used)."""
-    store.rerender(NAME, render)
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    return [out]

@@ -3,25 +3,20 @@ without correction, with the cutoff model, with the table model and with the tab
 its drive term, against the boundary-fitted reference (P3, R/10). Alignments 15 degrees offset
 (0.23, -0.31) h and 60 degrees offset (0.4, 0.1) h are not in the near-contact table.
 
-    .venv/bin/fdm report near_contact_alignments 0.03 100 4,2,1,0.5,0.25,0.1   (R/h = 3)
-    .venv/bin/fdm report near_contact_alignments 0.05 100 4,2,1,0.5,0.25,0.1   (R/h = 5)
+    .venv/bin/fdm report near_contact_alignments [--solve]   (R/h = 3: radius 0.03 on 100x100)
 
 Writes reports/near_contact_alignments_r<R/h>.md (one row per gap and alignment); about
-3 minutes per gap on 2 cores. ``analyse(argv) -> data`` solves (numbers only), `main` keeps the
-data in runs/reports/near_contact_alignments.json (`reporting.store`; one file, whatever the
-radius) and renders; `render_stored` renders again from the stored data, without solving.
+3 minutes per gap on 2 cores. ``analyse(radius, grid, gaps) -> data`` solves (numbers only),
+``render(data, out_dir, made)`` writes the page; the registry keeps the data in
+runs/reports/near_contact_alignments_r<R/h>.json and renders it again without solving.
 """
-import argparse
 import os
 
 import numpy as np
 
-from reporting import store
 from fdm.outputs import write_whole
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 NAME = "near_contact_alignments"
-CMD = ".venv/bin/fdm report near_contact_alignments"
 #: (angle of the line of centres in degrees, offset of the pair's midpoint in h)
 ALIGNMENTS = ((15, (0.23, -0.31)), (60, (0.4, 0.1)), (0, (0.0, 0.0)), (90, (0.0, 0.0)))
 
@@ -55,69 +50,33 @@ def one(R, grid, gap_h, angle, offset):
     return {name: v(fdm.solve(scene(lub))) / vr - 1 for name, lub in settings()}
 
 
-def _args(argv):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("radius", type=float)
-    ap.add_argument("grid", type=int)
-    ap.add_argument("gaps", help="comma-separated gaps in h")
-    return ap.parse_args(argv)
-
-
-def command(argv=None):
-    """The command that regenerates the report (printed in it)."""
-    a = _args(argv)
-    return f"{CMD} {a.radius:g} {a.grid} {a.gaps}"
-
-
 def _row_line(names, row):
     e = row["errors"]
     return f"| {row['gap']:g} | {row['angle']} | {row['offset']} | " + " | ".join(f"{100 * e[n]:+.1f}%" for n in names) + " |"
 
 
-def analyse(argv=None):
+def analyse(radius, grid, gaps):
     """{"radius", "grid", "names": the settings, "rows": [{"gap", "angle", "offset", "errors":
-    {setting: relative error of the separation velocity}} per gap and alignment]}."""
-    a = _args(argv)
+    {setting: relative error of the separation velocity}} per gap (in h) and alignment]}."""
     names = [n for n, _ in settings()]
     rows = []
-    for g in [float(x) for x in a.gaps.split(",")]:
+    for g in map(float, gaps):
         for ang, off in ALIGNMENTS:
-            e = one(a.radius, a.grid, g, ang, off)
+            e = one(radius, grid, g, ang, off)
             rows.append({"gap": g, "angle": ang, "offset": off, "errors": {n: float(e[n]) for n in names}})
             print(_row_line(names, rows[-1]), flush=True)
-    return {"radius": a.radius, "grid": a.grid, "names": names, "rows": rows}
+    return {"radius": radius, "grid": grid, "names": names, "rows": rows}
 
 
-def render(data, elapsed, cmd):
-    """reports/near_contact_alignments_r<R/h>.md from `analyse`'s data (``elapsed`` is not
-    printed in it; ``cmd`` is the regenerate line)."""
+def render(data, out_dir, made):
+    """<out_dir>/near_contact_alignments_r<R/h>.md from `analyse`'s data (the wall time is not
+    printed in it; the command is the regenerate line); returns the path."""
+    cmd = made.command
     r_h, names = data["radius"] * data["grid"], data["names"]
     L = [f"# Free pair at four grid alignments, R/h = {r_h:g}\n",
          f"Regenerate: `{cmd}`\n", " ".join(__doc__.split("\n\n")[0].split()) + "\n",
          "| gap / h | angle | offset / h | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
     L += [_row_line(names, row) for row in data["rows"]]
-    path = os.path.join(ROOT, "reports", f"near_contact_alignments_r{r_h:g}.md")
+    path = os.path.join(out_dir, f"near_contact_alignments_r{r_h:g}.md")
     write_whole(path, "\n".join(L) + "\n")
-    print("wrote", path)
-
-
-def store_name(argv):
-    """One stored file per R/h, as one report per R/h: near_contact_alignments_r<R/h>."""
-    a = _args(argv)
-    return f"{NAME}_r{a.radius * a.grid:g}"
-
-
-def main(argv=None):
-    store.compute(store_name(argv), analyse, render, argv, command(argv))
-
-
-def render_stored(argv=None):
-    """The report of the R/h that ``argv`` names (radius, grid, gaps as for `main`) from
-    runs/reports/near_contact_alignments_r<R/h>.json (no solve)."""
-    store.rerender(store_name(argv), render, report=NAME)
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    return [path]

@@ -11,9 +11,9 @@ target, `cases.near_contact.TARGETS`) is measured at the node-centred alignment 
 
     .venv/bin/fdm report near_contact_offsets        (about 3 minutes on 2 cores)
 
-Writes reports/near_contact_offsets.md and .png. ``analyse(argv) -> data`` solves (numbers only),
-`main` keeps the data in runs/reports/near_contact_offsets.json (`reporting.store`) and renders;
-`render_stored` renders again from the stored data, without solving.
+Writes reports/near_contact_offsets.md and .png. ``analyse() -> data`` solves (numbers only),
+``render(data, out_dir, made)`` writes the page; the registry keeps the data in
+runs/reports/near_contact_offsets.json and renders it again without solving.
 """
 from __future__ import annotations
 
@@ -23,7 +23,6 @@ import numpy as np
 
 
 from cases import _common as C  # noqa: E402
-from reporting import store  # noqa: E402
 
 NAME = "near_contact_offsets"
 
@@ -52,9 +51,9 @@ def separation(res):
     return float(res.rigid[1, 0] - res.rigid[0, 0])
 
 
-def analyse(argv=None):
+def analyse():
     """{"v_ref": reference separation velocity, "rows": [{"offset": (x, y), "off": error of the
-    paper's method, "table": error of the table model}]} (``argv`` is not used)."""
+    paper's method, "table": error of the table model}]}."""
     import bfm_reference
     import fdm
     from fdm.lubrication import Lubrication
@@ -84,8 +83,8 @@ def _cell_summary(rows):
             f"of {len(cell)}.")
 
 
-def _plot(rows):
-    """reports/near_contact_offsets.png: the error along the x and the y offsets; returns the path."""
+def _plot(rows, out_dir):
+    """<out_dir>/near_contact_offsets.png: the error along the x and the y offsets; returns the path."""
     plt = C.pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     xs = sorted([r for r in rows if r["offset"][1] == 0.0], key=lambda r: r["offset"][0])
@@ -97,11 +96,12 @@ def _plot(rows):
     ax.axhspan(-5, 5, color="0.9")
     ax.set(xlabel="midpoint offset / h", ylabel="separation velocity error [%]",
            title=f"R/h = {R * GRID:g}, gap {GAP:g} h: grid-offset dependence")
-    return C.save(fig, os.path.join(C.REPORTS, "near_contact_offsets.png"), [ax])
+    return C.save(fig, os.path.join(out_dir, "near_contact_offsets.png"), [ax])
 
 
-def render(data, elapsed, cmd):
-    """reports/near_contact_offsets.md and .png from `analyse`'s data."""
+def render(data, out_dir, made):
+    """<out_dir>/near_contact_offsets.md and .png from `analyse`'s data; returns the paths."""
+    cmd, elapsed = made
     rows = data["rows"]
     lines = [f"Free pair R = {R} on {GRID}x{GRID} (R/h = {R * GRID:g}), gap {GAP:g} h, line of centres along x, "
              f"eps = {C.PAPER['eps']}; reference separation velocity {data['v_ref']:.5f} (bfm P3, R/10, centred). "
@@ -116,22 +116,8 @@ def render(data, elapsed, cmd):
              "node-centred position, with the line of centres on a grid line, is the least resisted one. "
              "A table in (gap/h, R/h) holds the mean over alignments; the spread around it is the part of the "
              "fixed-grid error it cannot remove."]
-    png = _plot(rows)
+    png = _plot(rows, out_dir)
     lines.append(f"![offsets]({os.path.basename(png)})")
-    C.write_md(os.path.join(C.REPORTS, "near_contact_offsets.md"),
-               "Near contact at R/h = 10, gap 4 h: the grid-offset dependence", cmd, "\n\n".join(lines), elapsed)
-
-
-def main(argv=None):
-    store.compute(NAME, analyse, render, argv, CMD)
-
-
-def render_stored(argv=None):
-    """The report from runs/reports/near_contact_offsets.json (no solve; ``argv`` is not used)."""
-    store.rerender(NAME, render)
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    md = C.write_md(os.path.join(out_dir, "near_contact_offsets.md"),
+                    "Near contact at R/h = 10, gap 4 h: the grid-offset dependence", cmd, "\n\n".join(lines), elapsed)
+    return [md, png]

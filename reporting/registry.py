@@ -1,17 +1,26 @@
 """Every report of `reports/`, what it reads, what it writes and how to make it.
 
-A `Report` declares its name, a one-line description, its inputs (run folders, stored solves,
-other reports' JSON: paths or globs under the checkout), its outputs, the reports whose outputs
-it reads (`after`), the time a from-scratch run takes, and two calls: ``make`` regenerates it
-from what is stored (None where nothing is stored: the report is a computation), ``solve``
-computes what is missing and then writes it (None where ``make`` does everything).
+A report is three functions and a declaration:
 
+    analyse(**params) -> data         the study: plain data (`reporting.store` saves it); it may solve
+    load() -> data                    instead of analyse, where the data is read from run folders,
+                                      sweeps or benchmarks (stored files only, never a solve)
+    render(data, out_dir, made) -> [paths]
+                                      the page: reads nothing but ``data`` and writes only into
+                                      ``out_dir``; ``made`` (`reporting.store.Made`) is the
+                                      command and wall time that produced ``data``, which pages quote
+    headline(data) -> str             the result in one line, with its numbers (the dashboard quotes it)
+
+A `Report` names them as ``"module:function"`` strings, imported when the report is made (so
+that listing the registry imports no solver), with its inputs (run folders, stored solves, other
+reports' JSON: paths or globs under the checkout), its outputs, the reports whose outputs it reads
+(``after``) and the time a from-scratch run takes. `make` alone runs them:
+
+    fdm report NAME [NAME ...]   render from what is stored (`store.load`, or ``load()``)
+    fdm report ... --solve       analyse first (minutes to hours: see --list), store, render
     fdm report --list            every report, in dependency order
-    fdm report NAME [NAME ...]   regenerate from what is stored
     fdm report --all             every report that can be made from stored data, in order
-    fdm report ... --solve       compute what is missing first (minutes to hours: see --list)
 
-A call is ``(module, function, argv)``: ``function(argv)`` of that module, in this process.
 `reporting.dashboard` turns the registry into reports/README.md.
 """
 from __future__ import annotations
@@ -20,6 +29,7 @@ import glob
 import importlib
 import importlib.util
 import os
+import time
 from dataclasses import dataclass, field
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -33,19 +43,45 @@ class Report:
     inputs: tuple = ()
     after: tuple = ()
     cost: str = "seconds"
-    make: tuple = None
-    solve: tuple = None
+    #: ``"module:function"`` of ``analyse(**params) -> data`` (None: nothing to compute)
+    analyse: str = None
+    #: keyword arguments of ``analyse``
+    params: dict = field(default_factory=dict)
+    #: ``"module:function"`` of ``load() -> data`` from stored files (instead of the store)
+    load: str = None
+    #: ``"module:function"`` of ``render(data, out_dir, made) -> [paths]``
+    render: str = None
+    #: ``"module:function"`` of ``headline(data) -> str`` (None: the dashboard quotes the page)
+    headline: str = None
+    #: the command a ``load`` report's page quotes as the one that made its data (default: the
+    #: report's own ``fdm report NAME``)
+    made_by: str = None
+    #: name of the stored data in `reporting.store` (default: the report's name)
+    stored_as: str = None
     #: markdown file whose headline numbers the dashboard quotes (the first output by default)
     page: str = None
     tags: tuple = field(default_factory=tuple)
+    #: a report that is one computation writing its files (``make(out_dir) -> [paths]``): the
+    #: README figure, whose fields are not stored
+    make: str = None
+    solve: tuple = None
 
     @property
     def stored(self):
         """True when the report regenerates from stored data alone."""
-        return self.make is not None
+        return self.render is not None or (self.make is not None and not isinstance(self.make, str))
+
+    @property
+    def store_name(self):
+        return self.stored_as or self.name
 
     def command(self, solve=False):
-        return f".venv/bin/fdm report {self.name}" + (" --solve" if solve and self.solve else "")
+        return f".venv/bin/fdm report {self.name}" + (" --solve" if solve and self.computes else "")
+
+    @property
+    def computes(self):
+        """True when ``--solve`` computes something (an analysis, or a legacy solve call)."""
+        return self.analyse is not None or self.solve is not None
 
 
 def _case(name):
@@ -53,9 +89,10 @@ def _case(name):
 
 
 def _stored_case(name, about, outputs, cost, **kw):
-    """A case whose `run` data `cases.run_case` keeps in runs/reports/<name>.json."""
+    """A case of `cases` (``run(quick)`` analyses, ``render`` writes the page) whose data is kept
+    in runs/reports/<name>.json."""
     return Report(name, about, outputs, inputs=(f"runs/reports/{name}.json",) + kw.pop("inputs", ()), cost=cost,
-                  make=("cases", "render_named", [name]), solve=_case(name), **kw)
+                  analyse=f"cases.{name}:run", render=f"cases.{name}:render", **kw)
 
 
 def _sweep(path):
@@ -77,21 +114,24 @@ REPORTS = (
     _stored_case("exact_strain", f"Exact pure-strain solutions. {S5}", ("reports/exact_strain.md", "reports/exact_strain.png"), "~2 min"),
     _stored_case("speed_vs_error", f"Wall time against error, fdm and the reference. {S5}", ("reports/speed_vs_error.md", "reports/speed_vs_error.png"), "~5 min"),
     _stored_case("hard_cases", f"Near contact, overlap, region borders, too many points. {S5}", ("reports/hard_cases.md",), "~3 min"),
-    Report("bfm_convergence", "The boundary-fitted reference against itself: order and mesh convergence on the Section 5 test", ("reports/bfm_reference.md", "reports/bfm_convergence.png"), cost="~10 min", inputs=("runs/reports/bfm_convergence.json",), make=("reporting.bfm_convergence", "render_stored", []), solve=("reporting.bfm_convergence", "main", [])),
-    Report("nc_opt_fig23", "N_c,opt of the single-disk scan at the Fig. 23 radii (Section 5.2)", ("reports/nc_opt_fig23.md",), cost="~10 min", inputs=("runs/reports/nc_opt_fig23.json",), make=("reporting.nc_opt_fig23", "render_stored", []), solve=("reporting.nc_opt_fig23", "main", [])),
+    Report("bfm_convergence", "The boundary-fitted reference against itself: order and mesh convergence on the Section 5 test", ("reports/bfm_reference.md", "reports/bfm_convergence.png"), cost="~10 min", inputs=("runs/reports/bfm_convergence.json",), analyse="reporting.bfm_convergence:analyse", render="reporting.bfm_convergence:render"),
+    Report("nc_opt_fig23", "N_c,opt of the single-disk scan at the Fig. 23 radii (Section 5.2)", ("reports/nc_opt_fig23.md",), cost="~10 min", inputs=("runs/reports/nc_opt_fig23.json",), analyse="reporting.nc_opt_fig23:analyse", render="reporting.nc_opt_fig23:render"),
     Report("paper_single", "The README figure: the Section 5 test on 100x100, N_c = 28 (`fdm demo`; made by its 1-minute solve: the figure needs the fields, which are not stored)", ("reports/paper_single.png", "reports/paper_single.json"), cost="~1 min", make=("reporting.registry", "demo_figure", [])),
-    Report("periodic_array", "Drag of a square array of cylinders against Sangani & Acrivos (1982) and the periodic reference", ("reports/periodic_array.md", "reports/periodic_array.png", "reports/periodic_array.json"), inputs=("reports/periodic_array.json",), cost="~11 min", make=("cases.periodic_array", "main", ["--report-only"]), solve=_case("periodic_array")),
+    _stored_case("periodic_array", "Drag of a square array of cylinders against Sangani & Acrivos (1982) and the periodic reference", ("reports/periodic_array.md", "reports/periodic_array.png", "reports/periodic_array.json"), "~11 min"),
     Report("particle_description", "The paper's ring against rings with a held interior on every gauge: Section 5, exact strain, rotation, square array, random cell, pairs, the 36 Fig. 23 snapshots, cost", ("reports/particle_description.md", "reports/particle_description.png"), inputs=("runs/particle_description/*.json", "runs/radius_accuracy_table/*.json", "runs/near_contact/rows.json"), cost="~15 min per layout (resumable per gauge)", make=("reporting.particle_description", "main", []), solve=("cases.particle_description", "main", [])),
     # ---- near contact
     _stored_case("near_contact", "Error against gap of a held and a free pair, with and without the near-contact models", ("reports/near_contact.md", "reports/near_contact.png"), "~25 min", inputs=("runs/near_contact/rows.json",)),
-    Report("near_contact_table", "The grid's own near-contact resistance, the table of `Lubrication(model='table')`", ("reports/near_contact_table.md", "reports/near_contact_table.png"), inputs=("runs/near_contact_table/*.json",), cost="~40 min (resumable)", make=_case("near_contact_table")),
-    Report("near_contact_offsets", "Free pair at R/h = 10: the error against the pair's offset on the grid", ("reports/near_contact_offsets.md", "reports/near_contact_offsets.png"), cost="~3 min", inputs=("runs/reports/near_contact_offsets.json",), make=("reporting.near_contact_offsets", "render_stored", []), solve=("reporting.near_contact_offsets", "main", [])),
-    Report("near_contact_alignments", "Free pair at four grid alignments, R/h = 3", ("reports/near_contact_alignments_r3.md",), cost="~5 min", inputs=("runs/reports/near_contact_alignments_r3.json",), make=("reporting.near_contact_alignments", "render_stored", ["0.03", "100", "4,2,1,0.5,0.25,0.1"]), solve=("reporting.near_contact_alignments", "main", ["0.03", "100", "4,2,1,0.5,0.25,0.1"])),
+    Report("near_contact_table", "The grid's own near-contact resistance, the table of `Lubrication(model='table')`", ("reports/near_contact_table.md", "reports/near_contact_table.png"), inputs=("runs/near_contact_table/*.json",), cost="~40 min (resumable)",
+           made_by=".venv/bin/fdm case near_contact_table --publish", load="cases.near_contact_table:stored", analyse="cases.near_contact_table:run", render="cases.near_contact_table:render"),
+    Report("near_contact_offsets", "Free pair at R/h = 10: the error against the pair's offset on the grid", ("reports/near_contact_offsets.md", "reports/near_contact_offsets.png"), cost="~3 min", inputs=("runs/reports/near_contact_offsets.json",), analyse="reporting.near_contact_offsets:analyse", render="reporting.near_contact_offsets:render"),
+    Report("near_contact_alignments", "Free pair at four grid alignments, R/h = 3", ("reports/near_contact_alignments_r3.md",), cost="~5 min", inputs=("runs/reports/near_contact_alignments_r3.json",), stored_as="near_contact_alignments_r3",
+           analyse="reporting.near_contact_alignments:analyse", params={"radius": 0.03, "grid": 100, "gaps": (4, 2, 1, 0.5, 0.25, 0.1)}, render="reporting.near_contact_alignments:render"),
     Report("retraction_width", "Width of the ring-retraction band at R/h = 3 (the experiment behind the shipped 2.5 h)", ("reports/retraction_width.md",), inputs=("runs/retraction_width/*.json",), after=("near_contact_table",), cost="~5 min per width", make=("reporting.retraction_width", "main", []), solve=("reporting.retraction_width", "main", ["1.5", "2", "2.5"])),
-    Report("dynamic_crosscheck", "fdm against the remeshing reference along a trajectory (a pair, five disks)", ("reports/dynamic_crosscheck.md", "reports/dynamic_crosscheck.png"), cost="~5 min", inputs=("runs/reports/dynamic_crosscheck.json",), make=("cases.dynamic_crosscheck", "render_stored", []), solve=("cases.dynamic_crosscheck", "main", [])),
+    Report("dynamic_crosscheck", "fdm against the remeshing reference along a trajectory (a pair, five disks)", ("reports/dynamic_crosscheck.md", "reports/dynamic_crosscheck.png"), cost="~5 min", inputs=("runs/reports/dynamic_crosscheck.json",), analyse="cases.dynamic_crosscheck:analyse", render="cases.dynamic_crosscheck:render"),
     Report("concentrated_crosscheck", "30 disks squeezed into near contact, 200 steps: fdm (three settings) against the reference remeshed every step", ("reports/concentrated_crosscheck.md", "reports/concentrated_crosscheck.png", "reports/concentrated_crosscheck.npz"), inputs=("runs/concentrated_crosscheck/*",), cost="~60 min (finished trajectories kept)", make=("cases.concentrated_crosscheck", "main", [])),
     # ---- production accuracy and the runs (Sections 6-7)
-    Report("production_accuracy", "fdm against the reference on 12 production configurations: the systematic error of eta_r in A by phi band", ("reports/production_accuracy.md", "reports/production_accuracy.png", "reports/production_accuracy.json"), inputs=("runs/production_accuracy/*.json", "runs/suspension_150_positions", "runs/suspension_225", "runs/viscosity_curve"), cost="~5 min per configuration", make=("cases.production_accuracy", "main", ["--report-only"]), solve=("cases.production_accuracy", "main", [])),
+    Report("production_accuracy", "fdm against the reference on 12 production configurations: the systematic error of eta_r in A by phi band", ("reports/production_accuracy.md", "reports/production_accuracy.png", "reports/production_accuracy.json"), inputs=("runs/production_accuracy/*.json", "runs/suspension_150_positions", "runs/suspension_225", "runs/viscosity_curve"), cost="~5 min per configuration",
+           load="cases.production_accuracy:stored", analyse="cases.production_accuracy:run", render="cases.production_accuracy:render"),
     Report("radius_accuracy", "The same error at the other Fig. 23 radii, three snapshots per run", ("reports/radius_accuracy.md", "reports/radius_accuracy.json"), inputs=("runs/radius_accuracy/*.json", "runs/viscosity_curve"), after=("production_accuracy",), cost="2-9 min per configuration", make=("cases.radius_accuracy", "main", ["--report-only"]), solve=("cases.radius_accuracy", "main", [])),
     Report("radius_accuracy_table", "The fixed-grid error of the table-model runs on their own configurations: per run, P3 vs P4, h/2, per-particle errors by gap and neighbours", ("reports/radius_accuracy_table.md", "reports/radius_accuracy_table.json"), inputs=("runs/radius_accuracy_table/*.json", "runs/viscosity_curve_table"), cost="~10 min per configuration (15 with h/2)", make=("cases.radius_accuracy_table", "main", ["--report-only"]), solve=("cases.radius_accuracy_table", "main", [])),
     Report("suspension_150", "The 150-disk production run (Figs. 16-22)", ("reports/suspension_150.md", "runs/suspension_150/series.png"), inputs=("runs/suspension_150",), cost="~3 h (the run)", make=_run("cases/suspension_150.toml")),
@@ -142,6 +182,51 @@ def ordered(names=None):
     for n in want:
         visit(n)
     return out
+
+
+def resolve(ref):
+    """The function a ``"module:function"`` string names (a module path ending in .py: a script
+    of the checkout, benchmarks/ being no package); a callable is returned as it is."""
+    if callable(ref):
+        return ref
+    mod, _, fn = ref.partition(":")
+    if mod.endswith(".py"):
+        s = importlib.util.spec_from_file_location(os.path.basename(mod)[:-3], os.path.join(ROOT, mod))
+        m = importlib.util.module_from_spec(s)
+        s.loader.exec_module(m)
+    else:
+        m = importlib.import_module(mod)
+    return getattr(m, fn)
+
+
+def data_of(report):
+    """(data, made) of `report` from what is stored: its ``load()``, or its stored analysis."""
+    from . import store
+
+    if report.load is not None:
+        t0 = time.perf_counter()
+        data = resolve(report.load)()
+        return data, store.Made(report.made_by or report.command(), time.perf_counter() - t0)
+    data, elapsed, cmd = store.load(report.store_name, report=report.name)
+    return data, store.Made(cmd, elapsed)
+
+
+def make(report, solve=False):
+    """Make `report` into reports/: with ``solve`` its analysis runs first and is stored
+    (`reporting.store.save`), else the stored data (`data_of`) is rendered; returns the paths."""
+    from . import store
+
+    out_dir = os.path.join(ROOT, "reports")
+    if report.render is None:                    # legacy call
+        return call(report.solve if solve and report.solve else report.make)
+    if solve and report.analyse is not None:
+        t0 = time.perf_counter()
+        data = resolve(report.analyse)(**report.params)
+        made = store.Made(report.command(True), time.perf_counter() - t0)
+        store.save(report.store_name, data, made.elapsed, made.command)
+    else:
+        data, made = data_of(report)
+    return resolve(report.render)(data, out_dir, made)
 
 
 def call(spec):

@@ -1,6 +1,7 @@
 """What a report computed, kept as JSON so that the report renders again without solving.
 
-A computed report is ``analyse() -> data`` followed by ``render(data)``; `save` writes ``data``
+A computed report is ``analyse() -> data`` followed by ``render(data, out_dir, made)``
+(`reporting.registry`); `save` writes ``data``
 (with the wall time of the computation and the command that made it) to one JSON file and `load`
 gives it back unchanged, so ``fdm report NAME`` renders the same page from the stored file. JSON
 has no arrays, tuples, non-string keys or NaN, so they are tagged:
@@ -19,6 +20,7 @@ import datetime as _dt
 import json
 import math
 import os
+from collections import namedtuple
 
 import numpy as np
 
@@ -28,6 +30,10 @@ from fdm.outputs import write_whole
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 #: where the computed reports keep their data (one file per report)
 STORE = os.path.join(ROOT, "runs", "reports")
+
+
+#: how stored data was made: the command and its wall seconds (pages quote both)
+Made = namedtuple("Made", "command elapsed")
 
 
 class StoreError(SceneError):
@@ -129,22 +135,3 @@ def load(name, folder=None, report=None):
 
 def exists(name, folder=None):
     return os.path.isfile(path_of(name, folder))
-
-
-def compute(name, analyse, render, argv, cmd):
-    """`analyse(argv)`, timed, saved under `name`, then `render(data, elapsed, cmd)`: the
-    ``main`` of a computed report."""
-    import time
-
-    t0 = time.perf_counter()
-    data = analyse(argv)
-    elapsed = time.perf_counter() - t0
-    save(name, data, elapsed, cmd)
-    render(data, elapsed, cmd)
-
-
-def rerender(name, render, report=None):
-    """`render` of what `compute` stored under `name` (no solve): the ``render_stored`` of a
-    computed report."""
-    data, elapsed, cmd = load(name, report=report)
-    render(data, elapsed, cmd)

@@ -153,7 +153,7 @@ def test_every_case_is_a_registered_report_and_unknown_ones_are_refused():
     assert (a.name, a.quick) == ("nc_convergence", True)
     for name in cases.CASES + cases.LONG:
         r = BY_NAME[name]
-        assert (r.make or r.solve) is not None and f"reports/{name}.md" in r.outputs, name
+        assert r.render is not None and (r.analyse or r.load) and f"reports/{name}.md" in r.outputs, name
     with pytest.raises(KeyError, match="known: nc_convergence"):
         cases.load("no_such_case")
 
@@ -215,7 +215,9 @@ def test_near_contact_quick(tmp_path, monkeypatch):
 
     monkeypatch.setitem(near_contact.QUICK, "gaps", (1.0,))
     data = near_contact.run(quick=True)
-    pngs = near_contact.write(data, str(tmp_path), "cmd", 0.0)
+    from reporting.store import Made
+
+    pngs = near_contact.render(data, str(tmp_path), Made("cmd", 0.0))
     assert (tmp_path / "near_contact.md").exists() and all(os.path.exists(p) for p in pngs)
     g = near_contact.gate_row(data)
     assert g["off"]["err_n"] > 0.3 and abs(g["on"]["err_n"]) < 0.05
@@ -291,11 +293,12 @@ def test_production_accuracy_report_from_the_stored_configurations(tmp_path):
     from the raw stored numbers."""
     import json
 
-    from cases.production_accuracy import stored, write
+    from cases.production_accuracy import render, stored
+    from reporting.store import Made
 
     data = stored()
     assert len(data["configs"]) == data["total"] == 12
-    write(data, str(tmp_path), "cmd", 0.0)
+    render(data, str(tmp_path), Made("cmd", 0.0))
     text = (tmp_path / "production_accuracy.md").read_text()
     assert "All 12 configurations done." in text and "12 of 12 configurations have the reference's region" in text
     d = next(c for c in data["configs"] if c["name"] == "s225_step300")

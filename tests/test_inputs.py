@@ -552,9 +552,9 @@ def test_case_and_report_outputs_are_checked_before_the_work(tmp_path, capsys, m
     from reporting import registry
 
     fake = registry.Report("fake", "a page in the way", (str(tmp_path / "page.md"),),
-                           make=("reporting.registry", "present", []))
+                           load="reporting.registry:no_such_function", render="reporting.registry:no_such_function")
     (tmp_path / "page.md").mkdir()
     monkeypatch.setattr(registry, "BY_NAME", {**registry.BY_NAME, "fake": fake})
-    monkeypatch.setattr(registry, "call", lambda spec: pytest.fail("a report was made before the outputs were checked"))
+    monkeypatch.setattr(registry, "make", lambda *a, **k: pytest.fail("a report was made before the outputs were checked"))
     assert main(["report", "fake"]) == 2
     assert "is a directory" in capsys.readouterr().err

@@ -1,6 +1,6 @@
-"""The five computed reports split into ``analyse -> data`` and ``render(data, elapsed, cmd)``:
+"""The five computed reports split into ``analyse -> data`` and ``render(data, out_dir, made)``:
 data of the shape `analyse` returns renders to the same bytes before and after a
-round trip through `reporting.store`, and `render_stored` reads the stored file (no solve).
+round trip through `reporting.store`, and the registry's `data_of` reads the stored file (no solve).
 Synthetic numbers, no solve: seconds."""
 import importlib
 import os
@@ -8,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-from reporting import store
+from reporting import registry, store
 
 RNG = np.random.default_rng(0)
 
@@ -54,72 +54,58 @@ def _dynamic_data():
 
 
 def _setup(name, tmp_path, monkeypatch):
-    """The module with its outputs sent to tmp_path/reports and its store to tmp_path/store;
-    returns (module, data, report paths)."""
-    out = tmp_path / "reports"
-    out.mkdir()
+    """The module with its store sent to tmp_path/store; returns (module, data, report file names)."""
+    (tmp_path / "reports").mkdir()
     monkeypatch.setattr(store, "STORE", str(tmp_path / "store"))
+    m = importlib.import_module(registry.BY_NAME[name].render.partition(":")[0])
     if name == "bfm_convergence":
-        m = importlib.import_module("reporting.bfm_convergence")
-        monkeypatch.setattr(m, "HERE", str(out))
         return m, _bfm_data(), ["bfm_reference.md", "bfm_convergence.png"]
     if name == "nc_opt_fig23":
-        m = importlib.import_module("reporting.nc_opt_fig23")
-        monkeypatch.setattr(m, "ROOT", str(tmp_path))
         rows = [{"R": R, "nc_opt": 10 + 4 * i, "err_opt": -0.02 + 0.01 * i, "default": 14 + 2 * i,
                  "err_default": 0.04 - 0.01 * i} for i, R in enumerate(m.RADII)]
         return m, {"grid": 100, "rows": rows}, ["nc_opt_fig23.md"]
     if name == "near_contact_offsets":
-        from cases import _common as C
-
-        m = importlib.import_module("reporting.near_contact_offsets")
-        monkeypatch.setattr(C, "REPORTS", str(out))
         return m, _offsets_data(m), ["near_contact_offsets.md", "near_contact_offsets.png"]
     if name == "near_contact_alignments":
-        m = importlib.import_module("reporting.near_contact_alignments")
-        monkeypatch.setattr(m, "ROOT", str(tmp_path))
         return m, _alignments_data(m), ["near_contact_alignments_r3.md"]
-    m = importlib.import_module("cases.dynamic_crosscheck")
-    monkeypatch.setattr(m, "REPORT", str(out / "dynamic_crosscheck.md"))
     return m, _dynamic_data(), ["dynamic_crosscheck.md", "dynamic_crosscheck.png"]
 
 
 NAMES = ("bfm_convergence", "nc_opt_fig23", "near_contact_offsets", "near_contact_alignments", "dynamic_crosscheck")
-#: the registry's argv of `render_stored` and the stored file's name, where they are not [] and NAME
-ARGV = {"near_contact_alignments": ["0.03", "100", "4,2,1,0.5,0.25,0.1"]}
-STORED = {"near_contact_alignments": "near_contact_alignments_r3"}
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_stored_data_renders_the_same_bytes(name, tmp_path, monkeypatch):
     m, data, outs = _setup(name, tmp_path, monkeypatch)
-    assert m.NAME == name
-    cmd = f".venv/bin/fdm report {name}"
-    m.render(data, 12.3, cmd)
-    first = {f: (tmp_path / "reports" / f).read_bytes() for f in outs}
-    store.save(STORED.get(name, name), data, 12.3, cmd)
+    r = registry.BY_NAME[name]
+    out = tmp_path / "reports"
+    cmd = f".venv/bin/fdm report {name} --solve"
+    paths = m.render(data, str(out), store.Made(cmd, 12.3))
+    assert sorted(os.path.basename(p) for p in paths) == sorted(outs)
+    first = {f: (out / f).read_bytes() for f in outs}
+    store.save(r.store_name, data, 12.3, cmd)
     for f in outs:
-        os.remove(tmp_path / "reports" / f)
-    m.render_stored(ARGV.get(name, []))
+        os.remove(out / f)
+    stored, made = registry.data_of(r)
+    m.render(stored, str(out), made)
     for f in outs:
-        assert (tmp_path / "reports" / f).read_bytes() == first[f], f
+        assert (out / f).read_bytes() == first[f], f
     md = first[outs[0]].decode() if outs[0].endswith(".md") else first[outs[1]].decode()
     assert cmd in md
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_render_stored_without_data_says_how_to_compute_it(name, tmp_path, monkeypatch):
-    m, _, _ = _setup(name, tmp_path, monkeypatch)
+def test_stored_report_without_data_says_how_to_compute_it(name, tmp_path, monkeypatch):
+    _setup(name, tmp_path, monkeypatch)
     with pytest.raises(store.StoreError, match=f"fdm report {name} --solve"):
-        m.render_stored(ARGV.get(name, []))
+        registry.data_of(registry.BY_NAME[name])
 
 
-def test_the_reproduce_commands_are_those_of_before():
-    from cases import dynamic_crosscheck
-    from reporting import bfm_convergence, near_contact_alignments
-
-    assert bfm_convergence.command([]) == ".venv/bin/fdm report bfm_convergence"
-    assert bfm_convergence.command(["--quick"]) == ".venv/bin/fdm report bfm_convergence --quick"
-    assert near_contact_alignments.command(["0.03", "100", "4,2,1,0.5,0.25,0.1"]) == \
-        ".venv/bin/fdm report near_contact_alignments 0.03 100 4,2,1,0.5,0.25,0.1"
-    assert dynamic_crosscheck.command([]) == ".venv/bin/python -m cases.dynamic_crosscheck"
+def test_each_computed_report_is_analysed_by_the_registry():
+    """`fdm report NAME --solve` analyses (the registry's call, with the report's params) and the
+    stored command is that one."""
+    for name in NAMES:
+        r = registry.BY_NAME[name]
+        assert r.computes and r.command(True) == f".venv/bin/fdm report {name} --solve"
+        assert callable(registry.resolve(r.analyse)) and callable(registry.resolve(r.render))
+    assert registry.BY_NAME["near_contact_alignments"].store_name == "near_contact_alignments_r3"
