@@ -1,10 +1,10 @@
 """Effect of the cut-off lubrication correction on the production run: the first N steps of
 `suspension_150` (paper's method) and `suspension_150_lub` (same case, same seeds, with
 `[lubrication] enabled = true`) side by side: overlaps, smallest gap, eta_r, cost per step.
-Writes reports/lubrication_effect.md.
+Writes reports/lubrication_effect.md: ``load()`` reads the two series.csv (produce the second
+with `fdm run cases/suspension_150_lub.toml --steps N`), ``render`` writes the page.
 
-Run:  fdm report lubrication_effect   (reads the two series.csv; produce the second with
-      `fdm run cases/suspension_150_lub.toml --steps N`)
+Run:  fdm report lubrication_effect
 """
 import os
 
@@ -20,32 +20,47 @@ CMD = "fdm report lubrication_effect"
 RUNS = (("suspension_150", "paper's method"), ("suspension_150_lub", "with the lubrication correction"))
 
 
-def mean_se(x):
-    return f"{np.mean(x):.4f} +- {block_se(x, min_blocks=8)[0]:.4f}"
-
-
 def summary(s, n, skip):
-    sel = slice(0, n)
-    late = slice(skip, n)
-    return {
-        "steps": n,
-        "with overlap": f"{int(np.sum(s['n_overlap'][sel] > 0))} of {n}",
-        "overlapping pairs per step (mean)": f"{np.mean(s['n_overlap'][sel]):.2f}",
-        "overlapping pairs per step (max)": f"{int(np.max(s['n_overlap'][sel]))}",
-        "smallest gap": f"{np.min(s['min_gap'][sel]):.4f}",
-        "median smallest gap per step": f"{np.median(s['min_gap'][sel]):.4f}",
-        f"eta_r mean over steps {skip}-{n - 1} (+- blocking SE)": mean_se(s["eta_r"][late]),
-        f"sigma_xx mean over steps {skip}-{n - 1}": mean_se(s["sxx"][late]),
-        f"phi in A mean over steps {skip}-{n - 1}": mean_se(s["phi"][late]),
-        "median s/step (runs under different machine load)": f"{np.median(s['t_step'][sel]):.2f}",
-    }
+    """The numbers of one run's first ``n`` steps (means from step ``skip`` on, with their blocking SE)."""
+    sel, late = slice(0, n), slice(skip, n)
+    ms = lambda x: (float(np.mean(x)), float(block_se(x, min_blocks=8)[0]))
+    return {"overlap_steps": int(np.sum(s["n_overlap"][sel] > 0)), "overlap_mean": float(np.mean(s["n_overlap"][sel])),
+            "overlap_max": int(np.max(s["n_overlap"][sel])), "min_gap": float(np.min(s["min_gap"][sel])),
+            "median_gap": float(np.median(s["min_gap"][sel])), "eta_r": ms(s["eta_r"][late]),
+            "sxx": ms(s["sxx"][late]), "phi": ms(s["phi"][late]), "t_step": float(np.median(s["t_step"][sel]))}
 
 
-def main(argv=None):
+def load():
+    """{"n": steps both runs have, "skip": start of the means, "runs": [`summary` per run of RUNS]}
+    from the two series.csv."""
     series = [read_series(os.path.join(ROOT, "runs", name, "series.csv")) for name, _ in RUNS]
     n = int(min(len(s["step"]) for s in series))
     skip = min(50, n // 4)
-    cols = [summary(s, n, skip) for s in series]
+    return {"n": n, "skip": skip, "runs": [summary(s, n, skip) for s in series]}
+
+
+def _rows(d, n, skip):
+    ms = lambda v: f"{v[0]:.4f} +- {v[1]:.4f}"
+    return {"steps": n, "with overlap": f"{d['overlap_steps']} of {n}",
+            "overlapping pairs per step (mean)": f"{d['overlap_mean']:.2f}",
+            "overlapping pairs per step (max)": f"{d['overlap_max']}",
+            "smallest gap": f"{d['min_gap']:.4f}", "median smallest gap per step": f"{d['median_gap']:.4f}",
+            f"eta_r mean over steps {skip}-{n - 1} (+- blocking SE)": ms(d["eta_r"]),
+            f"sigma_xx mean over steps {skip}-{n - 1}": ms(d["sxx"]),
+            f"phi in A mean over steps {skip}-{n - 1}": ms(d["phi"]),
+            "median s/step (runs under different machine load)": f"{d['t_step']:.2f}"}
+
+
+def headline(data):
+    n, (a, b) = data["n"], data["runs"]
+    return (f"first {n} steps: steps with an overlap {a['overlap_steps']} ({RUNS[0][1]}) against {b['overlap_steps']} "
+            f"({RUNS[1][1]}); smallest gap {a['min_gap']:.4f} against {b['min_gap']:.4f}")
+
+
+def render(data, out_dir, made):
+    """<out_dir>/lubrication_effect.md from `load`'s data; returns the path."""
+    n, skip = data["n"], data["skip"]
+    cols = [_rows(d, n, skip) for d in data["runs"]]
     lines = [f"# Lubrication correction on the production run (first {n} steps)", "", "Produced by:", "",
              "```", CMD, "```", "",
              "Both runs: Table 1 mesh, 150 free disks R = 0.03 (N_c = 19), eps = 0.5, dt = 0.05, same seeds; "
@@ -62,12 +77,6 @@ def main(argv=None):
              f"| quantity | {RUNS[0][0]} ({RUNS[0][1]}) | {RUNS[1][0]} ({RUNS[1][1]}) |", "|---|---|---|"]
     for k in cols[0]:
         lines.append(f"| {k} | {cols[0][k]} | {cols[1][k]} |")
-    out = os.path.join(ROOT, "reports", "lubrication_effect.md")
+    out = os.path.join(out_dir, "lubrication_effect.md")
     write_whole(out, "\n".join(lines) + "\n")
-    print("\n".join(lines))
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    return [out]

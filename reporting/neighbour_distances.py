@@ -2,11 +2,13 @@
 positions a run folder stores at every checkpoint (`positions.npz`), so the paper's 0.111 /
 0.106 (horizontal / vertical) can be bracketed.
 
-suspension_150 finished before positions were stored: `--continue-150 N` continues it for N
-steps from its final checkpoint into runs/suspension_150_positions (checkpoint every 2 steps,
-the committed run is not touched); the statistics of that stationary continuation stand for it.
+suspension_150 finished before positions were stored: `continue_150` (``python -m
+reporting.neighbour_distances --continue-150 N``) continues it for N steps from its final
+checkpoint into runs/suspension_150_positions (checkpoint every 2 steps, the committed run is not
+touched); the statistics of that stationary continuation stand for it. ``load()`` reads the
+positions, ``render`` writes the page.
 
-    .venv/bin/fdm report neighbour_distances [--continue-150 100]
+    .venv/bin/fdm report neighbour_distances
 """
 import argparse
 import os
@@ -46,9 +48,31 @@ def continue_150(n_steps):
     run_case(case, resume=True, steps=max(state.step, 2000 + n_steps), progress=True)
 
 
-def table():
+def load():
+    """{"runs": [{"name", "rows": [{"definition", "n", "steps": (first, last), "mean": (h, v),
+    "se": (h, v)}] (empty: no positions.npz yet)} per run of RUNS]} from the run folders."""
     from fdm.production.run import read_case
 
+    out = []
+    for name, (case_file, folder) in RUNS.items():
+        path, rows = os.path.join(ROOT, folder), []
+        if os.path.exists(os.path.join(path, "positions.npz")):
+            pos = load_positions(path)
+            steps = np.asarray(pos["steps"])
+            keep = steps >= (MIN_STEP if steps.min() < MIN_STEP else steps.min())
+            half = half_A(read_case(os.path.join(ROOT, case_file)).scene.domain)
+            for d in DISTANCE_DEFINITIONS:
+                vals = np.array([neighbour_distances(c, half, definition=d)
+                                 for c in np.asarray(pos["centres"], float)[keep]])
+                rows.append({"definition": d, "n": int(keep.sum()), "steps": (int(steps[keep].min()), int(steps[keep].max())),
+                             "mean": tuple(float(x) for x in vals.mean(axis=0)),
+                             "se": tuple(float(block_se(vals[:, k], min_blocks=4)[0]) for k in range(2))})
+        out.append({"name": name, "rows": rows})
+    return {"runs": out}
+
+
+def render(data, out_dir, made):
+    """<out_dir>/neighbour_distances.md from `load`'s data; returns the path."""
     L = ["# Closest-neighbour distances under four definitions (Fig. 21)\n",
          f"Command: `{CMD}` (positions of every checkpoint in the run folders). Mean over the stored "
          "configurations (steps >= 100 for runs that store positions from the start) of the per-configuration "
@@ -59,36 +83,27 @@ def table():
          "'component' = the x (y) component |dx| (|dy|) instead of the centre distance; "
          "'one-sided component' = both.\n",
          "| run | configurations | steps | definition | horizontal | vertical | h / v |", "|---|---|---|---|---|---|---|"]
-    for name, (case_file, folder) in RUNS.items():
-        path = os.path.join(ROOT, folder)
-        if not os.path.exists(os.path.join(path, "positions.npz")):
-            L.append(f"| {name} | 0 | - | (no positions.npz yet) | | | |")
-            continue
-        pos = load_positions(path)
-        steps = np.asarray(pos["steps"])
-        keep = steps >= (MIN_STEP if steps.min() < MIN_STEP else steps.min())
-        half = half_A(read_case(os.path.join(ROOT, case_file)).scene.domain)
-        for d in DISTANCE_DEFINITIONS:
-            vals = np.array([neighbour_distances(c, half, definition=d) for c in np.asarray(pos["centres"], float)[keep]])
-            se = [block_se(vals[:, k], min_blocks=4)[0] for k in range(2)]
-            m = vals.mean(axis=0)
-            L.append(f"| {name} | {keep.sum()} | {steps[keep].min()}-{steps[keep].max()} | {d} | {m[0]:.4f} +- {se[0]:.4f} | "
-                     f"{m[1]:.4f} +- {se[1]:.4f} | {m[0] / m[1]:.3f} |")
+    for run in data["runs"]:
+        if not run["rows"]:
+            L.append(f"| {run['name']} | 0 | - | (no positions.npz yet) | | | |")
+        for r in run["rows"]:
+            m, se = r["mean"], r["se"]
+            L.append(f"| {run['name']} | {r['n']} | {r['steps'][0]}-{r['steps'][1]} | {r['definition']} | "
+                     f"{m[0]:.4f} +- {se[0]:.4f} | {m[1]:.4f} +- {se[1]:.4f} | {m[0] / m[1]:.3f} |")
     L += ["", f"The paper's ratio h / v is {PAPER[0] / PAPER[1]:.3f}."]
-    out = os.path.join(ROOT, "reports", "neighbour_distances.md")
+    out = os.path.join(out_dir, "neighbour_distances.md")
     write_whole(out, "\n".join(L) + "\n")
-    print("\n".join(L))
-    print("wrote", out)
+    return [out]
 
 
 def main(argv=None):
+    """``python -m reporting.neighbour_distances --continue-150 N``: continue suspension_150 for N
+    steps into runs/suspension_150_positions (a run of hours; the report is then
+    ``fdm report neighbour_distances``)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--continue-150", type=int, default=0, metavar="N",
-                    help="first continue suspension_150 for N steps into runs/suspension_150_positions")
-    args = ap.parse_args(argv)
-    if args.continue_150:
-        continue_150(args.continue_150)
-    table()
+    ap.add_argument("--continue-150", type=int, required=True, metavar="N",
+                    help="continue suspension_150 for N steps into runs/suspension_150_positions")
+    continue_150(ap.parse_args(argv).continue_150)
 
 
 if __name__ == "__main__":

@@ -45,7 +45,7 @@ class Report:
     cost: str = "seconds"
     #: ``"module:function"`` of ``analyse(**params) -> data`` (None: nothing to compute)
     analyse: str = None
-    #: keyword arguments of ``analyse``
+    #: keyword arguments of ``analyse`` (or of ``load``)
     params: dict = field(default_factory=dict)
     #: ``"module:function"`` of ``load() -> data`` from stored files (instead of the store)
     load: str = None
@@ -96,7 +96,8 @@ def _stored_case(name, about, outputs, cost, **kw):
 
 
 def _sweep(path):
-    return ("reporting.registry", "sweep_report", [path])
+    """The page of a viscosity sweep from its run folders (what ``fdm sweep PATH --report-only`` writes)."""
+    return {"load": "reporting.sweep_page:load", "params": {"sweep_file": path}, "render": "reporting.sweep_page:render"}
 
 
 def _run(case):
@@ -137,12 +138,12 @@ REPORTS = (
     Report("suspension_150", "The 150-disk production run (Figs. 16-22)", ("reports/suspension_150.md", "runs/suspension_150/series.png"), inputs=("runs/suspension_150",), cost="~3 h (the run)", make=_run("cases/suspension_150.toml")),
     Report("suspension_225", "The 225-disk production run", ("reports/suspension_225.md", "runs/suspension_225/series.png"), inputs=("runs/suspension_225",), cost="~4 h (the run)", make=_run("cases/suspension_225.toml")),
     Report("suspension_150_lub", "The 150-disk run with the cut-off lubrication model", ("reports/suspension_150_lub.md", "runs/suspension_150_lub/series.png"), inputs=("runs/suspension_150_lub",), cost="~3 h (the run)", make=_run("cases/suspension_150_lub.toml")),
-    Report("suspension_compare", "The 150- and 225-disk runs side by side (section of reports/suspension.md)", ("reports/suspension.md",), inputs=("runs/suspension_150", "runs/suspension_225", "runs/suspension_150_positions"), after=("production_accuracy", "suspension_150", "suspension_225"), make=("reporting.suspension_compare", "main", [])),
-    Report("neighbour_distances", "Closest-neighbour distances of Fig. 21 under four definitions", ("reports/neighbour_distances.md",), inputs=("runs/suspension_150_positions", "runs/suspension_225"), make=("reporting.neighbour_distances", "main", [])),
-    Report("lubrication_effect", "The cut-off lubrication model's effect on the 150-disk run", ("reports/lubrication_effect.md",), inputs=("runs/suspension_150", "runs/suspension_150_lub"), make=("reporting.lubrication_effect", "main", [])),
-    Report("viscosity_curve", "Fig. 23 with the paper's method: eta_r against phi, fits, 225 against 150, eps_eff", ("reports/viscosity_curve.md", "reports/viscosity_curve.png", "reports/viscosity_curve_eps_eff.png"), inputs=("runs/viscosity_curve", "runs/suspension_150", "runs/suspension_225"), after=("production_accuracy", "radius_accuracy"), cost="hours per run (fdm sweep)", make=_sweep("cases/viscosity_curve.toml")),
-    Report("viscosity_curve_table", "Fig. 23 with the table near-contact model", ("reports/viscosity_curve_table.md", "reports/viscosity_curve_table.png", "reports/viscosity_curve_table_eps_eff.png", "reports/viscosity_curve_table_memory.png"), inputs=("runs/viscosity_curve_table",), after=("radius_accuracy_table",), cost="hours per run (fdm sweep)", make=_sweep("cases/viscosity_curve_table.toml")),
-    Report("viscosity_curve_compare", "Fig. 23 by both methods point by point: raw and corrected, fits, the paper's footnote 1", ("reports/viscosity_curve_compare.md", "reports/viscosity_curve_compare.png"), inputs=("runs/viscosity_curve", "runs/viscosity_curve_table"), after=("viscosity_curve", "viscosity_curve_table", "radius_accuracy", "radius_accuracy_table"), make=("reporting.viscosity_curve_compare", "main", [])),
+    Report("suspension_compare", "The 150- and 225-disk runs side by side (section of reports/suspension.md)", ("reports/suspension.md",), inputs=("runs/suspension_150", "runs/suspension_225", "runs/suspension_150_positions"), after=("production_accuracy", "suspension_150", "suspension_225"), load="reporting.suspension_compare:load", render="reporting.suspension_compare:render"),
+    Report("neighbour_distances", "Closest-neighbour distances of Fig. 21 under four definitions", ("reports/neighbour_distances.md",), inputs=("runs/suspension_150_positions", "runs/suspension_225"), load="reporting.neighbour_distances:load", render="reporting.neighbour_distances:render"),
+    Report("lubrication_effect", "The cut-off lubrication model's effect on the 150-disk run", ("reports/lubrication_effect.md",), inputs=("runs/suspension_150", "runs/suspension_150_lub"), load="reporting.lubrication_effect:load", render="reporting.lubrication_effect:render"),
+    Report("viscosity_curve", "Fig. 23 with the paper's method: eta_r against phi, fits, 225 against 150, eps_eff", ("reports/viscosity_curve.md", "reports/viscosity_curve.png", "reports/viscosity_curve_eps_eff.png"), inputs=("runs/viscosity_curve", "runs/suspension_150", "runs/suspension_225"), after=("production_accuracy", "radius_accuracy"), cost="hours per run (fdm sweep)", **_sweep("cases/viscosity_curve.toml")),
+    Report("viscosity_curve_table", "Fig. 23 with the table near-contact model", ("reports/viscosity_curve_table.md", "reports/viscosity_curve_table.png", "reports/viscosity_curve_table_eps_eff.png", "reports/viscosity_curve_table_memory.png"), inputs=("runs/viscosity_curve_table",), after=("radius_accuracy_table",), cost="hours per run (fdm sweep)", **_sweep("cases/viscosity_curve_table.toml")),
+    Report("viscosity_curve_compare", "Fig. 23 by both methods point by point: raw and corrected, fits, the paper's footnote 1", ("reports/viscosity_curve_compare.md", "reports/viscosity_curve_compare.png"), inputs=("runs/viscosity_curve", "runs/viscosity_curve_table"), after=("viscosity_curve", "viscosity_curve_table", "radius_accuracy", "radius_accuracy_table"), load="reporting.viscosity_curve_compare:load", render="reporting.viscosity_curve_compare:render"),
     Report("performance", "Where a solve's time goes: orderings, reproducibility, the production step, the symbolic phase, memory", ("reports/performance.md",), inputs=("benchmarks/baselines/*", "reports/symbolic_reuse_*.json"), cost="seconds (the benchmarks: ~20 min)", make=("reporting.performance", "main", [])),
     Report("symbolic_reuse", "PARDISO's analysis kept over steps by padded patterns? (input of performance)", ("reports/symbolic_reuse_150.json",), inputs=("reports/symbolic_reuse_150.json",), cost="~6 min", make=("reporting.registry", "present", ["reports/symbolic_reuse_150.json"]), solve=("benchmarks/symbolic_reuse.py", "main", ["--particles", "150", "--steps", "16", "--repeat", "3"])),
     # ---- the guide over all of the above (stored data only)
@@ -205,7 +206,7 @@ def data_of(report):
 
     if report.load is not None:
         t0 = time.perf_counter()
-        data = resolve(report.load)()
+        data = resolve(report.load)(**report.params)
         return data, store.Made(report.made_by or report.command(), time.perf_counter() - t0)
     data, elapsed, cmd = store.load(report.store_name, report=report.name)
     return data, store.Made(cmd, elapsed)
@@ -247,16 +248,6 @@ def missing(report):
 
 
 # --------------------------------------------------------------------- calls of the registry
-def sweep_report(argv):
-    """`fdm sweep SWEEP --report-only`: results.csv and the report from the run folders."""
-    from fdm.production.sweep import merge_results, read_sweep, write_results
-
-    sw = read_sweep(argv[0])
-    sw.target_steps = sw.n_steps
-    sw.command = f".venv/bin/fdm sweep {argv[0]} --report-only"
-    return write_results(sw, merge_results(list(sw.runs), []), note_memory=False)
-
-
 def run_report(argv):
     """The plots and report of a finished `fdm run` from its run folder (series and checkpoint;
     the fields figure needs the last configuration's solution and is left as it is)."""

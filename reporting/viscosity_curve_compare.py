@@ -2,13 +2,15 @@
 (`cases/viscosity_curve.toml`) and the table near-contact model (`cases/viscosity_curve_table.toml`),
 point by point (same disks, radius, seeds and time step), raw and corrected for each method's own
 fixed-grid error (`reports/radius_accuracy.json` / `reports/radius_accuracy_table.json`, through
-`reporting.sweep_report.analyse`), each corrected curve fitted (Krieger-Dougherty, exponential),
+`reporting.viscosity_fits.analyse`), each corrected curve fitted (Krieger-Dougherty, exponential),
 and the paper's footnote 1 tested: "using a repulsion force ... the bulk stress is hardly
 affected: the difference is within the statistical fluctuations". Here the near-contact model
 plays the repulsion's part; the difference of eta_r between the methods per point is given in
 combined SEs (raw: the runs' blocking SEs; corrected: with the spreads of the two corrections).
 
     .venv/bin/fdm report viscosity_curve_compare
+
+``load()`` reads both sweeps' run folders (no solve), ``render(data, out_dir, made)`` writes the page.
 """
 from __future__ import annotations
 
@@ -20,14 +22,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SWEEPS = (("paper's method", "cases/viscosity_curve.toml"), ("table model", "cases/viscosity_curve_table.toml"))
 #: short table-model runs of the dilute points (reused from the paper-method sweep if they agree)
 DILUTE = "cases/viscosity_curve_table_dilute.toml"
-OUT = os.path.join("reports", "viscosity_curve_compare")
 CMD = ".venv/bin/fdm report viscosity_curve_compare"
 
 
 def _analysis(path):
-    """`sweep_report.analyse` of a sweep from its run folders (as `fdm sweep --report-only`)."""
+    """`viscosity_fits.analyse` of a sweep from its run folders (as `fdm sweep --report-only`)."""
     from fdm.production.sweep import merge_results, read_sweep
-    from reporting.sweep_report import analyse
+    from reporting.viscosity_fits import analyse
 
     sw = read_sweep(os.path.join(ROOT, path))
     sw.target_steps = sw.n_steps
@@ -57,7 +58,7 @@ def _h():
 
 def _point(a, r):
     """What the comparison needs of one run of analysis `a`: raw and corrected eta_r."""
-    from reporting.sweep_report import corrected, run_systematic
+    from reporting.viscosity_fits import corrected, run_systematic
 
     done = r in a.done
     out = {"run": r["run"], "n": int(r["n_particles"]), "radius": float(r["radius"]), "phi": r["phi"],
@@ -71,8 +72,9 @@ def _point(a, r):
     return out
 
 
-def analyse():
-    """Both sweeps' points matched by (disks, radius), and each corrected curve's fits."""
+def load():
+    """Both sweeps' points matched by (disks, radius), and each corrected curve's fits, from the
+    run folders."""
     per = {}
     fits = {}
     for label, path in SWEEPS:
@@ -117,7 +119,7 @@ def dilute_check(paper_points):
 def _table_fits_with_dilute(rows, dilute):
     """Fits of the finished table points plus the paper-method dilute points, where every short
     table run agrees with them within 2 combined SEs (raw, and corrected where both are)."""
-    from reporting.sweep_report import _EXPO, _KD, expo, fit, kd
+    from reporting.viscosity_fits import EXPO, KD, expo, fit, kd
 
     P, T = (lab for lab, _ in SWEEPS)
     if not dilute or any(d["steps"] < d["target"] or abs(d["diff_se"]) > 2 for d in dilute):
@@ -133,16 +135,16 @@ def _table_fits_with_dilute(rows, dilute):
         if len(q) < 3 or len(q) < len(pts):
             continue
         x, y, s_ = (np.array([p[k] for p in q]) for k in ("phi", key, se))
-        for name, f in ((_KD, kd), (_EXPO, expo)):
+        for name, f in ((KD, kd), (EXPO, expo)):
             out.append(f"{what} {_fit_line(name, (f, fit(x, y, s_, f)))}")
     return out
 
 
 def _fit_line(name, fq):
-    from reporting.sweep_report import _fit_text
+    from reporting.viscosity_fits import fit_text
 
     _, q = fq
-    return f"{name}: " + (_fit_text(q, "phi_m" if "KD" in name or "Krieger" in name else "b") if q else "-")
+    return f"{name}: " + (fit_text(q, "phi_m" if "KD" in name or "Krieger" in name else "b") if q else "-")
 
 
 def _cell(p, k, fmt):
@@ -187,9 +189,11 @@ def _plot(data, path):
     return C.save(fig, path, axes=ax)
 
 
-def render(data, cmd=CMD):
-    path_md, path_png = OUT + ".md", OUT + ".png"
-    _plot(data, os.path.join(ROOT, path_png))
+def render(data, out_dir, made=None):
+    """<out_dir>/viscosity_curve_compare.md and .png from `load`'s data; returns the paths."""
+    cmd = CMD
+    path_md, path_png = (os.path.join(out_dir, "viscosity_curve_compare" + e) for e in (".md", ".png"))
+    _plot(data, path_png)
     fits = data["fits"]
     L = ["# Fig. 23 by both methods: the paper's and the table near-contact model", "",
          f"Produced by `{cmd}` from the run folders and each method's stored fixed-grid error.", "",
@@ -205,7 +209,7 @@ def render(data, cmd=CMD):
     L += [f"- table model with the paper-method dilute points: " + ("; ".join(fits[SWEEPS[1][0]].get("with_dilute", []))
                                                                     or "- (not yet: the short table runs must agree and two table points must be finished)")]
     L += ["", f"## The dilute points (`{cmd}`)", "", *_dilute_lines(data.get("dilute", [])), "", _footnote(data["rows"]), ""]
-    with open(os.path.join(ROOT, path_md), "w") as f:
+    with open(path_md, "w") as f:
         f.write("\n".join(L) + "\n")
     return [path_md, path_png]
 
@@ -236,8 +240,3 @@ def _footnote(rows):
             f"|table - paper| is {', '.join(f'{x:.1f}' for x in raw)} combined SEs raw"
             + (f", {', '.join(f'{x:.1f}' for x in cor)} corrected" if cor else "")
             + f"; {sum(x > 2 for x in raw)} raw point(s) beyond 2 SE.")
-
-
-def main(argv=None):
-    """`fdm report viscosity_curve_compare`: analyse both sweeps' run folders and render."""
-    return render(analyse())

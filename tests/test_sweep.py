@@ -214,9 +214,9 @@ def test_eps_eff_trend_recovers_lines_and_bends():
     bent = [{"phi": x, "eps_eff": 0.5 - 0.02 * x - 0.1 * x * x, "eps_eff_se": 1e-3} for x in (0.03, 0.1, 0.2, 0.3, 0.4)]
     assert SR.eps_eff_trend(bent).chi2_dof > 1.0 and SR.eps_eff_trend(bent, degree=2, fixed=0.5).chi2_dof < 1e-12
     assert SR.eps_eff_trend(bent[:2], degree=2) is None             # too few points for a chi^2
-    assert SR._imposed_eps(SimpleNamespace(runs=[("a", {"flow": {"eps": 0.5}}), ("b", {"flow": {"eps": 0.5}})])) == 0.5
-    assert SR._imposed_eps(SimpleNamespace(runs=[("a", {"flow": {"eps": 0.5}}), ("b", {"flow": {"eps": 1.0}})])) is None
-    assert SR._imposed_eps(SimpleNamespace()) is None
+    assert SR.imposed_eps(SimpleNamespace(runs=[("a", {"flow": {"eps": 0.5}}), ("b", {"flow": {"eps": 0.5}})])) == 0.5
+    assert SR.imposed_eps(SimpleNamespace(runs=[("a", {"flow": {"eps": 0.5}}), ("b", {"flow": {"eps": 1.0}})])) is None
+    assert SR.imposed_eps(SimpleNamespace()) is None
 
 
 def test_versus_fit_and_the_model_free_chord():
@@ -272,17 +272,17 @@ def test_systematic_error_follows_phi_between_the_bands_and_is_held_beyond(tmp_p
     assert abs(dm + 0.0025) < 1e-15 and abs(ds - 0.0055) < 1e-15
     assert SR.systematic_at(sysm, None, "dev") == (-0.003, 0.009)
     # what the report's gray bars and its 'systematic' column draw: |error at phi| times eta_r
-    assert SR._systematic_cell({"phi": 0.2, "eta_r": 1.5}, sysm) == "-0.0075 +- 0.0090"
+    assert SR.systematic_cell({"phi": 0.2, "eta_r": 1.5}, sysm) == "-0.0075 +- 0.0090"
     row = {"phi": 0.45, "eta_r": 2.0}
-    assert SR._systematic_cell(row, sysm) == "-0.0400 +- 0.0200 (extrapolated)"
-    assert "extrapolated" not in SR._systematic_cell({"phi": 0.29, "eta_r": 2.0}, sysm)
+    assert SR.systematic_cell(row, sysm) == "-0.0400 +- 0.0200 (extrapolated)"
+    assert "extrapolated" not in SR.systematic_cell({"phi": 0.29, "eta_r": 2.0}, sysm)
     del a["eta_r_by_phi"]
     a["eta_r_relative_error"] = None                               # partial region references
     path.write_text(json.dumps(a))
     part = SR.systematic(str(path))
     assert part[2] == "particle" and SR.systematic_at(part, 0.3) == (0.03, 0.01)
     # a particle-part error multiplies eta_r - 1: 3% of 1.0 at phi 0.3
-    assert SR._systematic_cell({"phi": 0.3, "eta_r": 2.0}, part).startswith("+0.0300 +- 0.0100")
+    assert SR.systematic_cell({"phi": 0.3, "eta_r": 2.0}, part).startswith("+0.0300 +- 0.0100")
 
 
 def test_a_run_measured_at_its_own_radius_takes_its_own_error(tmp_path):
@@ -302,7 +302,7 @@ def test_a_run_measured_at_its_own_radius_takes_its_own_error(tmp_path):
     own = {"run": "r02", "phi": 0.2, "eta_r": 1.5, "eta_r_se": 0.004}
     assert SR.run_systematic(own, sysm, meas) == (-0.015, 0.006, "measured at R = 0.02, 1 snapshot")
     assert SR.run_systematic(own, sysm, meas, "dev")[0] == -0.012
-    assert SR._systematic_cell(own, sysm, measured=meas) == "-0.0225 +- 0.0090 (measured at R = 0.02, 1 snapshot)"
+    assert SR.systematic_cell(own, sysm, measured=meas) == "-0.0225 +- 0.0090 (measured at R = 0.02, 1 snapshot)"
     assert SR.run_systematic({**own, "run": "other"}, sysm, meas)[:2] == SR.systematic_at(sysm, 0.2)
     c = SR.corrected(own, sysm, meas)                              # 1.5 / 0.985, SE with 0.006 of it
     assert abs(c["eta_r"] - 1.5 / 0.985) < 1e-14 and abs(c["eta_r_se"] - np.hypot(0.004, 0.006 * 1.5 / 0.985)) < 1e-14
@@ -415,14 +415,15 @@ def test_memory_plot_draws_runs_with_an_rss_column(tmp_path):
     import matplotlib.pyplot as plt
     from types import SimpleNamespace
 
-    from reporting.sweep_report import _plot_memory
+    from reporting.sweep_page import memory_series, plot_memory
 
     (tmp_path / "a").mkdir()
     steps = np.arange(200)
     rows = "\n".join(f"{s},{1000 + 0.1 * s}" for s in steps)
     (tmp_path / "a" / "series.csv").write_text("step,rss_mb\n" + rows + "\n")
-    sw = SimpleNamespace(output=str(tmp_path))
     png = tmp_path / "m.png"
-    assert _plot_memory(plt, str(png), sw, [{"run": "a", "rss_ref_mb": 1006.0}]) and png.stat().st_size > 1000
-    assert not _plot_memory(plt, str(tmp_path / "n.png"), sw, [{"run": "a", "rss_ref_mb": float("nan")}])
+    runs = [{"run": "a", "rss_ref_mb": 1006.0}]
+    assert plot_memory(plt, str(png), memory_series(str(tmp_path), runs), runs) and png.stat().st_size > 1000
+    runs = [{"run": "a", "rss_ref_mb": float("nan")}]
+    assert not plot_memory(plt, str(tmp_path / "n.png"), memory_series(str(tmp_path), runs), runs)
     assert not (tmp_path / "n.png").exists()
