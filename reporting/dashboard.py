@@ -75,25 +75,22 @@ def _particle_description():
     return headline()
 
 
-def _settings():
-    """`reporting.settings_guide.headline` of its analysis (None while an input is missing)."""
-    from . import settings_guide
-    from .registry import BY_NAME, missing
-
-    if missing(BY_NAME["settings"]):
-        return None
-    return settings_guide.headline(settings_guide.analyse())
-
-
 HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy,
              "viscosity_curve": _sweep("runs/viscosity_curve"), "viscosity_curve_table": _sweep("runs/viscosity_curve_table"),
-             "performance": _performance, "particle_description": _particle_description, "settings": _settings}
+             "performance": _performance, "particle_description": _particle_description}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 
 def headline(report):
-    """The report's headline numbers: its own function where it has one, else the first line of
-    its page that states a number (a percentage or an equality); None if nothing is on disk."""
+    """The report's headline numbers: its ``headline(data)`` (`reporting.registry`) of what is
+    stored, or a reader of its outputs here, else the first line of its page that states a number
+    (a percentage or an equality); None if nothing is on disk."""
+    from .registry import data_of, missing, resolve
+
+    if report.headline is not None and not missing(report):
+        h = resolve(report.headline)(data_of(report)[0])
+        if h:
+            return h
     if report.name in HEADLINES:
         h = HEADLINES[report.name]()
         if h:

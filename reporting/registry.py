@@ -140,7 +140,7 @@ REPORTS = (
     Report("suspension_150_lub", "The 150-disk run with the cut-off lubrication model", ("reports/suspension_150_lub.md", "runs/suspension_150_lub/series.png"), inputs=("runs/suspension_150_lub",), cost="~3 h (the run)", make=_run("cases/suspension_150_lub.toml")),
     Report("suspension_compare", "The 150- and 225-disk runs side by side (section of reports/suspension.md)", ("reports/suspension.md",), inputs=("runs/suspension_150", "runs/suspension_225", "runs/suspension_150_positions"), after=("production_accuracy", "suspension_150", "suspension_225"), load="reporting.suspension_compare:load", render="reporting.suspension_compare:render"),
     Report("neighbour_distances", "Closest-neighbour distances of Fig. 21 under four definitions", ("reports/neighbour_distances.md",), inputs=("runs/suspension_150_positions", "runs/suspension_225"), load="reporting.neighbour_distances:load", render="reporting.neighbour_distances:render"),
-    Report("lubrication_effect", "The cut-off lubrication model's effect on the 150-disk run", ("reports/lubrication_effect.md",), inputs=("runs/suspension_150", "runs/suspension_150_lub"), load="reporting.lubrication_effect:load", render="reporting.lubrication_effect:render"),
+    Report("lubrication_effect", "The cut-off lubrication model's effect on the 150-disk run", ("reports/lubrication_effect.md",), inputs=("runs/suspension_150", "runs/suspension_150_lub"), load="reporting.lubrication_effect:load", render="reporting.lubrication_effect:render", headline="reporting.lubrication_effect:headline"),
     Report("viscosity_curve", "Fig. 23 with the paper's method: eta_r against phi, fits, 225 against 150, eps_eff", ("reports/viscosity_curve.md", "reports/viscosity_curve.png", "reports/viscosity_curve_eps_eff.png"), inputs=("runs/viscosity_curve", "runs/suspension_150", "runs/suspension_225"), after=("production_accuracy", "radius_accuracy"), cost="hours per run (fdm sweep)", **_sweep("cases/viscosity_curve.toml")),
     Report("viscosity_curve_table", "Fig. 23 with the table near-contact model", ("reports/viscosity_curve_table.md", "reports/viscosity_curve_table.png", "reports/viscosity_curve_table_eps_eff.png", "reports/viscosity_curve_table_memory.png"), inputs=("runs/viscosity_curve_table",), after=("radius_accuracy_table",), cost="hours per run (fdm sweep)", **_sweep("cases/viscosity_curve_table.toml")),
     Report("viscosity_curve_compare", "Fig. 23 by both methods point by point: raw and corrected, fits, the paper's footnote 1", ("reports/viscosity_curve_compare.md", "reports/viscosity_curve_compare.png"), inputs=("runs/viscosity_curve", "runs/viscosity_curve_table"), after=("viscosity_curve", "viscosity_curve_table", "radius_accuracy", "radius_accuracy_table"), load="reporting.viscosity_curve_compare:load", render="reporting.viscosity_curve_compare:render"),
@@ -154,7 +154,7 @@ REPORTS = (
                    "runs/suspension_150/series.csv", "runs/suspension_150_lub/series.csv", "benchmarks/baselines/production_step.json",
                    "benchmarks/baselines/memory_suspension_225_after.csv"),
            after=("periodic_array", "production_accuracy", "radius_accuracy", "radius_accuracy_table", "viscosity_curve", "viscosity_curve_table"),
-           cost="seconds", make=("reporting.settings_guide", "main", [])),
+           cost="seconds", load="reporting.settings_data:analyse", render="reporting.settings_guide:render", headline="reporting.settings_guide:headline"),
 )
 BY_NAME = {r.name: r for r in REPORTS}
 

@@ -3,8 +3,9 @@ resolution R/h for every setting the project offers (grid, N_c rule, particle de
 near-contact model), beside the cost and the command that measured each number, and the
 recommendation per regime computed from them. The contract of the report:
 
-    analyse() -> dict            the data (`reporting.settings_data.analyse`: stored data only)
-    render(data, out_dir)        out_dir/settings.md and out_dir/settings.png, from `data` only
+    analyse() -> dict            the data (`reporting.settings_data.analyse`: stored data only, the
+                                 registry's ``load`` of the report)
+    render(data, out_dir[, made])  out_dir/settings.md and out_dir/settings.png, from `data` only
     headline(data) -> str        the dashboard's line (`reporting.dashboard`)
 
     .venv/bin/fdm report settings
@@ -414,7 +415,7 @@ def _figure(data):
     return buf.getvalue()
 
 
-def render(data, out_dir):
+def render(data, out_dir, made=None):
     """out_dir/settings.md and out_dir/settings.png from `data` (nothing else is read); both are
     written whole together (`fdm.outputs.write_many`). Returns the paths."""
     from fdm.outputs import write_many
@@ -422,14 +423,3 @@ def render(data, out_dir):
     md, png = os.path.join(out_dir, "settings.md"), os.path.join(out_dir, "settings.png")
     write_many([(png, _figure(data)), (md, _page(data, png).encode("utf-8"))], binary=True)
     return [md, png]
-
-
-def main(argv=None):
-    """`fdm report settings`: the page and the figure into reports/ from the stored data."""
-    return render(analyse(), os.path.join(ROOT, "reports"))
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(lambda argv: print("wrote", *main(argv)))
