@@ -143,12 +143,12 @@ def factor_times(fs, solver, sysm, U, repeat):
     return {k: float(np.median(v)) for k, v in t.items()}, x
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--particles", type=int, default=150)
-    ap.add_argument("--steps", type=int, default=30)
-    ap.add_argument("--repeat", type=int, default=3)
-    a = ap.parse_args(argv)
+def analyse(particles=150, steps=30, repeat=3):
+    """The measurement (the data of reports/symbolic_reuse_<particles>.json): a run of ``steps``
+    steps, then each patch padding factorised ``repeat`` times."""
+    from types import SimpleNamespace
+
+    a = SimpleNamespace(particles=particles, steps=steps, repeat=repeat)
     cmd = f".venv/bin/python benchmarks/symbolic_reuse.py --particles {a.particles} --steps {a.steps} --repeat {a.repeat}"
     case = table_case(a.particles)
     t0 = time.perf_counter()
@@ -177,10 +177,38 @@ def main(argv=None):
            "t_factor_run_median": float(np.median(factor[1:])), "today_step": today, "patches": rows,
            "machine": platform.node(), "threads": os.environ.get("MKL_NUM_THREADS", "default"),
            "wall": time.perf_counter() - t0}
-    os.makedirs(os.path.dirname(OUT), exist_ok=True)
-    path = f"{OUT}_{a.particles}.json"
+    return out
+
+
+def write(out, folder=None):
+    """reports/symbolic_reuse_<particles>.json (``folder``: another folder); returns the path."""
+    path = os.path.join(folder, f"{os.path.basename(OUT)}_{out['particles']}.json") if folder else f"{OUT}_{out['particles']}.json"
+    os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
         json.dump(out, f, indent=2)
+    return path
+
+
+def render(data, out_dir, made=None):
+    """The report is its data: <out_dir>/symbolic_reuse_<particles>.json; returns the path."""
+    return [write(data, out_dir)]
+
+
+def load(particles=150, steps=None, repeat=None):
+    """The stored measurement of ``particles`` disks, reports/symbolic_reuse_<particles>.json (no
+    solve; ``steps`` and ``repeat`` are those it was measured with, read from it)."""
+    with open(f"{OUT}_{particles}.json") as f:
+        return json.load(f)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--particles", type=int, default=150)
+    ap.add_argument("--steps", type=int, default=30)
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args(argv)
+    out = analyse(a.particles, a.steps, a.repeat)
+    write(out)
     print(json.dumps(out, indent=2))
     return out
 

@@ -56,19 +56,6 @@ def _sweep(folder):
     return read
 
 
-def _performance():
-    p = _json("benchmarks/baselines/production_step.json")
-    s = _json("reports/symbolic_reuse_150.json")
-    out = []
-    if p:
-        out.append("production step, fixed-fluid / METIS-each-step: " + ", ".join(
-            f"{r['ratio']:.2f} ({r['n_particles']} disks)" for r in p["runs"]))
-    if s:
-        best = max((r for r in s["patches"] if r["k"] > 1), key=lambda r: r["speedup"])
-        out.append(f"padded-pattern symbolic reuse: best {best['speedup']:.2f}x (k = {best['k']}): not shipped")
-    return "; ".join(out) or None
-
-
 def _particle_description():
     from .particle_description import headline
 
@@ -77,7 +64,7 @@ def _particle_description():
 
 HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy,
              "viscosity_curve": _sweep("runs/viscosity_curve"), "viscosity_curve_table": _sweep("runs/viscosity_curve_table"),
-             "performance": _performance, "particle_description": _particle_description}
+             "particle_description": _particle_description}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 

@@ -23,17 +23,47 @@ STAGES = ("ring", "system", "ordering", "analysis", "numeric", "solve", "bulk_st
 
 
 def latest_benchmark(name="solver"):
+    """(path relative to the checkout, JSON) of the latest pytest-benchmark save ``name``, or (None, None)."""
     files = sorted(glob.glob(os.path.join(BASE, "*", f"*_{name}.json")))
     if not files:
         return None, None
     with open(files[-1]) as f:
-        return files[-1], json.load(f)
+        return os.path.relpath(files[-1], ROOT), json.load(f)
 
 
-def symbolic_section():
-    """The patch-pattern experiment of benchmarks/symbolic_reuse.py (measured, not shipped)."""
-    files = sorted(glob.glob(os.path.join(ROOT, "reports", "symbolic_reuse_*.json")))
-    if not files:
+def _json(path):
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+def load():
+    """Every stored benchmark the page reads: {"bench", "nocnr": `latest_benchmark`, "production":
+    benchmarks/baselines/production_step.json, "symbolic": [reports/symbolic_reuse_*.json],
+    "memory": `memory_rows`}."""
+    return {"bench": latest_benchmark(), "nocnr": latest_benchmark("solver_nocnr"),
+            "production": _json(os.path.join(BASE, "production_step.json")),
+            "symbolic": [_json(p) for p in sorted(glob.glob(os.path.join(ROOT, "reports", "symbolic_reuse_*.json")))],
+            "memory": memory_rows()}
+
+
+def headline(data):
+    """The production step's fixed-fluid / METIS-each-step ratio per size, and the symbolic-reuse verdict."""
+    p, out = data["production"], []
+    if p:
+        out.append("production step, fixed-fluid / METIS-each-step: " + ", ".join(
+            f"{r['ratio']:.2f} ({r['n_particles']} disks)" for r in p["runs"]))
+    for s in data["symbolic"][:1]:
+        best = max((r for r in s["patches"] if r["k"] > 1), key=lambda r: r["speedup"])
+        out.append(f"padded-pattern symbolic reuse: best {best['speedup']:.2f}x (k = {best['k']}): not shipped")
+    return "; ".join(out) or None
+
+
+def symbolic_section(runs):
+    """The patch-pattern experiment of benchmarks/symbolic_reuse.py (measured, not shipped):
+    ``runs``, the JSON of each reports/symbolic_reuse_*.json."""
+    if not runs:
         return []
     L = ["## The symbolic phase: keep the pattern fixed inside a patch?", "",
          "PARDISO can skip its analysis only when the pattern (and the permutation) is that of the last analysis. "
@@ -43,9 +73,7 @@ def symbolic_section():
          "Re-analysis fraction: replay of the rule over the collocation points of a real run of the table-campaign "
          "case; times: PARDISO on the last configuration of that run with each padding (one process, medians); "
          "expected step = the run's other stages + numeric + solve + fraction x analysis.", ""]
-    for path in files:
-        with open(path) as f:
-            d = json.load(f)
+    for d in runs:
         L += [f"{d['particles']} disks, {d['steps']} steps, {d['n_unknowns']} unknowns ({d['n_lambda']} multipliers), "
               f"MKL threads {d['threads']}; other stages of the step {d['t_other_median']:.2f} s. Command: "
               f"`{d['command']}`.", "",
@@ -69,9 +97,8 @@ def symbolic_section():
     return L
 
 
-def memory_section():
-    """RSS along a run with scikit-fem's Jacobian cache left unbounded ('before') and cleared every
-    solve ('after', what `Solver.solve` does), benchmarks/memory_run.py."""
+def memory_rows():
+    """[(tag, path, command, {column: values})] of benchmarks/memory_run.py's CSVs, 'before' first."""
     rows = []
     for tag in ("before", "after"):
         for path in sorted(glob.glob(os.path.join(BASE, f"memory_*_{tag}.csv"))):
@@ -80,7 +107,13 @@ def memory_section():
                 head = f.readline().strip().split(",")
                 data = [list(map(float, ln.split(","))) for ln in f if ln.strip()]
             cols = {k: [r[i] for r in data] for i, k in enumerate(head)}
-            rows.append((tag, path, cmd, cols))
+            rows.append((tag, os.path.relpath(path, ROOT), cmd, cols))
+    return rows
+
+
+def memory_section(rows):
+    """RSS along a run with scikit-fem's Jacobian cache left unbounded ('before') and cleared every
+    solve ('after', what `Solver.solve` does), benchmarks/memory_run.py (`memory_rows`)."""
     if not rows:
         return []
     L = ["## Memory along a run", "",
@@ -109,12 +142,12 @@ def _header():
             "absolute seconds are not (2 cores, other jobs at low priority).\n"]
 
 
-def benchmark_section():
+def benchmark_section(data):
     """The pytest-benchmark stage table, old ordering against new, and the cost of CNR mode."""
-    path, bench = latest_benchmark()
+    path, bench = data["bench"]
     if not bench:
         return []
-    L = [f"## One configuration, held solver (pytest-benchmark, `{os.path.relpath(path, ROOT)}`)\n",
+    L = [f"## One configuration, held solver (pytest-benchmark, `{path}`)\n",
          f"Machine: {bench['machine_info'].get('machine')} / {bench['machine_info'].get('cpu', {}).get('brand_raw', '?')}, "
          f"{bench['datetime'][:19]}. Medians of 5 rounds; stage seconds are those of the last round.\n",
          "| scene | unknowns | ordering | median [s] | min [s] | " + " | ".join(STAGES[:-1]) +
@@ -135,9 +168,9 @@ def benchmark_section():
                      f"{ne['analysis'] / max(o['extra_info']['analysis'], 1e-12):.2f} | "
                      f"{ne['total'] / max(ne['numeric'] + ne['solve'], 1e-12):.2f} |")
     L.append("")
-    path2, nocnr = latest_benchmark("solver_nocnr")
+    path2, nocnr = data["nocnr"]
     if nocnr:
-        L += [f"Cost of bit-reproducibility (MKL CNR mode): `{CMD_NOCNR}` saved `{os.path.relpath(path2, ROOT)}`.", "",
+        L += [f"Cost of bit-reproducibility (MKL CNR mode): `{CMD_NOCNR}` saved `{path2}`.", "",
               "| scene | ordering | median, CNR on [s] | median, CNR off [s] | on / off |", "|---|---|---|---|---|"]
         off = {(b["group"], b["params"]["ordering"]): b["stats"]["median"] for b in nocnr["benchmarks"]}
         for b in bench["benchmarks"]:
@@ -149,13 +182,10 @@ def benchmark_section():
     return L
 
 
-def production_section():
-    """The production step of `fdm run` with both orderings (benchmarks/production_step.py)."""
-    prod = os.path.join(BASE, "production_step.json")
-    if not os.path.exists(prod):
+def production_section(p):
+    """The production step of `fdm run` with both orderings (benchmarks/production_step.py's JSON)."""
+    if not p:
         return []
-    with open(prod) as f:
-        p = json.load(f)
     L = ["## Production step (`fdm run`, steps 2-10, everything included)\n",
          f"Command: `{p['command']}` ({p['machine']}).\n",
          "| case | disks | old median step [s] | new median step [s] | new / old | max rel. diff eta_r | "
@@ -192,14 +222,10 @@ _CHANGES = ["## Where the time goes, by ordering", "",
             "(`tests/test_solver_object.py`), so a resumed run continues exactly; its cost is the table above.", ""]
 
 
-def main(argv=None):
-    L = _header() + benchmark_section() + production_section() + _CHANGES + symbolic_section() + memory_section()
-    out = os.path.join(ROOT, "reports", "performance.md")
+def render(data, out_dir, made=None):
+    """<out_dir>/performance.md from `load`'s data; returns the path."""
+    L = (_header() + benchmark_section(data) + production_section(data["production"]) + _CHANGES
+         + symbolic_section(data["symbolic"]) + memory_section(data["memory"]))
+    out = os.path.join(out_dir, "performance.md")
     write_whole(out, "\n".join(L) + "\n")
-    print("wrote", out)
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    return [out]

@@ -69,7 +69,7 @@ class Report:
     @property
     def stored(self):
         """True when the report regenerates from stored data alone."""
-        return self.render is not None or (self.make is not None and not isinstance(self.make, str))
+        return self.render is not None or self.make is not None
 
     @property
     def store_name(self):
@@ -101,7 +101,9 @@ def _sweep(path):
 
 
 def _run(case):
-    return ("reporting.registry", "run_report", [case])
+    """The report of a finished `fdm run` from its run folder."""
+    return {"load": "reporting.suspension_report:load", "params": {"case_file": case},
+            "render": "reporting.suspension_report:render"}
 
 
 S5 = "Section 5 validation case, both solvers side by side"
@@ -117,7 +119,7 @@ REPORTS = (
     _stored_case("hard_cases", f"Near contact, overlap, region borders, too many points. {S5}", ("reports/hard_cases.md",), "~3 min"),
     Report("bfm_convergence", "The boundary-fitted reference against itself: order and mesh convergence on the Section 5 test", ("reports/bfm_reference.md", "reports/bfm_convergence.png"), cost="~10 min", inputs=("runs/reports/bfm_convergence.json",), analyse="reporting.bfm_convergence:analyse", render="reporting.bfm_convergence:render"),
     Report("nc_opt_fig23", "N_c,opt of the single-disk scan at the Fig. 23 radii (Section 5.2)", ("reports/nc_opt_fig23.md",), cost="~10 min", inputs=("runs/reports/nc_opt_fig23.json",), analyse="reporting.nc_opt_fig23:analyse", render="reporting.nc_opt_fig23:render"),
-    Report("paper_single", "The README figure: the Section 5 test on 100x100, N_c = 28 (`fdm demo`; made by its 1-minute solve: the figure needs the fields, which are not stored)", ("reports/paper_single.png", "reports/paper_single.json"), cost="~1 min", make=("reporting.registry", "demo_figure", [])),
+    Report("paper_single", "The README figure: the Section 5 test on 100x100, N_c = 28 (`fdm demo`; made by its 1-minute solve: the figure needs the fields, which are not stored)", ("reports/paper_single.png", "reports/paper_single.json"), cost="~1 min", make="reporting.registry:demo_figure"),
     _stored_case("periodic_array", "Drag of a square array of cylinders against Sangani & Acrivos (1982) and the periodic reference", ("reports/periodic_array.md", "reports/periodic_array.png", "reports/periodic_array.json"), "~11 min"),
     Report("particle_description", "The paper's ring against rings with a held interior on every gauge: Section 5, exact strain, rotation, square array, random cell, pairs, the 36 Fig. 23 snapshots, cost", ("reports/particle_description.md", "reports/particle_description.png"), inputs=("runs/particle_description/*.json", "runs/radius_accuracy_table/*.json", "runs/near_contact/rows.json"), cost="~15 min per layout (resumable per gauge)", make=("reporting.particle_description", "main", []), solve=("cases.particle_description", "main", [])),
     # ---- near contact
@@ -135,17 +137,18 @@ REPORTS = (
            load="cases.production_accuracy:stored", analyse="cases.production_accuracy:run", render="cases.production_accuracy:render"),
     Report("radius_accuracy", "The same error at the other Fig. 23 radii, three snapshots per run", ("reports/radius_accuracy.md", "reports/radius_accuracy.json"), inputs=("runs/radius_accuracy/*.json", "runs/viscosity_curve"), after=("production_accuracy",), cost="2-9 min per configuration", make=("cases.radius_accuracy", "main", ["--report-only"]), solve=("cases.radius_accuracy", "main", [])),
     Report("radius_accuracy_table", "The fixed-grid error of the table-model runs on their own configurations: per run, P3 vs P4, h/2, per-particle errors by gap and neighbours", ("reports/radius_accuracy_table.md", "reports/radius_accuracy_table.json"), inputs=("runs/radius_accuracy_table/*.json", "runs/viscosity_curve_table"), cost="~10 min per configuration (15 with h/2)", make=("cases.radius_accuracy_table", "main", ["--report-only"]), solve=("cases.radius_accuracy_table", "main", [])),
-    Report("suspension_150", "The 150-disk production run (Figs. 16-22)", ("reports/suspension_150.md", "runs/suspension_150/series.png"), inputs=("runs/suspension_150",), cost="~3 h (the run)", make=_run("cases/suspension_150.toml")),
-    Report("suspension_225", "The 225-disk production run", ("reports/suspension_225.md", "runs/suspension_225/series.png"), inputs=("runs/suspension_225",), cost="~4 h (the run)", make=_run("cases/suspension_225.toml")),
-    Report("suspension_150_lub", "The 150-disk run with the cut-off lubrication model", ("reports/suspension_150_lub.md", "runs/suspension_150_lub/series.png"), inputs=("runs/suspension_150_lub",), cost="~3 h (the run)", make=_run("cases/suspension_150_lub.toml")),
+    Report("suspension_150", "The 150-disk production run (Figs. 16-22)", ("reports/suspension_150.md", "runs/suspension_150/series.png"), inputs=("runs/suspension_150",), cost="~3 h (the run)", **_run("cases/suspension_150.toml")),
+    Report("suspension_225", "The 225-disk production run", ("reports/suspension_225.md", "runs/suspension_225/series.png"), inputs=("runs/suspension_225",), cost="~4 h (the run)", **_run("cases/suspension_225.toml")),
+    Report("suspension_150_lub", "The 150-disk run with the cut-off lubrication model", ("reports/suspension_150_lub.md", "runs/suspension_150_lub/series.png"), inputs=("runs/suspension_150_lub",), cost="~3 h (the run)", **_run("cases/suspension_150_lub.toml")),
     Report("suspension_compare", "The 150- and 225-disk runs side by side (section of reports/suspension.md)", ("reports/suspension.md",), inputs=("runs/suspension_150", "runs/suspension_225", "runs/suspension_150_positions"), after=("production_accuracy", "suspension_150", "suspension_225"), load="reporting.suspension_compare:load", render="reporting.suspension_compare:render"),
     Report("neighbour_distances", "Closest-neighbour distances of Fig. 21 under four definitions", ("reports/neighbour_distances.md",), inputs=("runs/suspension_150_positions", "runs/suspension_225"), load="reporting.neighbour_distances:load", render="reporting.neighbour_distances:render"),
     Report("lubrication_effect", "The cut-off lubrication model's effect on the 150-disk run", ("reports/lubrication_effect.md",), inputs=("runs/suspension_150", "runs/suspension_150_lub"), load="reporting.lubrication_effect:load", render="reporting.lubrication_effect:render", headline="reporting.lubrication_effect:headline"),
     Report("viscosity_curve", "Fig. 23 with the paper's method: eta_r against phi, fits, 225 against 150, eps_eff", ("reports/viscosity_curve.md", "reports/viscosity_curve.png", "reports/viscosity_curve_eps_eff.png"), inputs=("runs/viscosity_curve", "runs/suspension_150", "runs/suspension_225"), after=("production_accuracy", "radius_accuracy"), cost="hours per run (fdm sweep)", **_sweep("cases/viscosity_curve.toml")),
     Report("viscosity_curve_table", "Fig. 23 with the table near-contact model", ("reports/viscosity_curve_table.md", "reports/viscosity_curve_table.png", "reports/viscosity_curve_table_eps_eff.png", "reports/viscosity_curve_table_memory.png"), inputs=("runs/viscosity_curve_table",), after=("radius_accuracy_table",), cost="hours per run (fdm sweep)", **_sweep("cases/viscosity_curve_table.toml")),
     Report("viscosity_curve_compare", "Fig. 23 by both methods point by point: raw and corrected, fits, the paper's footnote 1", ("reports/viscosity_curve_compare.md", "reports/viscosity_curve_compare.png"), inputs=("runs/viscosity_curve", "runs/viscosity_curve_table"), after=("viscosity_curve", "viscosity_curve_table", "radius_accuracy", "radius_accuracy_table"), load="reporting.viscosity_curve_compare:load", render="reporting.viscosity_curve_compare:render"),
-    Report("performance", "Where a solve's time goes: orderings, reproducibility, the production step, the symbolic phase, memory", ("reports/performance.md",), inputs=("benchmarks/baselines/*", "reports/symbolic_reuse_*.json"), cost="seconds (the benchmarks: ~20 min)", make=("reporting.performance", "main", [])),
-    Report("symbolic_reuse", "PARDISO's analysis kept over steps by padded patterns? (input of performance)", ("reports/symbolic_reuse_150.json",), inputs=("reports/symbolic_reuse_150.json",), cost="~6 min", make=("reporting.registry", "present", ["reports/symbolic_reuse_150.json"]), solve=("benchmarks/symbolic_reuse.py", "main", ["--particles", "150", "--steps", "16", "--repeat", "3"])),
+    Report("performance", "Where a solve's time goes: orderings, reproducibility, the production step, the symbolic phase, memory", ("reports/performance.md",), inputs=("benchmarks/baselines/*", "reports/symbolic_reuse_*.json"), cost="seconds (the benchmarks: ~20 min)", load="reporting.performance:load", render="reporting.performance:render", headline="reporting.performance:headline"),
+    Report("symbolic_reuse", "PARDISO's analysis kept over steps by padded patterns? (input of performance)", ("reports/symbolic_reuse_150.json",), inputs=("reports/symbolic_reuse_150.json",), cost="~6 min", 
+           load="benchmarks/symbolic_reuse.py:load", analyse="benchmarks/symbolic_reuse.py:analyse", params={"particles": 150, "steps": 16, "repeat": 3}, render="benchmarks/symbolic_reuse.py:render"),
     # ---- the guide over all of the above (stored data only)
     Report("settings", "Choosing settings for an accuracy: fdm's measured error over phi and R/h per setting (grid, N_c rule, particle description, near-contact model), its cost, and the command behind each number", ("reports/settings.md", "reports/settings.png"),
            inputs=("reports/production_accuracy.json", "runs/production_accuracy/*.json", "reports/radius_accuracy.json", "reports/radius_accuracy_table.json",
@@ -218,6 +221,8 @@ def make(report, solve=False):
     from . import store
 
     out_dir = os.path.join(ROOT, "reports")
+    if isinstance(report.make, str):             # one computation that writes its files
+        return resolve(report.make)(out_dir)
     if report.render is None:                    # legacy call
         return call(report.solve if solve and report.solve else report.make)
     if solve and report.analyse is not None:
@@ -248,44 +253,23 @@ def missing(report):
 
 
 # --------------------------------------------------------------------- calls of the registry
-def run_report(argv):
-    """The plots and report of a finished `fdm run` from its run folder (series and checkpoint;
-    the fields figure needs the last configuration's solution and is left as it is)."""
-    from fdm.production import checkpoint
-    from fdm.production.run import read_case, read_series
-    from reporting.suspension_report import finish
-
-    case = read_case(argv[0])
-    out = case.run["output"]
-    state, _ = checkpoint.load(os.path.join(out, "checkpoint.npz"))
-    return finish(case, read_series(os.path.join(out, "series.csv")), None, state)
-
-
-def present(argv):
-    """A report whose output is its data (a benchmark's JSON): check that it is there and reads."""
+def demo_figure(out_dir):
+    """`fdm demo` into ``out_dir`` (the README figure: the figure needs the solve's fields, which
+    are not stored). <out_dir>/paper_single.json is kept as it was when only its timings changed
+    (they differ on every solve), so that regenerating the report rewrites nothing whose content
+    did not change. Returns the paths."""
     import json
+    from types import SimpleNamespace
 
-    for p in argv:
-        with open(os.path.join(ROOT, p)) as f:
-            json.load(f)
-    return list(argv)
+    from fdm.cli import cmd_demo
 
-
-def demo_figure(argv):
-    """`fdm demo` into reports/ (the README figure). reports/paper_single.json is kept as it was
-    when only its timings changed (they differ on every solve), so that regenerating the report
-    rewrites nothing whose content did not change."""
-    import json
-
-    from fdm.cli import main
-
-    path = os.path.join(ROOT, "reports", "paper_single.json")
+    path = os.path.join(out_dir, "paper_single.json")
     before = open(path, "rb").read() if os.path.exists(path) else None
-    status = main(["demo", "--out", os.path.join(ROOT, "reports"), "--no-reference"])
-    if before is not None and status == 0:
+    cmd_demo(SimpleNamespace(grid=100, nc=None, backend=None, out=out_dir, no_reference=True))
+    if before is not None:
         old, new = json.loads(before), json.load(open(path))
         if {k: v for k, v in old.items() if k != "timings"} == {k: v for k, v in new.items() if k != "timings"}:
             from fdm.outputs import write_whole
 
             write_whole(path, before, binary=True)
-    return status
+    return [os.path.join(out_dir, "paper_single.png"), path]

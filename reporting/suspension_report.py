@@ -175,3 +175,27 @@ def finish(case, cols, res, state):
         os.makedirs(os.path.dirname(os.path.abspath(rep)), exist_ok=True)
         write_whole(rep, report_text(case, cols, state, stats, discard, rel))
     return stats
+
+
+def load(case_file):
+    """A finished `fdm run` from its run folder: {"case", "series", "state"} (the case file as read,
+    series.csv with the derived columns left to `finish`, the last checkpoint's state; no solve)."""
+    from fdm.production import checkpoint
+    from fdm.production.run import read_case, read_series
+
+    case = read_case(case_file)
+    out = case.run["output"]
+    state, _ = checkpoint.load(os.path.join(out, "checkpoint.npz"))
+    return {"case": case, "series": read_series(os.path.join(out, "series.csv")), "state": state}
+
+
+def render(data, out_dir, made=None):
+    """The report of a run into <out_dir>/<its report's name>, and its series figure into the run
+    folder (where the run keeps its figures; the fields figure needs the last configuration's
+    solution and is left as it is). Returns the paths."""
+    import copy
+
+    case = copy.copy(data["case"])
+    case.run = {**case.run, "report": os.path.join(out_dir, os.path.basename(case.run["report"]))}
+    finish(case, data["series"], None, data["state"])
+    return [case.run["report"], os.path.join(case.run["output"], "series.png")]
