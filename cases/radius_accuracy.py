@@ -21,7 +21,6 @@ is reports/radius_accuracy.md and reports/radius_accuracy.json (read by the swee
 """
 from __future__ import annotations
 
-import argparse
 import glob
 import json
 import os
@@ -29,6 +28,7 @@ import time
 
 import numpy as np
 
+from . import _common as C
 from .production_accuracy import H, _save, ref_solve, scene, separate
 from .production_accuracy_report import phi_A
 from fdm.production.statistics import spread
@@ -39,7 +39,7 @@ SWEEP = os.path.join("runs", "viscosity_curve")
 #: (disks, R, N_c) of the sweep runs measured, in the order they are solved
 RUNS = ((225, 0.02, 10), (150, 0.02, 10), (150, 0.04, 26), (150, 0.025, 16), (150, 0.035, 22),
         (225, 0.025, 16), (225, 0.035, 22))
-COMMAND = ".venv/bin/python -m cases.radius_accuracy"
+COMMAND = ".venv/bin/fdm report radius_accuracy --solve"
 #: configurations per run: the last checkpoint and the logged positions at k / SNAPSHOTS of its steps
 SNAPSHOTS = 3
 
@@ -137,13 +137,9 @@ def by_run(cfgs):
     return out
 
 
-def write(cfgs, outdir="reports"):
-    """reports/radius_accuracy.md and .json from the stored configurations."""
-    sysm_path = os.path.join(outdir, "production_accuracy.json")
-    bands = []
-    if os.path.exists(sysm_path):
-        with open(sysm_path) as f:
-            bands = json.load(f).get("eta_r_by_phi") or []
+def write(cfgs, outdir, bands=()):
+    """<outdir>/radius_accuracy.md and .json from the stored configurations (``bands``: the
+    R = 0.03 error by phi band of reports/production_accuracy.json, quoted for comparison)."""
     rows = [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "R_over_h": d["radius"] / H,
              "nc": d["nc"], "phi": d["phi_A"], **errors(d)} for d in cfgs]
     runs = by_run(cfgs)
@@ -151,7 +147,8 @@ def write(cfgs, outdir="reports"):
     write_whole(os.path.join(outdir, "radius_accuracy.json"), lambda f: json.dump(keep, f, indent=1))
     want = len(RUNS) * SNAPSHOTS
     L = ["# Fixed-grid error of eta_r at the other radii of Fig. 23\n",
-         f"Regenerate: `{COMMAND}` (solves what is not in runs/radius_accuracy/; `--report-only` rereads it).\n",
+         f"Regenerate: `{COMMAND}` (solves what is not in runs/radius_accuracy/; `.venv/bin/fdm report "
+         "radius_accuracy` rereads it).\n",
          " ".join(__doc__.split("\n\n")[1].split()) + "\n",
          f"Measured {len(cfgs)} of {want} configurations ({len(runs)} of {len(RUNS)} runs)"
          + (" (PARTIAL)." if len(cfgs) < want else "."), "",
@@ -191,45 +188,55 @@ def write(cfgs, outdir="reports"):
     return path
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", help="comma-separated configuration names")
-    ap.add_argument("--report-only", action="store_true")
-    a = ap.parse_args(argv)
-    if not a.report_only:
-        os.makedirs(STORE, exist_ok=True)
-        only = set(a.only.split(",")) if a.only else None
-        todo = []
-        for n, R, nc in RUNS:
-            nm = name_of(n, R, nc)
-            folder = os.path.join(SWEEP, nm)
-            if only and nm not in only:
-                continue
-            if not os.path.exists(os.path.join(folder, "checkpoint.npz")):
-                print(f"radius_accuracy: {nm}: no checkpoint, skipped", flush=True)
-                continue
-            todo.append((n, R, nc, None))
-            last = file_of(n, R, nc)
-            if os.path.exists(last):  # the snapshot measured fixes the run's length (a resumed run keeps it)
-                with open(last) as f:
-                    step = json.load(f)["step"]
-            else:
-                from fdm.production.checkpoint import load
-                step = int(load(os.path.join(folder, "checkpoint.npz"))[0].step)
-            todo += [(n, R, nc, k) for k in snapshot_steps(folder, step)]
-        # the last checkpoints first, then the earlier snapshots, run by run
-        for n, R, nc, k in sorted(todo, key=lambda t: t[3] is not None):
-            p = file_of(n, R, nc, k)
-            if os.path.exists(p):
-                continue
-            t0 = time.perf_counter()
-            _save(p, one(n, R, nc, k))
-            print(f"radius_accuracy: {name_of(n, R, nc)} step {k or 'last'} in {time.perf_counter() - t0:.0f} s",
-                  flush=True)
-    print("wrote", write(stored()))
+def solve_missing(only=None):
+    """Solve every configuration not yet in runs/radius_accuracy/ (``only``: those names), the last
+    checkpoints first, then the earlier snapshots, run by run."""
+    os.makedirs(STORE, exist_ok=True)
+    todo = []
+    for n, R, nc in RUNS:
+        nm = name_of(n, R, nc)
+        folder = os.path.join(SWEEP, nm)
+        if only and nm not in only:
+            continue
+        if not os.path.exists(os.path.join(folder, "checkpoint.npz")):
+            print(f"radius_accuracy: {nm}: no checkpoint, skipped", flush=True)
+            continue
+        todo.append((n, R, nc, None))
+        last = file_of(n, R, nc)
+        if os.path.exists(last):  # the snapshot measured fixes the run's length (a resumed run keeps it)
+            with open(last) as f:
+                step = json.load(f)["step"]
+        else:
+            from fdm.production.checkpoint import load as load_checkpoint
+            step = int(load_checkpoint(os.path.join(folder, "checkpoint.npz"))[0].step)
+        todo += [(n, R, nc, k) for k in snapshot_steps(folder, step)]
+    for n, R, nc, k in sorted(todo, key=lambda t: t[3] is not None):
+        p = file_of(n, R, nc, k)
+        if os.path.exists(p):
+            continue
+        t0 = time.perf_counter()
+        _save(p, one(n, R, nc, k))
+        print(f"radius_accuracy: {name_of(n, R, nc)} step {k or 'last'} in {time.perf_counter() - t0:.0f} s",
+              flush=True)
 
 
-if __name__ == "__main__":
-    from fdm.cli import script
+def load():
+    """{"configs": the stored configurations, "bands": the R = 0.03 bands of
+    reports/production_accuracy.json ([] without it)} (no solve)."""
+    path, bands = os.path.join(C.REPORTS, "production_accuracy.json"), []
+    if os.path.exists(path):
+        with open(path) as f:
+            bands = json.load(f).get("eta_r_by_phi") or []
+    return {"configs": stored(), "bands": bands}
 
-    script(main)
+
+def analyse(only=None):
+    """`solve_missing`, then `load`."""
+    solve_missing(only)
+    return load()
+
+
+def render(data, out_dir, made=None):
+    """<out_dir>/radius_accuracy.md and .json from `load`'s data; returns the paths."""
+    md = write(data["configs"], out_dir, data["bands"])
+    return [md, os.path.join(out_dir, "radius_accuracy.json")]

@@ -22,7 +22,6 @@ of reports/radius_accuracy.json; read by the sweep report of the table curve).
 """
 from __future__ import annotations
 
-import argparse
 import glob
 import json
 import os
@@ -44,7 +43,7 @@ STEPS_DENSE, STEPS, DENSE_PHI = (250, 400, 550, 700, 850, 1000), (400, 700, 1000
 #: h/2 with the table at the two densest points; the reference at P4 on one dense configuration
 FINE_RUNS, P4_AT = ((225, 0.035), (150, 0.04)), (150, 0.04, 1000)
 MIN_GAP = 0.1 * H
-COMMAND = ".venv/bin/python -m cases.radius_accuracy_table"
+COMMAND = ".venv/bin/fdm report radius_accuracy_table --solve"
 
 
 def name_of(n, R):
@@ -138,23 +137,23 @@ def solve_missing(only=None):
 
 def spec():
     """What the report says about the design (`radius_accuracy_table_report.write`)."""
-    return {"command": COMMAND, "about": " ".join(__doc__.split("\n\n")[1].split()), "n_runs": len(RUNS),
+    return {"command": COMMAND, "reread": ".venv/bin/fdm report radius_accuracy_table", "about": " ".join(__doc__.split("\n\n")[1].split()), "n_runs": len(RUNS),
             "steps": {"dense (phi >= %g)" % DENSE_PHI: STEPS_DENSE, "other": STEPS}}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", help="comma-separated run names")
-    ap.add_argument("--report-only", action="store_true")
-    a = ap.parse_args(argv)
-    if not a.report_only:
-        solve_missing(set(a.only.split(",")) if a.only else None)
+def load():
+    """{"configs": every stored configuration, "spec": `spec`} (no solve)."""
+    return {"configs": stored(), "spec": spec()}
+
+
+def analyse(only=None):
+    """`solve_missing` (``only``: those run names), then `load`."""
+    solve_missing(only)
+    return load()
+
+
+def render(data, out_dir, made=None):
+    """<out_dir>/radius_accuracy_table.md and .json (`radius_accuracy_table_report.write`); returns the paths."""
     from .radius_accuracy_table_report import write
 
-    print("wrote", write(stored(), spec=spec()))
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    return [write(data["configs"], out_dir, data["spec"]), os.path.join(out_dir, "radius_accuracy_table.json")]

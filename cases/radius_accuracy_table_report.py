@@ -163,24 +163,24 @@ def p4_lines(cfgs):
             f"({d['ref_P3']['ndof']} / {d['ref_P4']['ndof']} dofs, {d['ref_P3']['seconds']:.0f} / {d['ref_P4']['seconds']:.0f} s)."]
 
 
-def write(cfgs, outdir="reports", spec=None):
+def write(cfgs, outdir, spec=None):
     """The report and JSON; `spec` (from `cases.radius_accuracy_table.spec`): the command, the
     design paragraph, the number of runs and the snapshot steps."""
     spec = spec or {"command": "(command)", "about": "", "n_runs": 0, "steps": {}}
-    cmd = spec["command"]
+    cmd, reread = spec["command"], spec.get("reread", "(command)")
     runs, fine, pp = by_run(cfgs), fine_rows(cfgs), per_particle(cfgs)
     write_whole(os.path.join(outdir, "radius_accuracy_table.json"), lambda f: json.dump({"h": H, "model": "table", "snapshot_steps": spec["steps"],
                    "configs": [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "phi": d["phi_A"],
                                 **{k: errors(d)["fdm_h_table"][k] for k in ("eta_r_A", "dev_A", "eps_eff_A")}} for d in cfgs],
                    "runs": runs, "fine": fine, "per_particle": pp}, f, indent=1))
     L = ["# Fixed-grid error of the table-model Fig. 23 runs on their own configurations\n",
-         f"Regenerate: `{cmd}` (solves what is not in runs/radius_accuracy_table/; `--report-only` rereads it).\n",
+         f"Regenerate: `{cmd}` (solves what is not in runs/radius_accuracy_table/; `{reread}` rereads it).\n",
          spec["about"] + "\n",
          f"Measured {len(cfgs)} configurations of {len(runs)} of {spec['n_runs']} runs"
          + (" (PARTIAL: the other runs have not reached their snapshot steps)." if len(runs) < spec["n_runs"] else "."), "",
-         f"## Per run (fdm - reference, eta_r in A; `{cmd} --report-only`)\n", *_run_lines(runs), "",
-         *p4_lines(cfgs), "", f"## fdm at h/2 with the table model (`{cmd} --report-only`)\n", *_fine_lines(fine), "",
-         f"## Where the rest lives: per-particle rigid-velocity error (`{cmd} --report-only`)\n",
+         f"## Per run (fdm - reference, eta_r in A; `{reread}`)\n", *_run_lines(runs), "",
+         *p4_lines(cfgs), "", f"## fdm at h/2 with the table model (`{reread}`)\n", *_fine_lines(fine), "",
+         f"## Where the rest lives: per-particle rigid-velocity error (`{reread}`)\n",
          "du = |U_fdm - U_ref| / max |U_ref| of the configuration; omega error absolute (eps = 0.5); stresslet error: "
          "each disk's traction moment about its centre (fdm: its ring's multipliers plus the gap tractions of its "
          "corrected pairs, `fdm.stress.particle_stresslets`; reference: the traction integral), the deviator's error "

@@ -321,14 +321,13 @@ def test_radius_accuracy_report_from_the_stored_configurations(tmp_path):
     results (no solve): one eta_r-in-A error and its run's snapshot mean and spread recomputed here
     from the raw stored numbers, the rows of the JSON the viscosity-curve report reads."""
     import json
-    import shutil
 
-    from cases.radius_accuracy import RUNS, SNAPSHOTS, stored, write
+    from cases.radius_accuracy import RUNS, SNAPSHOTS, load, render
 
-    cfgs = stored()
+    data = load()
+    cfgs = data["configs"]
     assert 1 <= len(cfgs) <= len(RUNS) * SNAPSHOTS
-    shutil.copy(os.path.join("reports", "production_accuracy.json"), tmp_path)
-    write(cfgs, str(tmp_path))
+    render(data, str(tmp_path))
     text = (tmp_path / "radius_accuracy.md").read_text()
     d = cfgs[0]
     e = d["fdm_h_off"]["region"]["eta_r"] / d["ref_P3"]["region"]["eta_r"] - 1.0
