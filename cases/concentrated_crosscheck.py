@@ -84,11 +84,14 @@ def run(name, solve, n_steps, lubrication=False):
 
 
 def _stored(key, n_steps, fn):
-    """The trajectory `key` of `n_steps` steps from runs/concentrated_crosscheck, or `fn()` (kept)."""
+    """The trajectory `key` of `n_steps` steps from runs/concentrated_crosscheck, or `fn()` (kept;
+    ``fn`` None: a SceneError saying how to compute it)."""
     path = os.path.join(STORE, f"{key}_{n_steps}.npz")
     if os.path.exists(path):
         with np.load(path) as z:
             return {q: z[q] for q in z.files}
+    if fn is None:
+        raise SceneError(f"{path} is not stored; compute it with: .venv/bin/fdm report concentrated_crosscheck --solve")
     out = fn()
     os.makedirs(STORE, exist_ok=True)
     np.savez_compressed(path, **out)
@@ -106,7 +109,24 @@ def compare(n_steps):
     return out
 
 
-def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
+def load(n_steps=200):
+    """{"n_steps", "trajectories": {key: arrays}} of the finished trajectories (no solve)."""
+    return {"n_steps": n_steps, "trajectories": {k: _stored(k, n_steps, None) for k in ("ref", *SETTINGS)}}
+
+
+def analyse(n_steps=200):
+    """Step what is not stored yet (`compare`; kept in runs/concentrated_crosscheck/), as `load`'s data."""
+    return {"n_steps": n_steps, "trajectories": compare(n_steps)}
+
+
+def render(data, out_dir, made=None):
+    """<out_dir>/concentrated_crosscheck.md, .png and .npz from the trajectories; returns the paths."""
+    md = report(data["trajectories"], data["n_steps"], os.path.join(out_dir, "concentrated_crosscheck.md"))
+    base = os.path.splitext(md)[0]
+    return [md, base + ".png", base + ".npz"]
+
+
+def report(out, n_steps, path):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -161,11 +181,11 @@ def report(out, n_steps, path="reports/concentrated_crosscheck.md"):
 
 
 def main(argv=None):
+    """``python -m cases.concentrated_crosscheck --steps N``: another length than the registry's
+    200 steps (``fdm report concentrated_crosscheck [--solve]``), into reports/."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=200)
-    args = ap.parse_args(argv)
-    out = compare(args.steps)
-    print("wrote", report(out, args.steps))
+    print("wrote", *render(analyse(ap.parse_args(argv).steps), "reports"))
 
 
 if __name__ == "__main__":

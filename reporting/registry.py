@@ -131,7 +131,7 @@ REPORTS = (
            analyse="reporting.near_contact_alignments:analyse", params={"radius": 0.03, "grid": 100, "gaps": (4, 2, 1, 0.5, 0.25, 0.1)}, render="reporting.near_contact_alignments:render"),
     Report("retraction_width", "Width of the ring-retraction band at R/h = 3 (the experiment behind the shipped 2.5 h)", ("reports/retraction_width.md",), inputs=("runs/retraction_width/*.json",), after=("near_contact_table",), cost="~5 min per width", make=("reporting.retraction_width", "main", []), solve=("reporting.retraction_width", "main", ["1.5", "2", "2.5"])),
     Report("dynamic_crosscheck", "fdm against the remeshing reference along a trajectory (a pair, five disks)", ("reports/dynamic_crosscheck.md", "reports/dynamic_crosscheck.png"), cost="~5 min", inputs=("runs/reports/dynamic_crosscheck.json",), analyse="cases.dynamic_crosscheck:analyse", render="cases.dynamic_crosscheck:render"),
-    Report("concentrated_crosscheck", "30 disks squeezed into near contact, 200 steps: fdm (three settings) against the reference remeshed every step", ("reports/concentrated_crosscheck.md", "reports/concentrated_crosscheck.png", "reports/concentrated_crosscheck.npz"), inputs=("runs/concentrated_crosscheck/*",), cost="~60 min (finished trajectories kept)", make=("cases.concentrated_crosscheck", "main", [])),
+    Report("concentrated_crosscheck", "30 disks squeezed into near contact, 200 steps: fdm (three settings) against the reference remeshed every step", ("reports/concentrated_crosscheck.md", "reports/concentrated_crosscheck.png", "reports/concentrated_crosscheck.npz"), inputs=("runs/concentrated_crosscheck/*",), cost="~60 min (finished trajectories kept)", load="cases.concentrated_crosscheck:load", analyse="cases.concentrated_crosscheck:analyse", render="cases.concentrated_crosscheck:render"),
     # ---- production accuracy and the runs (Sections 6-7)
     Report("production_accuracy", "fdm against the reference on 12 production configurations: the systematic error of eta_r in A by phi band", ("reports/production_accuracy.md", "reports/production_accuracy.png", "reports/production_accuracy.json"), inputs=("runs/production_accuracy/*.json", "runs/suspension_150_positions", "runs/suspension_225", "runs/viscosity_curve"), cost="~5 min per configuration",
            load="cases.production_accuracy:stored", analyse="cases.production_accuracy:run", render="cases.production_accuracy:render"),
@@ -228,8 +228,9 @@ def make(report, solve=False):
     if solve and report.analyse is not None:
         t0 = time.perf_counter()
         data = resolve(report.analyse)(**report.params)
-        made = store.Made(report.command(True), time.perf_counter() - t0)
-        store.save(report.store_name, data, made.elapsed, made.command)
+        made = store.Made(report.made_by or report.command(True), time.perf_counter() - t0)
+        if report.load is None:              # a report with a load keeps its data in its own files
+            store.save(report.store_name, data, made.elapsed, made.command)
     else:
         data, made = data_of(report)
     return resolve(report.render)(data, out_dir, made)
