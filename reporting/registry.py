@@ -45,7 +45,7 @@ class Report:
     cost: str = "seconds"
     #: ``"module:function"`` of ``analyse(**params) -> data`` (None: nothing to compute)
     analyse: str = None
-    #: keyword arguments of ``analyse`` (or of ``load``)
+    #: keyword arguments of ``analyse`` (of ``load`` where there is no analyse: the folder it reads)
     params: dict = field(default_factory=dict)
     #: ``"module:function"`` of ``load() -> data`` from stored files (instead of the store)
     load: str = None
@@ -129,7 +129,7 @@ REPORTS = (
     Report("near_contact_offsets", "Free pair at R/h = 10: the error against the pair's offset on the grid", ("reports/near_contact_offsets.md", "reports/near_contact_offsets.png"), cost="~3 min", inputs=("runs/reports/near_contact_offsets.json",), analyse="reporting.near_contact_offsets:analyse", render="reporting.near_contact_offsets:render"),
     Report("near_contact_alignments", "Free pair at four grid alignments, R/h = 3", ("reports/near_contact_alignments_r3.md",), cost="~5 min", inputs=("runs/reports/near_contact_alignments_r3.json",), stored_as="near_contact_alignments_r3",
            analyse="reporting.near_contact_alignments:analyse", params={"radius": 0.03, "grid": 100, "gaps": (4, 2, 1, 0.5, 0.25, 0.1)}, render="reporting.near_contact_alignments:render"),
-    Report("retraction_width", "Width of the ring-retraction band at R/h = 3 (the experiment behind the shipped 2.5 h)", ("reports/retraction_width.md",), inputs=("runs/retraction_width/*.json",), after=("near_contact_table",), cost="~5 min per width", make=("reporting.retraction_width", "main", []), solve=("reporting.retraction_width", "main", ["1.5", "2", "2.5"])),
+    Report("retraction_width", "Width of the ring-retraction band at R/h = 3 (the experiment behind the shipped 2.5 h)", ("reports/retraction_width.md",), inputs=("runs/retraction_width/*.json",), after=("near_contact_table",), cost="~5 min per width", load="reporting.retraction_width:load", analyse="reporting.retraction_width:analyse", params={"widths": (1.5, 2.0, 2.5)}, render="reporting.retraction_width:render"),
     Report("dynamic_crosscheck", "fdm against the remeshing reference along a trajectory (a pair, five disks)", ("reports/dynamic_crosscheck.md", "reports/dynamic_crosscheck.png"), cost="~5 min", inputs=("runs/reports/dynamic_crosscheck.json",), analyse="cases.dynamic_crosscheck:analyse", render="cases.dynamic_crosscheck:render"),
     Report("concentrated_crosscheck", "30 disks squeezed into near contact, 200 steps: fdm (three settings) against the reference remeshed every step", ("reports/concentrated_crosscheck.md", "reports/concentrated_crosscheck.png", "reports/concentrated_crosscheck.npz"), inputs=("runs/concentrated_crosscheck/*",), cost="~60 min (finished trajectories kept)", load="cases.concentrated_crosscheck:load", analyse="cases.concentrated_crosscheck:analyse", render="cases.concentrated_crosscheck:render"),
     # ---- production accuracy and the runs (Sections 6-7)
@@ -209,7 +209,7 @@ def data_of(report):
 
     if report.load is not None:
         t0 = time.perf_counter()
-        data = resolve(report.load)(**report.params)
+        data = resolve(report.load)(**({} if report.analyse else report.params))
         return data, store.Made(report.made_by or report.command(), time.perf_counter() - t0)
     data, elapsed, cmd = store.load(report.store_name, report=report.name)
     return data, store.Made(cmd, elapsed)

@@ -13,10 +13,11 @@ The shipped table (w = 3) is shown beside it from the stored results of those tw
 `--r-over-h5 W ...` checks the same widths at R/h = 5 (its row re-measured, the free pair R = 0.05
 on 100x100 against its stored references).
 
-    .venv/bin/fdm report retraction_width 1.5 2 2.5     (about 5 minutes per width on 2 cores;
-                                                                 finished widths are kept in runs/retraction_width/)
+    .venv/bin/fdm report retraction_width --solve      (widths 1.5, 2, 2.5: about 5 minutes per width
+                                                        on 2 cores; finished widths are kept in runs/retraction_width/)
+    .venv/bin/python -m reporting.retraction_width [--r-over-h5] W [W ...]   (other widths)
 
-Writes reports/retraction_width.md.
+Writes reports/retraction_width.md (``load`` the stored widths, ``render`` the page).
 """
 from __future__ import annotations
 
@@ -163,7 +164,7 @@ def production(path):
     return _with_table(path, solve_all)
 
 
-def write(results, checks5=()):
+def write(results, checks5=(), out_dir=os.path.join(ROOT, "reports")):
     L = ["# Ring-retraction width of the table model at R/h = 3 (an experiment)\n",
          f"Produced by: `{CMD} " + " ".join(f"{r['w']:g}" for r in results) + "` "
          "(per width: the R/h = 3 row of the near-contact table re-measured with that band, fdm only against "
@@ -204,7 +205,9 @@ def write(results, checks5=()):
           "bands of the retracted rings counted as fluid (`fdm.stress.interior_integrals`); the free pair's "
           "particle xx, whose isotropic part moves with that split, is not shown.", ""]
     L += _width_sections(results) + _r5_lines(checks5)
-    write_whole(os.path.join(ROOT, "reports", "retraction_width.md"), "\n".join(L) + "\n")
+    path = os.path.join(out_dir, "retraction_width.md")
+    write_whole(path, "\n".join(L) + "\n")
+    return path
 
 
 def _width_sections(results):
@@ -252,36 +255,56 @@ def _stored_or(path, make):
     return r
 
 
-def main(argv=None):
-    """`W [W ...]`: the R/h = 3 experiment per width; `--r-over-h5 W [W ...]`: the R/h = 5 check
-    of those widths (free pair only); no width: the report from the widths stored so far."""
-    argv = list(argv or [])
-    r5 = bool(argv) and argv[0] == "--r-over-h5"
-    widths = [float(x) for x in (argv[1:] if r5 else argv)]
-    if not widths and not glob.glob(os.path.join(STORE, "w*.json")):
-        raise SystemExit(f"usage: {CMD} [--r-over-h5] W [W ...]   (band widths in h, e.g. 1.5 2 2.5)")
-    for w in widths:
-        if r5:
-            _stored_or(os.path.join(STORE, f"w{w:g}_rh5.json"), lambda: evaluate_r5(w))
-        else:
-            _stored_or(os.path.join(STORE, f"w{w:g}.json"), lambda: evaluate(w))
+def _redo_stale_production():
+    """Widths stored before the fluid/particle split left the unheld bands to the fluid: their
+    production part again (its table is kept beside it; the free pairs' velocities do not depend on it)."""
     for path in sorted(glob.glob(os.path.join(STORE, "w*.json"))):
         r = json.load(open(path))
         if path.endswith("_rh5.json") or r.get("band_split"):
             continue
-        # stored before the fluid/particle split left the unheld bands to the fluid: the production
-        # part again (its table is kept beside it), the free pairs' velocities do not depend on it
         t0 = time.perf_counter()
         r["production"] = production(os.path.join(STORE, f"table_w{r['w']:g}.json"))
         r["band_split"] = True
         write_whole(path, lambda fh: json.dump(r, fh))
         print(f"retraction_width: {os.path.basename(path)} production part redone in {time.perf_counter() - t0:.0f} s",
               flush=True)
+
+
+def load():
+    """{"results": the R/h = 3 widths, "checks5": the R/h = 5 checks} stored in runs/retraction_width/,
+    widest first (no solve)."""
     stored = sorted(glob.glob(os.path.join(STORE, "w*.json")))
     results = [json.load(open(p)) for p in stored if not p.endswith("_rh5.json")]
     checks5 = [json.load(open(p)) for p in stored if p.endswith("_rh5.json")]
-    write(sorted(results, key=lambda r: -r["w"]), sorted(checks5, key=lambda r: -r["w"]))
-    print("wrote reports/retraction_width.md")
+    return {"results": sorted(results, key=lambda r: -r["w"]), "checks5": sorted(checks5, key=lambda r: -r["w"])}
+
+
+def analyse(widths=(), r_over_h5=()):
+    """The R/h = 3 experiment of each width in ``widths`` and the R/h = 5 check of each in
+    ``r_over_h5`` that is not stored yet (kept in runs/retraction_width/), then `load`."""
+    for w in widths:
+        _stored_or(os.path.join(STORE, f"w{w:g}.json"), lambda: evaluate(w))
+    for w in r_over_h5:
+        _stored_or(os.path.join(STORE, f"w{w:g}_rh5.json"), lambda: evaluate_r5(w))
+    _redo_stale_production()
+    return load()
+
+
+def render(data, out_dir, made=None):
+    """<out_dir>/retraction_width.md from `load`'s data; returns the path."""
+    return [write(data["results"], data["checks5"], out_dir)]
+
+
+def main(argv=None):
+    """``python -m reporting.retraction_width W [W ...]``: the R/h = 3 experiment per width;
+    ``--r-over-h5 W [W ...]``: the R/h = 5 check of those widths (free pair only); then the page
+    (``fdm report retraction_width --solve`` measures 1.5, 2 and 2.5)."""
+    argv = list(argv or [])
+    r5 = bool(argv) and argv[0] == "--r-over-h5"
+    widths = [float(x) for x in (argv[1:] if r5 else argv)]
+    if not widths:
+        raise SystemExit("usage: python -m reporting.retraction_width [--r-over-h5] W [W ...]   (band widths in h, e.g. 1.5 2 2.5)")
+    print("wrote", *render(analyse(() if r5 else widths, widths if r5 else ()), os.path.join(ROOT, "reports")))
 
 
 if __name__ == "__main__":
