@@ -56,15 +56,8 @@ def _sweep(folder):
     return read
 
 
-def _particle_description():
-    from .particle_description import headline
-
-    return headline()
-
-
 HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy,
-             "viscosity_curve": _sweep("runs/viscosity_curve"), "viscosity_curve_table": _sweep("runs/viscosity_curve_table"),
-             "particle_description": _particle_description}
+             "viscosity_curve": _sweep("runs/viscosity_curve"), "viscosity_curve_table": _sweep("runs/viscosity_curve_table")}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 
@@ -110,7 +103,7 @@ def listing(names=None):
             L.append(f"    inputs:  {', '.join(r.inputs)}")
         if r.after:
             L.append(f"    after:   {', '.join(r.after)}")
-        L.append(f"    make:    {r.command(not r.stored)}" + (f"   (recompute: {r.command(True)})" if r.stored and r.solve else ""))
+        L.append(f"    make:    {r.command(not r.stored)}" + (f"   (recompute: {r.command(True)})" if r.stored and r.computes else ""))
     return "\n".join(L)
 
 

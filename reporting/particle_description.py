@@ -1,6 +1,7 @@
 """The particle descriptions side by side on every gauge of `cases.particle_description`:
 reports/particle_description.md and .png, rendered from runs/particle_description/*.json (no
-solve).
+solve: ``load``; ``analyse`` measures what is missing first; ``render`` writes the page and the
+figure from that data alone).
 
     .venv/bin/fdm report particle_description            render from the store
     .venv/bin/fdm report particle_description --solve    measure what is missing first
@@ -14,8 +15,6 @@ import numpy as np
 from cases import _common as C
 from cases import particle_description as PD
 
-OUT_MD = os.path.join(C.REPORTS, "particle_description.md")
-OUT_PNG = os.path.join(C.REPORTS, "particle_description.png")
 
 #: accuracy targets of a particle description: (label, gauge reader, bound)
 TARGETS = (
@@ -224,14 +223,15 @@ def _stored_run_disks():
     return out
 
 
-def _disk_lines(data):
+def _disk_lines(data, runs):
+    """Per-disk stresslet errors of the layouts' snapshots and of the runs' own solves (``runs``:
+    `_stored_run_disks`)."""
     rows = []
     for d in data:
         for key, label, err in (("snapshots", "no model", "stresslet_err"), ("snapshots_table", "table model", "stresslet_err")):
             snaps = [s for s in d.get(key, []) if err in s and s["phi_A"] >= POOL_PHI]
             if snaps:
                 rows.append((f"{d['layout']['name']} ({label})", snaps, err))
-    runs = _stored_run_disks()
     if runs:
         rows.insert(0, ("ring (table model, as the runs)", runs, "stresslet_err"))
     if not rows:
@@ -251,14 +251,19 @@ def _disk_lines(data):
     return L
 
 
-def _cost_lines():
+def _stored_cost():
     p = os.path.join(PD.STORE, "cost.json")
     if not os.path.exists(p):
-        return ["(not measured yet: `" + PD.COMMAND + " --cost --layouts ...`)"]
+        return None
     import json
 
     with open(p) as f:
-        c = json.load(f)
+        return json.load(f)
+
+
+def _cost_lines(c):
+    if c is None:
+        return ["(not measured yet: `" + PD.COMMAND + " --cost --layouts ...`)"]
     L = [f"Best of {c['repeat']} solves per setting, all timed in one process, interleaved "
          f"(`{PD.COMMAND} --cost --layouts NAME,...`; 2-core machine, wall seconds of the step's solve).\n",
          "| configuration | setting | multipliers | unknowns | interior points | seconds | x ring + table |",
@@ -307,10 +312,10 @@ def targets_met(d):
     return sum(vals), len(vals)
 
 
-def headline(data=None):
+def headline(data):
     """One line: the acceptance targets each layout measured on every gauge meets, and the
-    densest Fig. 23 run's eta_r error with the production model."""
-    data = PD.stored() if data is None else data
+    densest Fig. 23 run's eta_r error with the production model (``data``: `load`'s)."""
+    data = data["layouts"]
     full = [d for d in data if targets_met(d)[1] == len(TARGETS)]
     if not full:
         return None
@@ -359,10 +364,24 @@ def _verdict_lines(data):
     return L
 
 
-def render(data, outdir=None):
-    """The page and the figure from the stored layouts (`cases.particle_description.stored`)."""
-    md = OUT_MD if outdir is None else os.path.join(outdir, "particle_description.md")
-    png = OUT_PNG if outdir is None else os.path.join(outdir, "particle_description.png")
+def load():
+    """{"layouts": `cases.particle_description.stored`, "run_disks": `_stored_run_disks`, "cost":
+    the stored cost measurement or None} (no solve)."""
+    return {"layouts": PD.stored(), "run_disks": _stored_run_disks(), "cost": _stored_cost()}
+
+
+def analyse():
+    """Measure every layout of `cases.particle_description` on every gauge (what is not stored;
+    resumable per gauge), then `load`."""
+    for layout in PD.BY_NAME.values():
+        PD.measure(layout, list(PD.GAUGES))
+    return load()
+
+
+def render(all_data, out_dir, made=None):
+    """<out_dir>/particle_description.md and .png from `load`'s data; returns the paths."""
+    data = all_data["layouts"]
+    md, png = (os.path.join(out_dir, "particle_description" + e) for e in (".md", ".png"))
     _plot(data, png)
     cmd, solve = ".venv/bin/fdm report particle_description", f"{PD.COMMAND} [--layouts NAME,...] [--gauges G,...]"
     L = ["# Particle descriptions: the paper's ring against a held interior\n",
@@ -380,18 +399,8 @@ def render(data, outdir=None):
          *_pair_lines(data),
          "\n## Fig. 23 snapshots: eta_r in A against P3, per run (mean +- std over its snapshots)\n",
          *_snapshot_lines(data), "\n## Fig. 23 snapshots per disk: stresslet errors by gap and by close neighbours\n",
-         *_disk_lines(data), "\n## Cost of a production solve\n", *_cost_lines(), ""]
+         *_disk_lines(data, all_data["run_disks"]), "\n## Cost of a production solve\n", *_cost_lines(all_data["cost"]), ""]
     from fdm.outputs import write_whole
 
     write_whole(md, "\n".join(L) + "\n")
     return [md, png]
-
-
-def main(argv=None):
-    return render(PD.stored())
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(lambda argv: print("wrote", *main(argv)))

@@ -64,7 +64,6 @@ class Report:
     #: a report that is one computation writing its files (``make(out_dir) -> [paths]``): the
     #: README figure, whose fields are not stored
     make: str = None
-    solve: tuple = None
 
     @property
     def stored(self):
@@ -80,12 +79,8 @@ class Report:
 
     @property
     def computes(self):
-        """True when ``--solve`` computes something (an analysis, or a legacy solve call)."""
-        return self.analyse is not None or self.solve is not None
-
-
-def _case(name):
-    return ("cases", "run_named", [name])
+        """True when ``--solve`` computes something (an analysis)."""
+        return self.analyse is not None
 
 
 def _stored_case(name, about, outputs, cost, **kw):
@@ -121,7 +116,7 @@ REPORTS = (
     Report("nc_opt_fig23", "N_c,opt of the single-disk scan at the Fig. 23 radii (Section 5.2)", ("reports/nc_opt_fig23.md",), cost="~10 min", inputs=("runs/reports/nc_opt_fig23.json",), analyse="reporting.nc_opt_fig23:analyse", render="reporting.nc_opt_fig23:render"),
     Report("paper_single", "The README figure: the Section 5 test on 100x100, N_c = 28 (`fdm demo`; made by its 1-minute solve: the figure needs the fields, which are not stored)", ("reports/paper_single.png", "reports/paper_single.json"), cost="~1 min", make="reporting.registry:demo_figure"),
     _stored_case("periodic_array", "Drag of a square array of cylinders against Sangani & Acrivos (1982) and the periodic reference", ("reports/periodic_array.md", "reports/periodic_array.png", "reports/periodic_array.json"), "~11 min"),
-    Report("particle_description", "The paper's ring against rings with a held interior on every gauge: Section 5, exact strain, rotation, square array, random cell, pairs, the 36 Fig. 23 snapshots, cost", ("reports/particle_description.md", "reports/particle_description.png"), inputs=("runs/particle_description/*.json", "runs/radius_accuracy_table/*.json", "runs/near_contact/rows.json"), cost="~15 min per layout (resumable per gauge)", make=("reporting.particle_description", "main", []), solve=("cases.particle_description", "main", [])),
+    Report("particle_description", "The paper's ring against rings with a held interior on every gauge: Section 5, exact strain, rotation, square array, random cell, pairs, the 36 Fig. 23 snapshots, cost", ("reports/particle_description.md", "reports/particle_description.png"), inputs=("runs/particle_description/*.json", "runs/radius_accuracy_table/*.json", "runs/near_contact/rows.json"), cost="~15 min per layout (resumable per gauge)", load="reporting.particle_description:load", analyse="reporting.particle_description:analyse", render="reporting.particle_description:render", headline="reporting.particle_description:headline"),
     # ---- near contact
     _stored_case("near_contact", "Error against gap of a held and a free pair, with and without the near-contact models", ("reports/near_contact.md", "reports/near_contact.png"), "~25 min", inputs=("runs/near_contact/rows.json",)),
     Report("near_contact_table", "The grid's own near-contact resistance, the table of `Lubrication(model='table')`", ("reports/near_contact_table.md", "reports/near_contact_table.png"), inputs=("runs/near_contact_table/*.json",), cost="~40 min (resumable)",
@@ -223,8 +218,6 @@ def make(report, solve=False):
     out_dir = os.path.join(ROOT, "reports")
     if isinstance(report.make, str):             # one computation that writes its files
         return resolve(report.make)(out_dir)
-    if report.render is None:                    # legacy call
-        return call(report.solve if solve and report.solve else report.make)
     if solve and report.analyse is not None:
         t0 = time.perf_counter()
         data = resolve(report.analyse)(**report.params)
@@ -234,18 +227,6 @@ def make(report, solve=False):
     else:
         data, made = data_of(report)
     return resolve(report.render)(data, out_dir, made)
-
-
-def call(spec):
-    """Run a ``(module, function, argv)`` call."""
-    mod, fn, argv = spec
-    if mod.endswith(".py"):                  # a script of the checkout (benchmarks/ is no package)
-        s = importlib.util.spec_from_file_location(os.path.basename(mod)[:-3], os.path.join(ROOT, mod))
-        m = importlib.util.module_from_spec(s)
-        s.loader.exec_module(m)
-    else:
-        m = importlib.import_module(mod)
-    return getattr(m, fn)(list(argv))
 
 
 def missing(report):
