@@ -55,7 +55,7 @@ def scene(radius, grid, angle, gap, lubrication=False):
                compute=("bulk", "split"), allow_overlap=gap <= 0, lubrication=lubrication)
 
 
-def _kin(rigid, angle):
+def kinematics(rigid, angle):
     n = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
     t = np.array([-n[1], n[0]])
     du = rigid[1, :2] - rigid[0, :2]
@@ -94,7 +94,7 @@ def one(radius, grid, angle, g, row=None, only=None):
         t0 = time.perf_counter()
         ref = bfm_reference.solve(scene(radius, grid, angle, gap), h_surface=radius / REF["divisor"],
                                   order=REF["order"], estimate=False)  # level checked by the P3/P4 gate
-        row["ref"] = {**_kin(ref.rigid, angle), "pxx": float(ref.particle_stress[0, 0]),
+        row["ref"] = {**kinematics(ref.rigid, angle), "pxx": float(ref.particle_stress[0, 0]),
                       "wall": time.perf_counter() - t0}
     from fdm.lubrication import Lubrication
 
@@ -104,7 +104,7 @@ def one(radius, grid, angle, g, row=None, only=None):
         t0 = time.perf_counter()
         res = fdm.solve(scene(radius, grid, angle, gap, lubrication=lub), keep_fields=False)
         wall = time.perf_counter() - t0
-        r = {**_kin(res.rigid, angle), "pxx": float(res.particle_stress[0, 0]), "wall": wall,
+        r = {**kinematics(res.rigid, angle), "pxx": float(res.particle_stress[0, 0]), "wall": wall,
              "residual": float(res.residual), "pairs": res.info.get("n_lubrication_pairs", 0),
              "lub_xx": None if res.lubrication_stress is None else float(res.lubrication_stress[0, 0]),
              "finite": bool(np.all(np.isfinite(res.rigid)))}

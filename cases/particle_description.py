@@ -190,7 +190,7 @@ def pairs(desc, solvers, lubrication=False):
     """The free pair of `cases.near_contact` at every stored (R, grid, gap) with a reference,
     line of centres along x: the separation-velocity error (no near-contact model, or
     `lubrication`); beside it the ring's stored error with the same model."""
-    from .near_contact import _kin, scene
+    from .near_contact import kinematics, scene
 
     with open(os.path.join(C.REPO, "runs", "near_contact", "rows.json")) as f:
         rows = json.load(f)
@@ -200,7 +200,7 @@ def pairs(desc, solvers, lubrication=False):
             continue
         sc = scene(row["radius"], row["grid"], 0.0, row["gap"], lubrication=lubrication).replace(description=desc)
         r = solvers.solve(sc, keep_fields=False)
-        k, rf = _kin(r.rigid, 0.0), row["ref"]
+        k, rf = kinematics(r.rigid, 0.0), row["ref"]
         out.append({"r_over_h": row["radius"] * row["grid"], "grid": row["grid"], "gap_h": row["gap_h"],
                     "err_n": (k["vn"] - rf["vn"]) / math.hypot(rf["vn"], rf["vt"]),
                     "err_n_ring": row["table" if lubrication else "off"]["err_n"]})
@@ -231,7 +231,7 @@ def snapshots(desc, solvers, lubrication=False):
     from fdm.production.region import region_stress
     from fdm.stress import particle_stresslets
 
-    from .production_accuracy import _stresslet_dev, scene
+    from .production_accuracy import stresslet_deviator, scene
     from .radius_accuracy_table_report import stresslet_errors
 
     out = []
@@ -243,7 +243,7 @@ def snapshots(desc, solvers, lubrication=False):
         r = solvers.solve(sc, keep_fields=True)
         wall = time.perf_counter() - t0
         eta, ref = float(region_stress(r).eta_r), d["ref_P3"]["region"]["eta_r"]
-        mine = {**d, "fdm": {"stresslet_dev": _stresslet_dev(particle_stresslets(r))}}
+        mine = {**d, "fdm": {"stresslet_dev": stresslet_deviator(particle_stresslets(r))}}
         out.append({"name": d["name"], "n": d["n"], "radius": d["radius"], "step": d["step"], "phi_A": d["phi_A"],
                     "eta_r": eta, "eta_r_ref": ref, "err": eta / ref - 1.0,
                     "err_table": d["fdm_h_table"]["region"]["eta_r"] / ref - 1.0, "wall": wall,

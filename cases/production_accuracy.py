@@ -114,13 +114,13 @@ def scene(centres, nc=None, fine=False, lubrication=False, split=True, radius=R)
                  lubrication=lubrication)
 
 
-def _dev(s):
+def deviator(s):
     from fdm.rheology import half_difference
 
     return half_difference(s)
 
 
-def _stresslet_dev(S):
+def stresslet_deviator(S):
     """Per particle: the deviator of the symmetric part of each (2, 2) moment, (S_xx - S_yy) / 2
     and (S_xy + S_yx) / 2."""
     S = np.asarray(S)
@@ -134,14 +134,14 @@ def _ref_stresslets(res):
     return T - np.einsum("ni,nj->nij", F, res.scene.centres)
 
 
-def _summary(res, region=None):
+def solve_summary(res, region=None):
     """JSON-ready numbers of one solve; `region` is the Eq. 28 dict (reference) or
     `RegionStress` (fdm)."""
-    out = {"particle_dev": _dev(res.particle_stress), "bulk_dev": _dev(res.bulk_stress),
+    out = {"particle_dev": deviator(res.particle_stress), "bulk_dev": deviator(res.bulk_stress),
            "rigid": np.asarray(res.rigid).tolist(), "seconds": float(res.timings.get("total", 0.0))}
     if region is not None:
         g = region if isinstance(region, dict) else vars(region)
-        out["region"] = {"dev": _dev(np.asarray(g["stress"])), "eps_eff": float(g["eps_eff"]),
+        out["region"] = {"dev": deviator(np.asarray(g["stress"])), "eps_eff": float(g["eps_eff"]),
                          "eta_r": float(g["eta_r"]), "area": float(g["area"]),
                          "n_int": int(g["n_int"]), "n_cint": int(g["n_cint"]), "n_cext": int(g["n_cext"])}
     return out
@@ -153,8 +153,8 @@ def ref_solve(c, o, radius=R):
 
     t0 = time.perf_counter()
     r = bfm_reference.solve(scene(c, radius=radius), h_surface=radius / 10, order=o, estimate=False, region=True)
-    return {**_summary(r, r.info["region"]), "seconds": time.perf_counter() - t0, "ndof": r.info["ndof"],
-            "stresslet_dev": _stresslet_dev(_ref_stresslets(r))}
+    return {**solve_summary(r, r.info["region"]), "seconds": time.perf_counter() - t0, "ndof": r.info["ndof"],
+            "stresslet_dev": stresslet_deviator(_ref_stresslets(r))}
 
 
 def one(name, centres, nc, solvers, orders=REF_ORDERS, fine=True):
@@ -188,7 +188,7 @@ def fdm_solve(c, nc, lev, lub, solvers, radius=R):
     sec = time.perf_counter() - t0
     from fdm.stress import particle_stresslets
 
-    out = {**_summary(r, region_stress(r)), "seconds": sec, "stresslet_dev": _stresslet_dev(particle_stresslets(r))}
+    out = {**solve_summary(r, region_stress(r)), "seconds": sec, "stresslet_dev": stresslet_deviator(particle_stresslets(r))}
     out["region"]["gap_tractions"] = True     # Eq. 28 with the pairs' gap tractions (stored before: redone)
     out["band_split"] = True                  # retracted rings: the unheld band counted as fluid (redone)
     out["band"] = _band(lub)
@@ -248,7 +248,7 @@ def render(data, outdir, made):
             *_report.write(data, outdir, cmd, elapsed, radius=R, store=STORE,
                            about=__doc__.split("\n\n")[1].replace("\n", " "))]
 
-def _save(path, d):
+def save_config(path, d):
     with open(path + ".tmp", "w") as f:
         json.dump(d, f)
     os.replace(path + ".tmp", path)
@@ -270,7 +270,7 @@ def run(quick=False, stored_only=False):
         for name, c, nc in srcs:
             if not os.path.exists(paths[name]):
                 t0 = time.perf_counter()
-                _save(paths[name], one(name, c, nc, solvers))
+                save_config(paths[name], one(name, c, nc, solvers))
                 print(f"production_accuracy: {name} in {time.perf_counter() - t0:.0f} s", flush=True)
     done = []
     for name, c, nc in srcs:                 # 2. what the stored ones lack
@@ -296,7 +296,7 @@ def run(quick=False, stored_only=False):
                 d[key] = ref_solve(c_, o)
                 added.append(key)
         if added:
-            _save(paths[name], d)
+            save_config(paths[name], d)
             print(f"production_accuracy: {name} + {', '.join(added)} in {time.perf_counter() - t0:.0f} s", flush=True)
         done.append(d)
     return {"configs": done, "quick": False, "total": len(srcs)}

@@ -29,7 +29,7 @@ import time
 import numpy as np
 
 from . import _common as C
-from .production_accuracy import H, _save, ref_solve, scene, separate
+from .production_accuracy import H, save_config, ref_solve, scene, separate
 from .production_accuracy_report import phi_A
 from fdm.production.statistics import spread
 from fdm.outputs import write_whole
@@ -71,7 +71,7 @@ def one(n, R, nc, step=None):
     from fdm.production.checkpoint import load, load_positions
     from fdm.production.region import region_stress
 
-    from .production_accuracy import _summary
+    from .production_accuracy import solve_summary
 
     folder = os.path.join(SWEEP, name_of(n, R, nc))
     if step is None:
@@ -92,7 +92,7 @@ def one(n, R, nc, step=None):
     sc = scene(c, nc=nc, radius=R)
     t0 = time.perf_counter()
     r = fdm.Solver(sc).solve(sc, keep_fields=True)
-    out["fdm_h_off"] = {**_summary(r, region_stress(r)), "seconds": time.perf_counter() - t0}
+    out["fdm_h_off"] = {**solve_summary(r, region_stress(r)), "seconds": time.perf_counter() - t0}
     return out
 
 
@@ -215,7 +215,7 @@ def solve_missing(only=None):
         if os.path.exists(p):
             continue
         t0 = time.perf_counter()
-        _save(p, one(n, R, nc, k))
+        save_config(p, one(n, R, nc, k))
         print(f"radius_accuracy: {name_of(n, R, nc)} step {k or 'last'} in {time.perf_counter() - t0:.0f} s",
               flush=True)
 

@@ -31,7 +31,7 @@ import numpy as np
 
 from fdm.geometry import pair_gaps
 
-from .production_accuracy import H, _save, fdm_solve, ref_solve, separate
+from .production_accuracy import H, save_config, fdm_solve, ref_solve, separate
 from .production_accuracy_report import phi_A
 
 STORE = os.path.join("runs", "radius_accuracy_table")
@@ -131,7 +131,7 @@ def solve_missing(only=None):
             if os.path.exists(p):
                 continue
             t0 = time.perf_counter()
-            _save(p, one(n, R, step, solvers))
+            save_config(p, one(n, R, step, solvers))
             print(f"radius_accuracy_table: {name_of(n, R)} step {step} in {time.perf_counter() - t0:.0f} s", flush=True)
 
 

@@ -137,7 +137,7 @@ def production(path):
     reference P3, beside the stored 'table' (shipped) and 'off' results of the same case."""
     import fdm
     import fdm.lubrication as L
-    from cases.production_accuracy import _dev, scene
+    from cases.production_accuracy import deviator, scene
     from fdm.production.region import region_stress
 
     def solve_all():
@@ -154,8 +154,8 @@ def production(path):
             def rel(x, key):
                 return x / ref[key] - 1.0
             prod.append({"name": d["name"], "eta_r_A": region_stress(res).eta_r / ref["region"]["eta_r"] - 1.0,
-                         "particle": rel(_dev(res.particle_stress), "particle_dev"),
-                         "bulk": rel(_dev(res.bulk_stress), "bulk_dev"),
+                         "particle": rel(deviator(res.particle_stress), "particle_dev"),
+                         "bulk": rel(deviator(res.bulk_stress), "bulk_dev"),
                          **{f"{k}_{s}": (d[f"fdm_h_{s}"]["region"]["eta_r"] / ref["region"]["eta_r"] - 1.0
                                          if k == "eta_r_A" else
                                          rel(d[f"fdm_h_{s}"][k + "_dev"], k + "_dev"))
