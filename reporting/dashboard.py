@@ -3,7 +3,6 @@
 inputs, its cost from scratch and the command that regenerates it."""
 from __future__ import annotations
 
-import csv
 import json
 import os
 import re
@@ -40,24 +39,8 @@ def _radius_accuracy():
         f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})" for r in runs)
 
 
-def _sweep(folder):
-    def read():
-        p = os.path.join(ROOT, folder, "results.csv")
-        if not os.path.exists(p):
-            return None
-        with open(p) as f:
-            rows = list(csv.DictReader(f))
-        done = [r for r in rows if r["stopped"] == "True" or int(r["steps"]) >= 2000]
-        if not rows:
-            return None
-        lo, hi = min(rows, key=lambda r: float(r["phi"])), max(rows, key=lambda r: float(r["phi"]))
-        return (f"{len(done)} of {len(rows)} runs finished; eta_r {float(lo['eta_r']):.3f} at phi {float(lo['phi']):.3f} "
-                f"to {float(hi['eta_r']):.3f} at phi {float(hi['phi']):.3f}")
-    return read
-
-
-HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy,
-             "viscosity_curve": _sweep("runs/viscosity_curve"), "viscosity_curve_table": _sweep("runs/viscosity_curve_table")}
+#: readers of a report's own JSON output, for the reports whose headline numbers are computed by their page
+HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 

@@ -92,7 +92,8 @@ def _stored_case(name, about, outputs, cost, **kw):
 
 def _sweep(path):
     """The page of a viscosity sweep from its run folders (what ``fdm sweep PATH --report-only`` writes)."""
-    return {"load": "reporting.sweep_page:load", "params": {"sweep_file": path}, "render": "reporting.sweep_page:render"}
+    return {"load": "reporting.sweep_page:load", "params": {"sweep_file": path}, "render": "reporting.sweep_page:render",
+            "headline": "reporting.sweep_page:headline"}
 
 
 def _run(case):

@@ -340,6 +340,16 @@ def load(sweep_file):
     return data_of(sw, merge_results(list(sw.runs), []), f".venv/bin/fdm sweep {sweep_file} --report-only")
 
 
+def headline(data):
+    """The finished runs and the eta_r range over phi of `load`'s data."""
+    a = data["analysis"]
+    if not a.results:
+        return None
+    lo, hi = min(a.results, key=lambda r: r["phi"]), max(a.results, key=lambda r: r["phi"])
+    return (f"{len(a.done)} of {len(a.results)} runs finished; eta_r {lo['eta_r']:.3f} at phi {lo['phi']:.3f} "
+            f"to {hi['eta_r']:.3f} at phi {hi['phi']:.3f}")
+
+
 def render(data, out_dir, made=None):
     """<out_dir>/<page>.md, its curve PNG beside it, the eps_eff PNG once three runs are finished and
     the memory PNG where runs have it, from `data_of`'s data alone; returns the paths."""
