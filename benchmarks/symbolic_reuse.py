@@ -189,6 +189,12 @@ def write(out, folder=None):
     return path
 
 
+def headline(data):
+    """The best padded-pattern speed-up and whether it ships."""
+    best = max((r for r in data["patches"] if r["k"] > 1), key=lambda r: r["speedup"])
+    return f"best padded pattern k = {best['k']}: {best['speedup']:.2f}x the step ({'shipped' if best['speedup'] >= 1.2 else 'not shipped'})"
+
+
 def render(data, out_dir, made=None):
     """The report is its data: <out_dir>/symbolic_reuse_<particles>.json; returns the path."""
     return [write(data, out_dir)]

@@ -160,6 +160,12 @@ def analyse(quick=False):
     return {"pair": pair, "five": five, "costs": costs}
 
 
+def headline(data):
+    """The largest trajectory difference to the reference, of the pair and of the five disks."""
+    return ", ".join(f"{name}: max trajectory difference {d['max_diff']:.1e} ({d['rel_diff']:.2%} of the displacement)"
+                     for name, d in (("pair", data["pair"]), ("five disks", data["five"])))
+
+
 def render(data, out_dir, made):
     """<out_dir>/dynamic_crosscheck.md and .png (the wall time is not printed in them); returns the paths."""
     path = report(data["pair"], data["five"], data["costs"], os.path.join(out_dir, "dynamic_crosscheck.md"),

@@ -119,6 +119,12 @@ def run(quick=False):
             "ref_level": f"P{(QUICK_REF if quick else REF_LEVEL)[0]}, h_surface = R/{(QUICK_REF if quick else REF_LEVEL)[1]}"}
 
 
+def headline(data):
+    """fdm's error against the reference per hard case (where the reference solves it)."""
+    return "fdm - reference (particle contribution): " + ", ".join(
+        f"{r['case']}: {C.pct(r['err'])}" for r in data["rows"] if r.get("err") is not None)
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

@@ -81,6 +81,13 @@ def run(quick=False):
     return data
 
 
+def headline(data):
+    """N_c,opt and the particle-contribution error there per grid, and the plateau level."""
+    return "N_c,opt (fdm - reference at it; plateau mean): " + ", ".join(
+        f"{g}x{g}: {s['nc_opt']} ({C.pct(s['err_opt'])}; {C.pct(s['plateau_mean'])})"
+        for g, s in sorted(data["summary"].items()))
+
+
 def render(data, outdir, made):
     cmd, elapsed = made           # the page of ``data`` into ``outdir``; returns the paths written
     plt = C.pyplot()

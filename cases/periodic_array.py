@@ -280,6 +280,13 @@ def _drag_tables(rows, grids):
     return head, table, times
 
 
+def headline(data):
+    """fdm's drag error against the reference on the finest grid, per phi."""
+    g = data["grids"][-1]
+    return f"fdm drag - reference on {g}x{g}: " + ", ".join(f"{C.pct(r['fdm'][g]['err'])} (phi {r['phi']:g})"
+                                                        for r in data["rows"])
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

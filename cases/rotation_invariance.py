@@ -37,6 +37,12 @@ def run(quick=False):
             "period_diff": abs(rows[-1]["bulk_xx"] - rows[0]["bulk_xx"]) / ref["particle_xx"]}
 
 
+def headline(data):
+    """The mean error over the ring's rotations and the spread they cause."""
+    return (f"particle contribution over {len(data['rows'])} ring rotations: mean error {C.pct(data['mean_err'])}, "
+            f"spread of bulk xx {C.pct(data['spread_xx']).lstrip('+')} of the reference particle xx")
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

@@ -48,6 +48,13 @@ def analyse():
     return {"grid": GRID, "rows": rows}
 
 
+def headline(data):
+    """N_c,opt against the default N_c per radius, with the error of each."""
+    return "R: N_c,opt (error) / default (error): " + ", ".join(
+        f"{r['R']:g}: {r['nc_opt']} ({100 * r['err_opt']:+.2f}%) / {r['default']} ({100 * r['err_default']:+.2f}%)"
+        for r in data["rows"])
+
+
 def render(data, out_dir, made):
     """<out_dir>/nc_opt_fig23.md from `analyse`'s data (the wall time is not printed in it)."""
     cmd = made.command

@@ -68,6 +68,12 @@ def analyse(radius, grid, gaps):
     return {"radius": radius, "grid": grid, "names": names, "rows": rows}
 
 
+def headline(data):
+    """The worst |error| of each setting over the gaps and alignments."""
+    return f"free pair R/h {data['radius'] * data['grid']:g}, worst |separation velocity error| over gaps and alignments: " + \
+        ", ".join(f"{n} {100 * max(abs(r['errors'][n]) for r in data['rows']):.1f}%" for n in data["names"])
+
+
 def render(data, out_dir, made):
     """<out_dir>/near_contact_alignments_r<R/h>.md from `analyse`'s data (the wall time is not
     printed in it; the command is the regenerate line); returns the path."""

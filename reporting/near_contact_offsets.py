@@ -99,6 +99,13 @@ def _plot(rows, out_dir):
     return C.save(fig, os.path.join(out_dir, "near_contact_offsets.png"), [ax])
 
 
+def headline(data):
+    """The error range over the offsets, paper's method and table model."""
+    off, tab = [r["off"] for r in data["rows"]], [r["table"] for r in data["rows"]]
+    return (f"separation velocity error over {len(off)} offsets: paper's method {C.pct(min(off))} .. {C.pct(max(off))}, "
+            f"table model {C.pct(min(tab))} .. {C.pct(max(tab))}")
+
+
 def render(data, out_dir, made):
     """<out_dir>/near_contact_offsets.md and .png from `analyse`'s data; returns the paths."""
     cmd, elapsed = made

@@ -71,6 +71,16 @@ def load():
     return {"runs": out}
 
 
+def headline(data):
+    """The one-sided component distances of each run against the paper's."""
+    out = []
+    for run in data["runs"]:
+        r = next((r for r in run["rows"] if r["definition"] == "one-sided component"), None)
+        if r is not None:
+            out.append(f"{run['name']} {r['mean'][0]:.4f} / {r['mean'][1]:.4f}")
+    return ("one-sided component, horizontal / vertical: " + ", ".join(out) + f" (paper {PAPER[0]} / {PAPER[1]})") if out else None
+
+
 def render(data, out_dir, made):
     """<out_dir>/neighbour_distances.md from `load`'s data; returns the path."""
     L = ["# Closest-neighbour distances under four definitions (Fig. 21)\n",
