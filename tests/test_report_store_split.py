@@ -109,3 +109,35 @@ def test_each_computed_report_is_analysed_by_the_registry():
         assert r.computes and r.command(True) == f".venv/bin/fdm report {name} --solve"
         assert callable(registry.resolve(r.analyse)) and callable(registry.resolve(r.render))
     assert registry.BY_NAME["near_contact_alignments"].store_name == "near_contact_alignments_r3"
+
+
+def test_the_registry_runs_analyse_store_render(tmp_path, monkeypatch):
+    """`make(report, solve=True)` analyses with the report's params, stores the data and renders
+    it; `make(report)` renders the same data from the store without analysing; a report with a
+    ``load`` renders what it loads and keeps nothing in the store."""
+    monkeypatch.setattr(store, "STORE", str(tmp_path / "store"))
+    monkeypatch.setattr(registry, "ROOT", str(tmp_path))
+    seen = []
+
+    def analyse(n):
+        seen.append(n)
+        return {"n": n, "a": np.arange(3.0)}
+
+    def render(data, out_dir, made):
+        path = os.path.join(out_dir, "fake.md")
+        os.makedirs(out_dir, exist_ok=True)
+        with open(path, "w") as f:
+            f.write(f"{data['n']} {data['a'].tolist()} {made.command}\n")
+        return [path]
+
+    r = registry.Report("fake", "a test report", ("reports/fake.md",), analyse=analyse, params={"n": 2}, render=render)
+    assert registry.make(r, solve=True) == [str(tmp_path / "reports" / "fake.md")]
+    first = (tmp_path / "reports" / "fake.md").read_text()
+    assert first == "2 [0.0, 1.0, 2.0] .venv/bin/fdm report fake --solve\n" and seen == [2]
+    registry.make(r)
+    assert (tmp_path / "reports" / "fake.md").read_text() == first and seen == [2]
+    loaded = registry.Report("fake2", "loads", ("reports/fake.md",), load=lambda: {"n": 5, "a": np.zeros(1)},
+                             render=render)
+    registry.make(loaded, solve=True)
+    assert (tmp_path / "reports" / "fake.md").read_text() == "5 [0.0] .venv/bin/fdm report fake2\n"
+    assert not store.exists("fake2")
