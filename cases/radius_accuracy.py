@@ -17,7 +17,8 @@ Each configuration is kept in runs/radius_accuracy/<name>.json (last checkpoint)
 <name>_step<k>.json (the case resumes); the report
 is reports/radius_accuracy.md and reports/radius_accuracy.json (read by the sweep report).
 
-    .venv/bin/python -m cases.radius_accuracy [--only NAME,...] [--report-only]
+    .venv/bin/fdm report radius_accuracy [--solve]     (``load`` the stored configurations / ``analyse``:
+                                               solve what is missing, ``only`` a subset; ``render``)
 """
 from __future__ import annotations
 

@@ -18,7 +18,8 @@ Each configuration is kept in runs/radius_accuracy_table/<run>_step<k>.json (the
 the report is reports/radius_accuracy_table.md and reports/radius_accuracy_table.json (the keys
 of reports/radius_accuracy.json; read by the sweep report of the table curve).
 
-    .venv/bin/python -m cases.radius_accuracy_table [--only RUN,...] [--report-only]
+    .venv/bin/fdm report radius_accuracy_table [--solve]     (``load`` the stored configurations / ``analyse``:
+                                               solve what is missing, ``only`` a subset; ``render``)
 """
 from __future__ import annotations
 
