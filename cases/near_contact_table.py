@@ -187,7 +187,8 @@ def run(quick=False):
             print(f"near_contact_table: R/h {r_h:g}, gaps {missing} done in {time.perf_counter() - t0:.0f} s",
                   flush=True)
         rows += [r for r in part if r["gap_h"] in cfg["gaps"]]
-    return {"rows": rows, "r_over_h": list(cfg["r_over_h"]), "gaps": list(cfg["gaps"]), "quick": quick}
+    return {"rows": rows, "r_over_h": list(cfg["r_over_h"]), "gaps": list(cfg["gaps"]), "quick": quick,
+            "shipped": None if quick else shipped()}
 
 
 def _stored_rows(path, desc):
@@ -324,10 +325,19 @@ def table(data):
             "r_over_h": data["r_over_h"], "gap_over_h": data["gaps"], **out}
 
 
-def shipped_differs(tab):
-    """True when the package table's numbers are not those of `tab` (the stored rows)."""
+def shipped():
+    """The package table as shipped (`TABLE`), which the page compares with the rows."""
     with open(TABLE) as fh:
-        ship = json.load(fh)
+        return json.load(fh)
+
+
+def load():
+    """The stored rows (`stored`) and the shipped table: the page's data (no solve)."""
+    return {**stored(), "shipped": shipped()}
+
+
+def shipped_differs(tab, ship):
+    """True when the package table's numbers ``ship`` are not those of `tab` (the stored rows)."""
     return any(ship.get(k) != tab[k] for k in ("r_over_h", "gap_over_h", "retract", "retract_radius", *KEYS.values()))
 
 
@@ -366,7 +376,7 @@ def render(data, outdir, made):
             "(mean +- half the spread over the alignments) is the solver's `fdm/data/near_contact_table.json`, "
             "written from these rows by `.venv/bin/python -m cases.near_contact_table --write-table`"
             + (" (**the shipped table differs from these rows: run that command**)." if not data["quick"]
-               and shipped_differs(tab) else "."),
+               and data.get("shipped") is not None and shipped_differs(tab, data["shipped"]) else "."),
             f"![table]({os.path.basename(png)})",
             "### G: grid-resolved squeeze resistance, units eta 2 a* / h", grid_table("G"),
             "### T: missing driving force of a held pair in elongation, units eta R eps cos 2 alpha",
