@@ -111,6 +111,14 @@ def run(quick=False):
     return out
 
 
+def headline(data):
+    """fdm's and the reference's bulk error on their finest level, and fdm's fitted orders."""
+    f, b = data["fdm"], data["bfm"]
+    return (f"relative bulk deviatoric stress error: fdm {C.sci(f['rows'][-1]['bulk_err'])} ({f['rows'][-1]['label']}), "
+            f"reference {C.sci(b['rows'][-1]['bulk_err'])} ({b['rows'][-1]['label']}); fdm's fitted orders: "
+            + ", ".join(f"{k} {v[1]:.2f}" for k, v in f["orders"].items()))
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

@@ -237,6 +237,12 @@ def analyse(only=None):
     return load()
 
 
+def headline(data):
+    """The eta_r-in-A error of each run (mean over its snapshots), by phi."""
+    runs = sorted(by_run(data["configs"]), key=lambda r: r["phi"])
+    return "eta_r in A error per run: " + ", ".join(f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})" for r in runs)
+
+
 def render(data, out_dir, made=None):
     """<out_dir>/radius_accuracy.md and .json from `load`'s data; returns the paths."""
     md = write(data["configs"], out_dir, data["bands"])

@@ -203,6 +203,20 @@ def _plot(ax, rows, title):
               fontsize=7)
 
 
+def headline(data):
+    """The cheapest setting of each solver that reaches 1% and 0.1% on the single particle."""
+    rows, out = data["single"]["rows"], []
+    for tol in (0.01, 0.001):
+        for solver in ("fdm", "bfm"):
+            ok = [r for r in rows if r["solver"] == solver and r["err"] is not None and abs(r["err"]) <= tol]
+            if ok:
+                r = min(ok, key=lambda r: r["time"])
+                out.append(f"{solver} {r['time']:.2f} s ({r['level']})")
+            else:
+                out.append(f"{solver} -")
+    return f"one particle, fastest to 1%: {out[0]}, {out[1]}; to 0.1%: {out[2]}, {out[3]}"
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

@@ -30,17 +30,8 @@ def _production_accuracy():
             + ", ".join(f"{100 * b['mean']:+.2f}% (phi {b['phi_min']:.2f}-{b['phi_max']:.2f})" for b in a["eta_r_by_phi"]))
 
 
-def _radius_accuracy():
-    a = _json("reports/radius_accuracy.json")
-    if not a:
-        return None
-    runs = sorted(a["runs"], key=lambda r: r["phi"])
-    return "eta_r in A error per run: " + ", ".join(
-        f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})" for r in runs)
-
-
-#: readers of a report's own JSON output, for the reports whose headline numbers are computed by their page
-HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy}
+#: readers of a report's own JSON output, for a report whose headline numbers its page computes
+HEADLINES = {"production_accuracy": _production_accuracy}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 

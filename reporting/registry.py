@@ -84,7 +84,7 @@ class Report:
 
 
 #: the cases whose module has a ``headline(data)``
-_CASE_HEADLINES = ("nc_convergence", "rotation_invariance", "hard_cases", "periodic_array")
+_CASE_HEADLINES = ("nc_convergence", "rotation_invariance", "exact_strain", "speed_vs_error", "hard_cases", "periodic_array")
 
 
 def _stored_case(name, about, outputs, cost, **kw):
@@ -137,7 +137,7 @@ REPORTS = (
     # ---- production accuracy and the runs (Sections 6-7)
     Report("production_accuracy", "fdm against the reference on 12 production configurations: the systematic error of eta_r in A by phi band", ("reports/production_accuracy.md", "reports/production_accuracy.png", "reports/production_accuracy.json"), inputs=("runs/production_accuracy/*.json", "runs/suspension_150_positions", "runs/suspension_225", "runs/viscosity_curve"), cost="~5 min per configuration",
            load="cases.production_accuracy:stored", analyse="cases.production_accuracy:run", render="cases.production_accuracy:render"),
-    Report("radius_accuracy", "The same error at the other Fig. 23 radii, three snapshots per run", ("reports/radius_accuracy.md", "reports/radius_accuracy.json"), inputs=("runs/radius_accuracy/*.json", "runs/viscosity_curve"), after=("production_accuracy",), cost="2-9 min per configuration", load="cases.radius_accuracy:load", analyse="cases.radius_accuracy:analyse", render="cases.radius_accuracy:render"),
+    Report("radius_accuracy", "The same error at the other Fig. 23 radii, three snapshots per run", ("reports/radius_accuracy.md", "reports/radius_accuracy.json"), inputs=("runs/radius_accuracy/*.json", "runs/viscosity_curve"), after=("production_accuracy",), cost="2-9 min per configuration", load="cases.radius_accuracy:load", analyse="cases.radius_accuracy:analyse", render="cases.radius_accuracy:render", headline="cases.radius_accuracy:headline"),
     Report("radius_accuracy_table", "The fixed-grid error of the table-model runs on their own configurations: per run, P3 vs P4, h/2, per-particle errors by gap and neighbours", ("reports/radius_accuracy_table.md", "reports/radius_accuracy_table.json"), inputs=("runs/radius_accuracy_table/*.json", "runs/viscosity_curve_table"), cost="~10 min per configuration (15 with h/2)", load="cases.radius_accuracy_table:load", analyse="cases.radius_accuracy_table:analyse", render="cases.radius_accuracy_table:render"),
     Report("suspension_150", "The 150-disk production run (Figs. 16-22)", ("reports/suspension_150.md", "runs/suspension_150/series.png"), inputs=("runs/suspension_150",), cost="~3 h (the run)", **_run("cases/suspension_150.toml")),
     Report("suspension_225", "The 225-disk production run", ("reports/suspension_225.md", "runs/suspension_225/series.png"), inputs=("runs/suspension_225",), cost="~4 h (the run)", **_run("cases/suspension_225.toml")),
