@@ -126,6 +126,15 @@ def render(data, out_dir, made=None):
     return [md, base + ".png", base + ".npz"]
 
 
+def headline(data):
+    """Each fdm setting's mean eta_r against the remeshed reference's, over the steps all have."""
+    out = data["trajectories"]
+    k = min(len(v["eta"]) for v in out.values())
+    ref = out["ref"]["eta"][:k].mean()
+    return f"eta_r over {k} steps against the reference remeshed every step: " + ", ".join(
+        f"{label} {100 * (out[key]['eta'][:k].mean() / ref - 1):+.2f}%" for key, (label, _, _) in SETTINGS.items())
+
+
 def report(out, n_steps, path):
     import matplotlib
 

@@ -153,6 +153,15 @@ def analyse(only=None):
     return load()
 
 
+def headline(data):
+    """The eta_r-in-A error of each table-model run (mean over its snapshots), by phi."""
+    from .radius_accuracy_table_report import by_run
+
+    runs = sorted(by_run(data["configs"]), key=lambda r: r["phi"])
+    return "table model, eta_r in A error per run: " + ", ".join(f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})"
+                                                                 for r in runs)
+
+
 def render(data, out_dir, made=None):
     """<out_dir>/radius_accuracy_table.md and .json (`radius_accuracy_table_report.write`); returns the paths."""
     from .radius_accuracy_table_report import write

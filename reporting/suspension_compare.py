@@ -112,6 +112,12 @@ def block(data):
     return "\n".join(L)
 
 
+def headline(data):
+    """eta_r and phi in A of each run."""
+    return "; ".join(f"{c[0]}: eta_r {st['eta_r'][0]:.4f} +- {st['eta_r'][1]:.4f} at phi {st['phi'][0]:.4f}"
+                     for c, st in zip(data["cols"], data["stats"]))
+
+
 def render(data, out_dir, made):
     """<out_dir>/suspension.md: the page `load` read with its generated section replaced; returns the path."""
     text, new = data["page"], block(data)

@@ -189,6 +189,17 @@ def load(case_file):
     return {"case": case, "series": read_series(os.path.join(out, "series.csv")), "state": state}
 
 
+def headline(data):
+    """The run's length and its means of phi in A, eta_r and eps_eff after the transient."""
+    cols = add_derived(data["series"])
+    n = len(cols["step"])
+    if n == 0:
+        return None
+    stats, discard = summarize(cols, KEYS)
+    return (f"{n} steps (first {discard} discarded): phi in A {stats['phi'].mean:.4f}, eta_r {stats['eta_r'].mean:.4f} "
+            f"+- {stats['eta_r'].se:.4f}, eps_eff {stats['eps_eff'].mean:.4f} +- {stats['eps_eff'].se:.4f}")
+
+
 def render(data, out_dir, made=None):
     """The report of a run into <out_dir>/<its report's name>, and its series figure into the run
     folder (where the run keeps its figures; the fields figure needs the last configuration's

@@ -189,6 +189,18 @@ def _plot(data, path):
     return C.save(fig, path, axes=ax)
 
 
+def headline(data):
+    """The corrected Krieger-Dougherty phi_m of each method."""
+    import re
+
+    out = []
+    for lab, _ in SWEEPS:
+        kd_ = next((f for f in data["fits"][lab]["corrected"] if f.startswith("KD")), None)
+        m = kd_ and re.search(r"phi_m = ([0-9.]+ \+- [0-9.]+)", kd_)
+        out.append(f"{lab} {m.group(1) if m else '-'}")
+    return "fitted phi_m (KD, fixed-grid error removed): " + ", ".join(out)
+
+
 def render(data, out_dir, made=None):
     """<out_dir>/viscosity_curve_compare.md and .png from `load`'s data; returns the paths."""
     cmd = CMD
