@@ -80,6 +80,12 @@ def run(quick=False):
             "far": float(np.max(np.abs(pf[x > 0.2] - pr[x > 0.2])))}
 
 
+def headline(data):
+    """The largest speed error on y = 0 and the surface pressure of both solvers."""
+    return (f"max |u| error on y = 0: {data['speed_err_max']:.2e}; surface pressure fdm {data['p_surface_fdm']:.4f}, "
+            f"reference {data['p_surface_ref']:.4f}")
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

@@ -364,6 +364,16 @@ def _row_lines(data, rows, radii, angles):
     return body
 
 
+def headline(data):
+    """The table model's worst velocity error of each R/h (over angles and gaps) against its target."""
+    out, rows = [], [r for r in data["rows"] if "ref" in r]          # the rows with a reference (as the page)
+    for r_h in sorted({r["radius"] * r["grid"] for r in rows}):
+        sel = [r for r in rows if abs(r["radius"] * r["grid"] - r_h) < 1e-9]
+        worst = max(abs(r["table"]["err_t" if r["angle"] == 45.0 else "err_n"]) for r in sel)
+        out.append(f"R/h {r_h:g} {100 * worst:.1f}%")
+    return "table model, worst |U2-U1 error| over gaps and angles: " + ", ".join(out)
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

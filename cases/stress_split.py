@@ -112,6 +112,13 @@ def _quadrature_table(q):
     ])
 
 
+def headline(data):
+    """The particle contribution's error over the ring's rotations and the fluid part's."""
+    s = data["summary"]
+    return (f"particle contribution: mean error {C.pct(s['particle_err_mean'])}, spread "
+            f"{C.pct(s['particle_spread']).lstrip('+')} over the rotations; fluid deviatoric part {C.pct(s['fluid_dev_mean'])}")
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

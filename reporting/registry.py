@@ -84,7 +84,8 @@ class Report:
 
 
 #: the cases whose module has a ``headline(data)``
-_CASE_HEADLINES = ("nc_convergence", "rotation_invariance", "exact_strain", "speed_vs_error", "hard_cases", "periodic_array")
+_CASE_HEADLINES = ("nc_convergence", "rotation_invariance", "stress_split", "local_fields", "exact_strain", "speed_vs_error",
+                   "hard_cases", "periodic_array", "near_contact")
 
 
 def _stored_case(name, about, outputs, cost, **kw):
