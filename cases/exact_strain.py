@@ -12,6 +12,7 @@ stresslet), relative to S_xx/A.
 """
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -110,7 +111,17 @@ def run(quick=False):
     return out
 
 
-def write(data, outdir, cmd, elapsed):
+def headline(data):
+    """fdm's and the reference's bulk error on their finest level, and fdm's fitted orders."""
+    f, b = data["fdm"], data["bfm"]
+    return (f"relative bulk deviatoric stress error: fdm {C.sci(f['rows'][-1]['bulk_err'])} ({f['rows'][-1]['label']}), "
+            f"reference {C.sci(b['rows'][-1]['bulk_err'])} ({b['rows'][-1]['label']}); fdm's fitted orders: "
+            + ", ".join(f"{k} {v[1]:.2f}" for k, v in f["orders"].items()))
+
+
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     plt = C.pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 5))
     for name, mk in (("fdm", "o"), ("bfm", "s")):
@@ -140,4 +151,4 @@ def write(data, outdir, cmd, elapsed):
             "![exact](exact_strain.png)",
             C.md_table(["solver", "level", "h", "u L2", "order", "p L2", "order", "bulk err", "order", "time [s]"], rows)]
     C.write_md(f"{outdir}/exact_strain.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "exact_strain.md"), png]

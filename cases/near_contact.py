@@ -55,7 +55,7 @@ def scene(radius, grid, angle, gap, lubrication=False):
                compute=("bulk", "split"), allow_overlap=gap <= 0, lubrication=lubrication)
 
 
-def _kin(rigid, angle):
+def kinematics(rigid, angle):
     n = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
     t = np.array([-n[1], n[0]])
     du = rigid[1, :2] - rigid[0, :2]
@@ -94,7 +94,7 @@ def one(radius, grid, angle, g, row=None, only=None):
         t0 = time.perf_counter()
         ref = bfm_reference.solve(scene(radius, grid, angle, gap), h_surface=radius / REF["divisor"],
                                   order=REF["order"], estimate=False)  # level checked by the P3/P4 gate
-        row["ref"] = {**_kin(ref.rigid, angle), "pxx": float(ref.particle_stress[0, 0]),
+        row["ref"] = {**kinematics(ref.rigid, angle), "pxx": float(ref.particle_stress[0, 0]),
                       "wall": time.perf_counter() - t0}
     from fdm.lubrication import Lubrication
 
@@ -104,7 +104,7 @@ def one(radius, grid, angle, g, row=None, only=None):
         t0 = time.perf_counter()
         res = fdm.solve(scene(radius, grid, angle, gap, lubrication=lub), keep_fields=False)
         wall = time.perf_counter() - t0
-        r = {**_kin(res.rigid, angle), "pxx": float(res.particle_stress[0, 0]), "wall": wall,
+        r = {**kinematics(res.rigid, angle), "pxx": float(res.particle_stress[0, 0]), "wall": wall,
              "residual": float(res.residual), "pairs": res.info.get("n_lubrication_pairs", 0),
              "lub_xx": None if res.lubrication_stress is None else float(res.lubrication_stress[0, 0]),
              "finite": bool(np.all(np.isfinite(res.rigid)))}
@@ -364,7 +364,19 @@ def _row_lines(data, rows, radii, angles):
     return body
 
 
-def write(data, outdir, cmd, elapsed):
+def headline(data):
+    """The table model's worst velocity error of each R/h (over angles and gaps) against its target."""
+    out, rows = [], [r for r in data["rows"] if "ref" in r]          # the rows with a reference (as the page)
+    for r_h in sorted({r["radius"] * r["grid"] for r in rows}):
+        sel = [r for r in rows if abs(r["radius"] * r["grid"] - r_h) < 1e-9]
+        worst = max(abs(r["table"]["err_t" if r["angle"] == 45.0 else "err_n"]) for r in sel)
+        out.append(f"R/h {r_h:g} {100 * worst:.1f}%")
+    return "table model, worst |U2-U1 error| over gaps and angles: " + ", ".join(out)
+
+
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     rows = [r for r in data["rows"] if "ref" in r]
     radii = sorted({r["radius"] for r in rows}, reverse=True)
     angles = [a for a in ANGLES if any(r["angle"] == a for r in rows)]
@@ -372,4 +384,4 @@ def write(data, outdir, cmd, elapsed):
     png = _plot(C.pyplot(), rows, radii, angles, grids, outdir)
     body = _settings_lines(data, rows, radii, grids) + _tangential_lines(data) + _row_lines(data, rows, radii, angles)
     C.write_md(f"{outdir}/near_contact.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "near_contact.md"), png]

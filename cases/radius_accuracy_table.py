@@ -18,11 +18,11 @@ Each configuration is kept in runs/radius_accuracy_table/<run>_step<k>.json (the
 the report is reports/radius_accuracy_table.md and reports/radius_accuracy_table.json (the keys
 of reports/radius_accuracy.json; read by the sweep report of the table curve).
 
-    .venv/bin/python -m cases.radius_accuracy_table [--only RUN,...] [--report-only]
+    .venv/bin/fdm report radius_accuracy_table [--solve]     (``load`` the stored configurations / ``analyse``:
+                                               solve what is missing, ``only`` a subset; ``render``)
 """
 from __future__ import annotations
 
-import argparse
 import glob
 import json
 import os
@@ -32,7 +32,7 @@ import numpy as np
 
 from fdm.geometry import pair_gaps
 
-from .production_accuracy import H, _save, fdm_solve, ref_solve, separate
+from .production_accuracy import H, save_config, fdm_solve, ref_solve, separate
 from .production_accuracy_report import phi_A
 
 STORE = os.path.join("runs", "radius_accuracy_table")
@@ -44,7 +44,7 @@ STEPS_DENSE, STEPS, DENSE_PHI = (250, 400, 550, 700, 850, 1000), (400, 700, 1000
 #: h/2 with the table at the two densest points; the reference at P4 on one dense configuration
 FINE_RUNS, P4_AT = ((225, 0.035), (150, 0.04)), (150, 0.04, 1000)
 MIN_GAP = 0.1 * H
-COMMAND = ".venv/bin/python -m cases.radius_accuracy_table"
+COMMAND = ".venv/bin/fdm report radius_accuracy_table --solve"
 
 
 def name_of(n, R):
@@ -132,29 +132,38 @@ def solve_missing(only=None):
             if os.path.exists(p):
                 continue
             t0 = time.perf_counter()
-            _save(p, one(n, R, step, solvers))
+            save_config(p, one(n, R, step, solvers))
             print(f"radius_accuracy_table: {name_of(n, R)} step {step} in {time.perf_counter() - t0:.0f} s", flush=True)
 
 
 def spec():
     """What the report says about the design (`radius_accuracy_table_report.write`)."""
-    return {"command": COMMAND, "about": " ".join(__doc__.split("\n\n")[1].split()), "n_runs": len(RUNS),
+    return {"command": COMMAND, "reread": ".venv/bin/fdm report radius_accuracy_table", "about": " ".join(__doc__.split("\n\n")[1].split()), "n_runs": len(RUNS),
             "steps": {"dense (phi >= %g)" % DENSE_PHI: STEPS_DENSE, "other": STEPS}}
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", help="comma-separated run names")
-    ap.add_argument("--report-only", action="store_true")
-    a = ap.parse_args(argv)
-    if not a.report_only:
-        solve_missing(set(a.only.split(",")) if a.only else None)
+def load():
+    """{"configs": every stored configuration, "spec": `spec`} (no solve)."""
+    return {"configs": stored(), "spec": spec()}
+
+
+def analyse(only=None):
+    """`solve_missing` (``only``: those run names), then `load`."""
+    solve_missing(only)
+    return load()
+
+
+def headline(data):
+    """The eta_r-in-A error of each table-model run (mean over its snapshots), by phi."""
+    from .radius_accuracy_table_report import by_run
+
+    runs = sorted(by_run(data["configs"]), key=lambda r: r["phi"])
+    return "table model, eta_r in A error per run: " + ", ".join(f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})"
+                                                                 for r in runs)
+
+
+def render(data, out_dir, made=None):
+    """<out_dir>/radius_accuracy_table.md and .json (`radius_accuracy_table_report.write`); returns the paths."""
     from .radius_accuracy_table_report import write
 
-    print("wrote", write(stored(), spec=spec()))
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    return [write(data["configs"], out_dir, data["spec"]), os.path.join(out_dir, "radius_accuracy_table.json")]

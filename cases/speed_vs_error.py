@@ -11,6 +11,7 @@ Writes reports/speed_vs_error.md/.png. Times are wall seconds on the machine of 
 """
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -202,7 +203,23 @@ def _plot(ax, rows, title):
               fontsize=7)
 
 
-def write(data, outdir, cmd, elapsed):
+def headline(data):
+    """The cheapest setting of each solver that reaches 1% and 0.1% on the single particle."""
+    rows, out = data["single"]["rows"], []
+    for tol in (0.01, 0.001):
+        for solver in ("fdm", "bfm"):
+            ok = [r for r in rows if r["solver"] == solver and r["err"] is not None and abs(r["err"]) <= tol]
+            if ok:
+                r = min(ok, key=lambda r: r["time"])
+                out.append(f"{solver} {r['time']:.2f} s ({r['level']})")
+            else:
+                out.append(f"{solver} -")
+    return f"one particle, fastest to 1%: {out[0]}, {out[1]}; to 0.1%: {out[2]}, {out[3]}"
+
+
+def render(data, outdir, made):
+    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    cmd, elapsed = made
     plt = C.pyplot()
     multi_d = data["multi"]
     variants = multi_d["variants"] if multi_d else {}
@@ -238,4 +255,4 @@ def write(data, outdir, cmd, elapsed):
                      f"particle xx {v['ref_particle']:.8f}, {v['ref_time']:.2f} s); its own error is at most the "
                      f"difference to P3 R/8 / P4 R/4: {C.sci(v['ref_err_est'] or float('nan'))}.", _table(v["rows"])]
     C.write_md(f"{outdir}/speed_vs_error.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [png]
+    return [os.path.join(outdir, "speed_vs_error.md"), png]

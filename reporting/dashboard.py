@@ -3,7 +3,6 @@
 inputs, its cost from scratch and the command that regenerates it."""
 from __future__ import annotations
 
-import csv
 import json
 import os
 import re
@@ -31,69 +30,21 @@ def _production_accuracy():
             + ", ".join(f"{100 * b['mean']:+.2f}% (phi {b['phi_min']:.2f}-{b['phi_max']:.2f})" for b in a["eta_r_by_phi"]))
 
 
-def _radius_accuracy():
-    a = _json("reports/radius_accuracy.json")
-    if not a:
-        return None
-    runs = sorted(a["runs"], key=lambda r: r["phi"])
-    return "eta_r in A error per run: " + ", ".join(
-        f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})" for r in runs)
-
-
-def _sweep(folder):
-    def read():
-        p = os.path.join(ROOT, folder, "results.csv")
-        if not os.path.exists(p):
-            return None
-        with open(p) as f:
-            rows = list(csv.DictReader(f))
-        done = [r for r in rows if r["stopped"] == "True" or int(r["steps"]) >= 2000]
-        if not rows:
-            return None
-        lo, hi = min(rows, key=lambda r: float(r["phi"])), max(rows, key=lambda r: float(r["phi"]))
-        return (f"{len(done)} of {len(rows)} runs finished; eta_r {float(lo['eta_r']):.3f} at phi {float(lo['phi']):.3f} "
-                f"to {float(hi['eta_r']):.3f} at phi {float(hi['phi']):.3f}")
-    return read
-
-
-def _performance():
-    p = _json("benchmarks/baselines/production_step.json")
-    s = _json("reports/symbolic_reuse_150.json")
-    out = []
-    if p:
-        out.append("production step, fixed-fluid / METIS-each-step: " + ", ".join(
-            f"{r['ratio']:.2f} ({r['n_particles']} disks)" for r in p["runs"]))
-    if s:
-        best = max((r for r in s["patches"] if r["k"] > 1), key=lambda r: r["speedup"])
-        out.append(f"padded-pattern symbolic reuse: best {best['speedup']:.2f}x (k = {best['k']}): not shipped")
-    return "; ".join(out) or None
-
-
-def _particle_description():
-    from .particle_description import headline
-
-    return headline()
-
-
-def _settings():
-    """`reporting.settings_guide.headline` of its analysis (None while an input is missing)."""
-    from . import settings_guide
-    from .registry import BY_NAME, missing
-
-    if missing(BY_NAME["settings"]):
-        return None
-    return settings_guide.headline(settings_guide.analyse())
-
-
-HEADLINES = {"production_accuracy": _production_accuracy, "radius_accuracy": _radius_accuracy,
-             "viscosity_curve": _sweep("runs/viscosity_curve"), "viscosity_curve_table": _sweep("runs/viscosity_curve_table"),
-             "performance": _performance, "particle_description": _particle_description, "settings": _settings}
+#: readers of a report's own JSON output, for a report whose headline numbers its page computes
+HEADLINES = {"production_accuracy": _production_accuracy}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 
 def headline(report):
-    """The report's headline numbers: its own function where it has one, else the first line of
-    its page that states a number (a percentage or an equality); None if nothing is on disk."""
+    """The report's headline numbers: its ``headline(data)`` (`reporting.registry`) of what is
+    stored, or a reader of its outputs here, else the first line of its page that states a number
+    (a percentage or an equality); None if nothing is on disk."""
+    from .registry import data_of, missing, resolve
+
+    if report.headline is not None and not missing(report):
+        h = resolve(report.headline)(data_of(report)[0])
+        if h:
+            return h
     if report.name in HEADLINES:
         h = HEADLINES[report.name]()
         if h:
@@ -126,7 +77,7 @@ def listing(names=None):
             L.append(f"    inputs:  {', '.join(r.inputs)}")
         if r.after:
             L.append(f"    after:   {', '.join(r.after)}")
-        L.append(f"    make:    {r.command(not r.stored)}" + (f"   (recompute: {r.command(True)})" if r.stored and r.solve else ""))
+        L.append(f"    make:    {r.command(not r.stored)}" + (f"   (recompute: {r.command(True)})" if r.stored and r.computes else ""))
     return "\n".join(L)
 
 
