@@ -295,6 +295,47 @@ def configs_table(desc, solvers):
     return configs(desc, solvers, lubrication=_table_model())
 
 
+#: the stored trajectories of the remeshed reference (`cases.dynamic_crosscheck`)
+DYNAMIC = os.path.join(C.REPO, "runs", "reports", "dynamic_crosscheck.json")
+
+
+def _stored_array(a):
+    """An array as the report store writes it ({'__ndarray__': flat list, 'dtype', 'shape'})."""
+    return np.asarray(a["__ndarray__"], dtype=a["dtype"]).reshape(a["shape"])
+
+
+def dynamic(desc, solvers, lubrication=False):
+    """The trajectories of `cases.dynamic_crosscheck` (a pair through near contact, five disks)
+    stepped by fdm with the description, against the stored trajectories of the reference
+    remeshed every step: the largest position difference over the largest displacement."""
+    import fdm
+    from fdm.production.dynamics import State
+
+    from . import dynamic_crosscheck as D
+
+    with open(DYNAMIC) as f:
+        stored = json.load(f)["data"]
+    out = {}
+    for key, centres in (("pair", D.PAIR), ("five", D.five_centres())):
+        pr = _stored_array(stored[key]["pr"])
+        scene0 = D.scene_of(State.initial(np.asarray(centres, float)), 100).replace(description=desc,
+                                                                                   lubrication=lubrication or None)
+        solver = fdm.Solver(scene0)
+        pf, _, sec = D.trajectory(lambda sc: solver.solve(sc.replace(description=desc, lubrication=lubrication or None),
+                                                          keep_fields=False), centres, pr.shape[0] - 1)
+        disp = np.linalg.norm(pr[-1] - pr[0], axis=1).max()
+        dmax = np.linalg.norm(pf - pr, axis=2).max()
+        out[key] = {"rel_diff": float(dmax / disp), "max_diff": float(dmax), "displacement": float(disp),
+                    "rel_diff_ring_stored": float(stored[key]["rel_diff"]), "s_per_step": float(np.median(sec)),
+                    "n_steps": int(pr.shape[0] - 1)}
+    return out
+
+
+def dynamic_table(desc, solvers):
+    """`dynamic` with the table near-contact model measured for the description."""
+    return dynamic(desc, solvers, lubrication=_table_model())
+
+
 #: the production configurations timed by `cost` (stored snapshots: 150 and 225 disks, R 0.035)
 COST_SNAPSHOTS = ("n_particles150_radius0.035_step1000", "n_particles225_radius0.035_step1000")
 
@@ -335,7 +376,8 @@ def cost(layouts, repeat=3):
 
 FUNCTIONS = {"section5": section5, "exact": exact, "rotation": rotation, "array": array, "random": random,
              "pairs": pairs, "snapshots": snapshots, "pairs_table": pairs_table, "snapshots_table": snapshots_table,
-             "configs": configs, "configs_table": configs_table}
+             "configs": configs, "configs_table": configs_table, "dynamic": dynamic,
+             "dynamic_table": dynamic_table}
 
 
 # ------------------------------------------------------------------------------------ store
