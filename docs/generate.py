@@ -30,6 +30,7 @@ def cli_page():
     from fdm.cli import parser
 
     ap = parser()
+    # argparse has no public accessor for its subcommands: the one _SubParsersAction holds them
     sub = next(a for a in ap._actions if isinstance(a, argparse._SubParsersAction))
     out = ["# Command line\n",
            "Generated from the parser (`fdm.cli.parser`): each block is what `fdm COMMAND --help` prints. "
