@@ -144,11 +144,12 @@ def test_every_case_is_a_registered_report_and_unknown_ones_are_refused():
     import argparse
 
     import cases
+    from reporting import case_command
     from reporting.registry import BY_NAME
 
     ap = argparse.ArgumentParser()
     sub = ap.add_subparsers(dest="cmd")
-    cases.add_commands(sub)
+    case_command.add_commands(sub)
     a = ap.parse_args(["case", "nc_convergence", "--quick"])
     assert (a.name, a.quick) == ("nc_convergence", True)
     for name in cases.CASES + cases.LONG:
@@ -162,9 +163,9 @@ def test_every_case_is_a_registered_report_and_unknown_ones_are_refused():
 def test_speed_vs_error_quick(tmp_path):
     """Speed vs error (timings are machine dependent, so only definedness is gated): the quick
     run finishes, every error is finite, and the report states a verdict at 1% and 0.1%."""
-    import cases
+    from reporting import case_command
 
-    data, paths = cases.run_case("speed_vs_error", quick=True, out=str(tmp_path))
+    data, paths = case_command.run_case("speed_vs_error", quick=True, out=str(tmp_path))
     assert all(math.isfinite(r["err"]) and r["time"] > 0 for r in data["single"]["rows"])
     text = open(paths[0]).read()
     assert "error <= 1%" in text and "error <= 0.1%" in text

@@ -542,7 +542,7 @@ def test_case_and_report_scripts_end_in_one_line_not_a_traceback(tmp_path):
 def test_case_and_report_outputs_are_checked_before_the_work(tmp_path, capsys, monkeypatch):
     """`fdm case NAME --out FILE` is refused before the case computes; `fdm report` refuses a
     page that cannot be written (here: a directory in its place) before it makes any report."""
-    import cases
+    from reporting import case_command as cases
 
     afile = tmp_path / "afile"
     afile.write_text("x")

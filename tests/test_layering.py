@@ -1,5 +1,7 @@
 """The import structure: fdm imports neither cases, bfm_reference nor reporting (the
 CLI and the run/sweep renderers are found through entry points, `fdm.plugins`), and no module imports itself back through others.
+The report layer by role: the studies (`cases`) import no `reporting`, the pages (`reporting.pages`)
+import no `cases`; `reporting.registry` names both (as "module:function" strings).
 Read from the source with `ast` (every import statement, lazy ones inside functions included)."""
 import ast
 import os
@@ -60,6 +62,82 @@ def test_fdm_imports_neither_cases_nor_the_reference_nor_the_reports():
     bad = sorted((m, t) for m, ts in _graph().items() if m.split(".")[0] == "fdm" for t in ts
                  if t.split(".")[0] in ("cases", "bfm_reference", "reporting"))
     assert not bad, bad
+
+
+#: modules not yet split by role (study and page in one module), each with what it still imports
+#: across the line; the list only shrinks
+NOT_YET_SPLIT = {
+    "cases.production_accuracy",        # main(): the --stored-only script writes its page
+}
+
+
+def _crossing(graph, src, dst):
+    """(module, imported) pairs where a module of package `src` imports one of package `dst`."""
+    def inside(m, pkg):
+        return m == pkg or m.startswith(pkg + ".")
+
+    return sorted((m, t) for m, ts in graph.items() if inside(m, src) for t in ts if inside(t, dst))
+
+
+def test_the_studies_import_no_reporting():
+    """No module of `cases` imports `reporting`, lazily or not (`fdm case`, which stores and
+    renders, is `reporting.case_command`)."""
+    bad = [(m, t) for m, t in _crossing(_graph(), "cases", "reporting") if m not in NOT_YET_SPLIT]
+    assert not bad, bad
+
+
+def test_the_pages_import_no_cases():
+    """No module of `reporting.pages` imports `cases`: a page reads nothing but its data."""
+    assert not _crossing(_graph(), "reporting.pages", "cases")
+
+
+def test_package_level_direction():
+    """As packages: `cases` reaches no `reporting` module and `reporting.pages` no `cases`
+    module, through any chain of project imports (beyond the modules listed in NOT_YET_SPLIT)."""
+    g = _graph()
+
+    def reach(start):
+        seen, todo = set(), [m for m in g if m == start or m.startswith(start + ".")]
+        todo = [m for m in todo if m not in NOT_YET_SPLIT]
+        while todo:
+            m = todo.pop()
+            if m in seen:
+                continue
+            seen.add(m)
+            todo.extend(t for t in g[m] if t not in NOT_YET_SPLIT)
+        return seen
+
+    assert not [m for m in reach("cases") if m.split(".")[0] == "reporting"]
+    assert not [m for m in reach("reporting.pages") if m.split(".")[0] == "cases"]
+
+
+def test_only_the_registry_names_both():
+    """Of the report layer only `reporting.registry` names modules of both `cases` and
+    `reporting.pages` in its "module:function" strings."""
+    import re
+
+    both = []
+    for name, path in _modules().items():
+        if name.split(".")[0] not in ("cases", "reporting"):
+            continue
+        text = open(path).read()
+        if re.search(r"[\"']cases\.\w+:\w+", text) and re.search(r"[\"']reporting\.pages\.\w+:\w+", text):
+            both.append(name)
+    assert both in ([], ["reporting.registry"]), both
+
+
+def test_a_page_quotes_its_study_constants_as_they_are():
+    """A constant a page keeps from its study (its ``FROM_STUDY``: the page's name -> the
+    expression in the study module of the same name) equals the study's."""
+    import importlib
+
+    for name in _modules():
+        if not name.startswith("reporting.pages.") or name.rsplit(".", 1)[1].startswith("_"):
+            continue
+        page = importlib.import_module(name)
+        study = importlib.import_module("cases." + name.rsplit(".", 1)[1])
+        for const, expr in getattr(page, "FROM_STUDY", {}).items():
+            assert getattr(page, const) == eval(expr, vars(study)), (name, const)
 
 
 def test_no_import_cycle():

@@ -43,8 +43,9 @@ def test_missing_and_broken_files_name_the_fix(tmp_path):
 
 
 def test_case_report_rendered_from_store_is_the_written_one(tmp_path):
-    """`cases.run_case` keeps `run`'s data; `cases.render_case` writes the same Markdown from it."""
-    import cases
+    """`reporting.case_command.run_case` keeps `run`'s data; `render_case` writes the same Markdown
+    from it."""
+    from reporting import case_command as cases
 
     a, b = tmp_path / "a", tmp_path / "b"
     _, paths = cases.run_case("stress_split", quick=True, out=str(a))
