@@ -83,17 +83,17 @@ class Report:
         return self.analyse is not None
 
 
-#: the cases whose module has a ``headline(data)``
+#: the cases whose page has a ``headline(data)``
 _CASE_HEADLINES = ("nc_convergence", "rotation_invariance", "stress_split", "local_fields", "exact_strain", "speed_vs_error",
                    "hard_cases", "periodic_array", "near_contact")
 
 
 def _stored_case(name, about, outputs, cost, **kw):
-    """A case of `cases` (``run(quick)`` analyses, ``render`` writes the page) whose data is kept
-    in runs/reports/<name>.json."""
+    """A case of `cases` (``cases.<name>:run(quick)`` analyses) whose page is
+    `reporting.pages.<name>` and whose data is kept in runs/reports/<name>.json."""
     return Report(name, about, outputs, inputs=(f"runs/reports/{name}.json",) + kw.pop("inputs", ()), cost=cost,
-                  analyse=f"cases.{name}:run", render=f"cases.{name}:render",
-                  headline=f"cases.{name}:headline" if name in _CASE_HEADLINES else None, **kw)
+                  analyse=f"cases.{name}:run", render=f"reporting.pages.{name}:render",
+                  headline=f"reporting.pages.{name}:headline" if name in _CASE_HEADLINES else None, **kw)
 
 
 

@@ -216,9 +216,10 @@ def test_near_contact_quick(tmp_path, monkeypatch):
 
     monkeypatch.setitem(near_contact.QUICK, "gaps", (1.0,))
     data = near_contact.run(quick=True)
+    from reporting.pages.near_contact import render
     from reporting.store import Made
 
-    pngs = near_contact.render(data, str(tmp_path), Made("cmd", 0.0))
+    pngs = render(data, str(tmp_path), Made("cmd", 0.0))
     assert (tmp_path / "near_contact.md").exists() and all(os.path.exists(p) for p in pngs)
     g = near_contact.gate_row(data)
     assert g["off"]["err_n"] > 0.3 and abs(g["on"]["err_n"]) < 0.05

@@ -126,6 +126,16 @@ def test_only_the_registry_names_both():
     assert both in ([], ["reporting.registry"]), both
 
 
+def _body(fn):
+    """The statements of function `fn` without its docstring, as `ast.dump` text."""
+    import inspect
+    import textwrap
+
+    node = ast.parse(textwrap.dedent(inspect.getsource(fn))).body[0]
+    body = node.body[1:] if ast.get_docstring(node) is not None else node.body
+    return [ast.dump(b) for b in body]
+
+
 def test_a_page_quotes_its_study_constants_as_they_are():
     """A constant a page keeps from its study (its ``FROM_STUDY``: the page's name -> the
     expression in the study module of the same name) equals the study's."""
@@ -137,7 +147,10 @@ def test_a_page_quotes_its_study_constants_as_they_are():
         page = importlib.import_module(name)
         study = importlib.import_module("cases." + name.rsplit(".", 1)[1])
         for const, expr in getattr(page, "FROM_STUDY", {}).items():
-            assert getattr(page, const) == eval(expr, vars(study)), (name, const)
+            mine, theirs = getattr(page, const), eval(expr, vars(study))
+            if callable(mine):          # a formula: the same code (docstrings aside)
+                mine, theirs = (_body(f) for f in (mine, theirs))
+            assert mine == theirs, (name, const)
 
 
 def test_no_import_cycle():
