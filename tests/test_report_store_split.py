@@ -54,20 +54,22 @@ def _dynamic_data():
 
 
 def _setup(name, tmp_path, monkeypatch):
-    """The module with its store sent to tmp_path/store; returns (module, data, report file names)."""
+    """The page module with its store sent to tmp_path/store; returns (page module, data, report
+    file names); the data's shape is read from the study module (the registry's analyse)."""
     (tmp_path / "reports").mkdir()
     monkeypatch.setattr(store, "STORE", str(tmp_path / "store"))
     m = importlib.import_module(registry.BY_NAME[name].render.partition(":")[0])
+    s = importlib.import_module(registry.BY_NAME[name].analyse.partition(":")[0])
     if name == "bfm_convergence":
         return m, _bfm_data(), ["bfm_reference.md", "bfm_convergence.png"]
     if name == "nc_opt_fig23":
         rows = [{"R": R, "nc_opt": 10 + 4 * i, "err_opt": -0.02 + 0.01 * i, "default": 14 + 2 * i,
-                 "err_default": 0.04 - 0.01 * i} for i, R in enumerate(m.RADII)]
+                 "err_default": 0.04 - 0.01 * i} for i, R in enumerate(s.RADII)]
         return m, {"grid": 100, "rows": rows}, ["nc_opt_fig23.md"]
     if name == "near_contact_offsets":
-        return m, _offsets_data(m), ["near_contact_offsets.md", "near_contact_offsets.png"]
+        return m, _offsets_data(s), ["near_contact_offsets.md", "near_contact_offsets.png"]
     if name == "near_contact_alignments":
-        return m, _alignments_data(m), ["near_contact_alignments_r3.md"]
+        return m, _alignments_data(s), ["near_contact_alignments_r3.md"]
     return m, _dynamic_data(), ["dynamic_crosscheck.md", "dynamic_crosscheck.png"]
 
 

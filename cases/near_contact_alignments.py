@@ -7,14 +7,13 @@ its drive term, against the boundary-fitted reference (P3, R/10). Alignments 15 
 
 Writes reports/near_contact_alignments_r<R/h>.md (one row per gap and alignment); about
 3 minutes per gap on 2 cores. ``analyse(radius, grid, gaps) -> data`` solves (numbers only),
-``render(data, out_dir, made)`` writes the page; the registry keeps the data in
+its page (`reporting.pages.near_contact_alignments`)
+writes; the registry keeps the data in
 runs/reports/near_contact_alignments_r<R/h>.json and renders it again without solving.
 """
-import os
 
 import numpy as np
 
-from fdm.outputs import write_whole
 
 NAME = "near_contact_alignments"
 #: (angle of the line of centres in degrees, offset of the pair's midpoint in h)
@@ -66,23 +65,3 @@ def analyse(radius, grid, gaps):
             rows.append({"gap": g, "angle": ang, "offset": off, "errors": {n: float(e[n]) for n in names}})
             print(_row_line(names, rows[-1]), flush=True)
     return {"radius": radius, "grid": grid, "names": names, "rows": rows}
-
-
-def headline(data):
-    """The worst |error| of each setting over the gaps and alignments."""
-    return f"free pair R/h {data['radius'] * data['grid']:g}, worst |separation velocity error| over gaps and alignments: " + \
-        ", ".join(f"{n} {100 * max(abs(r['errors'][n]) for r in data['rows']):.1f}%" for n in data["names"])
-
-
-def render(data, out_dir, made):
-    """<out_dir>/near_contact_alignments_r<R/h>.md from `analyse`'s data (the wall time is not
-    printed in it; the command is the regenerate line); returns the path."""
-    cmd = made.command
-    r_h, names = data["radius"] * data["grid"], data["names"]
-    L = [f"# Free pair at four grid alignments, R/h = {r_h:g}\n",
-         f"Regenerate: `{cmd}`\n", " ".join(__doc__.split("\n\n")[0].split()) + "\n",
-         "| gap / h | angle | offset / h | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
-    L += [_row_line(names, row) for row in data["rows"]]
-    path = os.path.join(out_dir, f"near_contact_alignments_r{r_h:g}.md")
-    write_whole(path, "\n".join(L) + "\n")
-    return [path]

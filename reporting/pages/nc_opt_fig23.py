@@ -5,47 +5,20 @@ reference of that radius; N_c,opt = smallest |error| of the particle contributio
 the default rule 2 ceil(pi R / h) and the difference of the two errors, which times
 (eta_r - 1) bounds what the choice can move a run's eta_r.
 
-    .venv/bin/fdm report nc_opt_fig23
-
-``analyse() -> data`` scans (one row of numbers per radius), ``render(data, out_dir, made)``
-writes the page; the registry keeps the data in runs/reports/nc_opt_fig23.json and renders it
-again without solving.
-"""
+The page of that scan (the study: `cases.nc_opt_fig23`; the paragraph above is the page's
+introduction, as it is the study's)."""
 import os
 
-from cases import _common as C  # noqa: E402,F401
-from cases import nc_convergence as NC  # noqa: E402
-from fdm.scene import default_nc  # noqa: E402
 from fdm.outputs import write_whole
 
-NAME = "nc_opt_fig23"
-RADII, GRID = (0.02, 0.025, 0.03, 0.035, 0.04), 100
-CMD = ".venv/bin/fdm report nc_opt_fig23"
+#: the study's radii (tests read them to make data of the study's shape)
+RADII = (0.02, 0.025, 0.03, 0.035, 0.04)
+FROM_STUDY = {"RADII": "RADII", "_row_line": "_row_line"}
 
 
 def _row_line(grid, r):
     return (f"| {r['R']:g} | {r['R'] * grid:g} | {r['nc_opt']} | {100 * r['err_opt']:+.2f}% | {r['default']} | "
             f"{100 * r['err_default']:+.2f}% | {100 * (r['err_default'] - r['err_opt']):+.2f}% |")
-
-
-def _radius(R, grid):
-    """N_c,opt and the default N_c of radius R with the error of each."""
-    rows = NC.scan(grid, NC.scan_window(R, grid), R)
-    a = NC.analyse(rows, R, grid)
-    d = default_nc(R, 1.0 / grid)
-    ed = [r["err"] for r in rows if r["nc"] == d]
-    ed = ed[0] if ed else NC.scan(grid, [d], R)[0]["err"]
-    return {"R": R, "nc_opt": int(a["nc_opt"]), "err_opt": float(a["err_opt"]), "default": int(d),
-            "err_default": float(ed)}
-
-
-def analyse():
-    """{"grid": GRID, "rows": [{R, nc_opt, err_opt, default, err_default} per radius of RADII]}."""
-    rows = []
-    for R in RADII:
-        rows.append(_radius(R, GRID))
-        print(_row_line(GRID, rows[-1]), flush=True)
-    return {"grid": GRID, "rows": rows}
 
 
 def headline(data):
