@@ -14,7 +14,7 @@ reaches a wall); fdm 100x100 (R/h = 3, the production resolution) with default N
 P2-P1, h_surface = R/10. eta_r = (B_xx - B_yy) / (4 eta eps) of the whole box (bulk stress,
 Eq. 25 / Eq. 21).
 
-    .venv/bin/python -m cases.concentrated_crosscheck [--steps N]    (200 steps: ~35 min here)
+    .venv/bin/python -m reporting.scripts concentrated_crosscheck [--steps N]    (200 steps: ~35 min here)
 Each finished trajectory is kept in runs/concentrated_crosscheck/<solver>_<steps>.npz (a rerun
 reads it back); writes reports/concentrated_crosscheck.md, .png and .npz (all trajectories).
 """
@@ -34,12 +34,11 @@ from fdm.production.dynamics import State, advance, overlaps
 from fdm.rheology import relative_viscosity
 from fdm.lubrication import Lubrication
 from fdm.scene import Box, Particle, Scene
-from fdm.outputs import write_whole
 
 EPS, ETA, DT, R, N, SEED = 0.5, 1.0, 0.01, 0.03, 30, 2
 HALF0 = (0.12, 0.45)
 GRID, REF_DIV, REF_ORDER = 100, 10, 2
-CMD = ".venv/bin/python -m cases.concentrated_crosscheck"
+CMD = ".venv/bin/python -m reporting.scripts concentrated_crosscheck"
 STORE = os.path.join("runs", "concentrated_crosscheck")
 #: fdm settings compared with the reference: key -> (label, lubrication, line style)
 SETTINGS = {"fdm": ("fdm (the paper's method)", False, "-"),
@@ -119,85 +118,10 @@ def analyse(n_steps=200):
     return {"n_steps": n_steps, "trajectories": compare(n_steps)}
 
 
-def render(data, out_dir, made=None):
-    """<out_dir>/concentrated_crosscheck.md, .png and .npz from the trajectories; returns the paths."""
-    md = report(data["trajectories"], data["n_steps"], os.path.join(out_dir, "concentrated_crosscheck.md"))
-    base = os.path.splitext(md)[0]
-    return [md, base + ".png", base + ".npz"]
-
-
-def headline(data):
-    """Each fdm setting's mean eta_r against the remeshed reference's, over the steps all have."""
-    out = data["trajectories"]
-    k = min(len(v["eta"]) for v in out.values())
-    ref = out["ref"]["eta"][:k].mean()
-    return f"eta_r over {k} steps against the reference remeshed every step: " + ", ".join(
-        f"{label} {100 * (out[key]['eta'][:k].mean() / ref - 1):+.2f}%" for key, (label, _, _) in SETTINGS.items())
-
-
-def report(out, n_steps, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    base = os.path.splitext(path)[0]
-    np.savez_compressed(base + ".npz", **{f"{k}_{q}": v[q] for k, v in out.items() for q in v})
-    ref = out["ref"]
-    k = min(len(v["eta"]) for v in out.values())
-    strain = EPS * DT * np.arange(k + 1)
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
-    rows = []
-    for key, (label, _, st) in SETTINGS.items():
-        d = np.linalg.norm(out[key]["pos"][:k + 1] - ref["pos"][:k + 1], axis=2)   # (k+1, N)
-        ax[0].plot(strain, d.max(axis=1) / R, st, label=f"{label}: max")
-        ax[0].plot(strain, np.median(d, axis=1) / R, st, lw=0.8, label=f"{label}: median")
-        rows.append((label, d))
-    ax[0].set(xlabel="strain", ylabel="|x_fdm - x_ref| / R", title="trajectory divergence", yscale="log")
-    ax[0].legend(fontsize=7)
-    for key, label in [("ref", "reference")] + [(k, v[0]) for k, v in SETTINGS.items()]:
-        ax[1].plot(strain[:-1], out[key]["eta"][:k], label=label)
-        ax[2].plot(strain[:-1], out[key]["min_gap"][:k] / (1.0 / GRID), label=label)
-    ax[1].set(xlabel="strain", ylabel="eta_r of the box", title="eta_r")
-    ax[2].axhline(0, color="k", lw=0.5)
-    ax[2].set(xlabel="strain", ylabel="min gap / h", title="closest pair (negative: overlap)")
-    for a in ax[1:]:
-        a.legend(fontsize=7)
-    fig.tight_layout()
-    write_whole(base + ".png", lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
-    plt.close(fig)
-    L = ["# Concentrated dynamic cross-check\n", f"Command: `{CMD} --steps {n_steps}`\n",
-         __doc__.split("\n\n")[1].replace("\n", " ") + "\n",
-         f"Steps compared: {k} (strain {EPS * DT * k:.2f}).\n",
-         "| solver | steps with an overlap | overlapping pairs per step (max) | deepest overlap / R | min gap / h "
-         "| eta_r mean +- std | eta_r vs reference | s / step |", "|---|---|---|---|---|---|---|---|"]
-    for key, label in [("ref", "reference (remeshed)")] + [(k, v[0]) for k, v in SETTINGS.items()]:
-        v = out[key]
-        e = v["eta"][:k]
-        L.append(f"| {label} | {int((v['n_overlap'][:k] > 0).sum())} | {v['n_overlap'][:k].mean():.2f} "
-                 f"({v['n_overlap'][:k].max()}) | {min(0.0, v['min_gap'][:k].min()) / R:.3f} | "
-                 f"{v['min_gap'][:k].min() * GRID:.3f} | {e.mean():.4f} +- {e.std():.4f} | "
-                 f"{100 * (e.mean() / ref['eta'][:k].mean() - 1):+.2f}% | {v['sec'].mean():.2f} |")
-    mid = k // 2
-    L += ["", f"| fdm setting | trajectory difference / R at the end: max / median | at strain {EPS * DT * mid:.2f}: "
-          "max / median |", "|---|---|---|"]
-    for label, d in rows:
-        L.append(f"| {label} | {d[-1].max() / R:.3f} / {np.median(d[-1]) / R:.3f} | "
-                 f"{d[mid].max() / R:.3f} / {np.median(d[mid]) / R:.3f} |")
-    L += ["", f"![divergence, eta_r, closest pair]({os.path.basename(base)}.png)"]
-    write_whole(path, "\n".join(L) + "\n")
-    return path
-
-
-def main(argv=None):
-    """``python -m cases.concentrated_crosscheck --steps N``: another length than the registry's
-    200 steps (``fdm report concentrated_crosscheck [--solve]``), into reports/."""
+def script(argv):
+    """``python -m reporting.scripts concentrated_crosscheck --steps N``: another length than the
+    registry's 200 steps (``fdm report concentrated_crosscheck [--solve]``); returns (data, command)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=200)
-    print("wrote", *render(analyse(ap.parse_args(argv).steps), "reports"))
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    steps = ap.parse_args(argv).steps
+    return analyse(steps), f"{CMD} --steps {steps}"

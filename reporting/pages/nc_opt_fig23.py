@@ -13,7 +13,9 @@ from fdm.outputs import write_whole
 
 #: the study's radii (tests read them to make data of the study's shape)
 RADII = (0.02, 0.025, 0.03, 0.035, 0.04)
-FROM_STUDY = {"RADII": "RADII", "_row_line": "_row_line"}
+#: the study's introduction (the first paragraph of its docstring, and of this one)
+INTRO = __doc__.split("\n\n")[0]
+FROM_STUDY = {"INTRO": "__doc__.split('\\n\\n')[0]", "RADII": "RADII", "_row_line": "_row_line"}
 
 
 def _row_line(grid, r):
@@ -32,7 +34,7 @@ def render(data, out_dir, made):
     """<out_dir>/nc_opt_fig23.md from `analyse`'s data (the wall time is not printed in it)."""
     cmd = made.command
     L = ["# N_c,opt for the Fig. 23 radii (single disk, 100x100, h = 0.01)\n", f"Command: `{cmd}`\n",
-         __doc__.split("\n\n")[0].replace("\n", " ") + "\n",
+         INTRO.replace("\n", " ") + "\n",
          "| R | R/h | N_c,opt | err at N_c,opt | default 2 ceil(pi R/h) | err at default | default - opt |",
          "|---|---|---|---|---|---|---|"]
     L += [_row_line(data["grid"], r) for r in data["rows"]]

@@ -9,7 +9,9 @@ import os
 
 from fdm.outputs import write_whole
 
-FROM_STUDY = {"_row_line": "_row_line"}
+#: the study's introduction (the first paragraph of its docstring, and of this one)
+INTRO = __doc__.split("\n\n")[0]
+FROM_STUDY = {"INTRO": "__doc__.split('\\n\\n')[0]", "_row_line": "_row_line"}
 
 
 def _row_line(names, row):
@@ -29,7 +31,7 @@ def render(data, out_dir, made):
     cmd = made.command
     r_h, names = data["radius"] * data["grid"], data["names"]
     L = [f"# Free pair at four grid alignments, R/h = {r_h:g}\n",
-         f"Regenerate: `{cmd}`\n", " ".join(__doc__.split("\n\n")[0].split()) + "\n",
+         f"Regenerate: `{cmd}`\n", " ".join(INTRO.split()) + "\n",
          "| gap / h | angle | offset / h | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
     L += [_row_line(names, row) for row in data["rows"]]
     path = os.path.join(out_dir, f"near_contact_alignments_r{r_h:g}.md")
