@@ -15,21 +15,20 @@ on 100x100 against its stored references).
 
     .venv/bin/fdm report retraction_width --solve      (widths 1.5, 2, 2.5: about 5 minutes per width
                                                         on 2 cores; finished widths are kept in runs/retraction_width/)
-    .venv/bin/python -m reporting.retraction_width [--r-over-h5] W [W ...]   (other widths)
+    .venv/bin/python -m reporting.scripts retraction_width [--r-over-h5] W [W ...]   (other widths)
 
-Writes reports/retraction_width.md (``load`` the stored widths, ``render`` the page).
+``load`` reads the stored widths; the page, reports/retraction_width.md, is
+`reporting.pages.retraction_width`.
 """
 from __future__ import annotations
 
 import glob
 import json
 import os
-import sys
 import time
 
 import numpy as np
 
-from fdm.production.statistics import spread
 from fdm.outputs import write_whole
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -43,7 +42,7 @@ def measure_row(w, r_h=R_H):
     """The R/h = `r_h` row of the table (G, T, Gs, Gr and their spreads) with retraction w:
     `cases.near_contact_table.row` with the stored reference forces (fdm solves only) and its
     `table` means, in the alignments the row was stored with."""
-    import cases.near_contact_table as T
+    from . import near_contact_table as T
 
     stored = json.load(open(os.path.join(ROOT, "runs", "near_contact_table", f"r_over_h{r_h:g}.json")))
     keep, T.RETRACT = T.RETRACT, w
@@ -62,7 +61,7 @@ def free_pairs(radius):
     `runs/near_contact/rows.json`, the 'table' setting solved again (`cases.near_contact.one`, with
     whatever table is loaded) against the stored reference, beside the shipped table's stored
     errors."""
-    import cases.near_contact as NC
+    from . import near_contact as NC
 
     out = []
     for r in json.load(open(os.path.join(ROOT, "runs", "near_contact", "rows.json"))):
@@ -137,7 +136,7 @@ def production(path):
     reference P3, beside the stored 'table' (shipped) and 'off' results of the same case."""
     import fdm
     import fdm.lubrication as L
-    from cases.production_accuracy import deviator, scene
+    from .production_accuracy import deviator, scene
     from fdm.production.region import region_stress
 
     def solve_all():
@@ -162,86 +161,6 @@ def production(path):
                             for s in ("table", "off") for k in ("eta_r_A", "particle", "bulk")}})
         return prod
     return _with_table(path, solve_all)
-
-
-def write(results, checks5=(), out_dir=os.path.join(ROOT, "reports")):
-    L = ["# Ring-retraction width of the table model at R/h = 3 (an experiment)\n",
-         f"Produced by: `{CMD} " + " ".join(f"{r['w']:g}" for r in results) + "` "
-         "(per width: the R/h = 3 row of the near-contact table re-measured with that band, fdm only against "
-         "the stored reference forces; the table model built on it against the stored references of the free "
-         "pair and of the 12 production configurations). The shipped table has w = 3 (its numbers here come from "
-         "the stored results of `fdm case near_contact` and `fdm case production_accuracy`).\n",
-         "## Summary\n",
-         "| w [h] | free pair R/h 3: worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) "
-         "| eta_r in A: mean +- std | mean of abs | phi 0.2 / 0.3 mean | whole-domain particle part (deviatoric) | "
-         "whole-domain bulk deviatoric |",
-         "|---|---|---|---|---|---|---|"]
-
-    def pair_cells(pair, suffix):
-        if not pair:
-            return " "
-        pv = [max(abs(p["velocity" + suffix]) for p in pair if p["angle"] == a) for a in (0.0, 90.0, 45.0)]
-        return " / ".join(f"{100 * v:.2f}%" for v in pv)
-
-    def prod_cells(prod, suffix):
-        def col(k, prefix=""):
-            return np.array([p[k + suffix] for p in prod if p["name"].startswith(prefix)])
-        e, pp, b = col("eta_r_A"), col("particle"), col("bulk")
-        return (f"{100 * e.mean():+.2f}% +- {100 * spread(e):.2f}% | {100 * np.abs(e).mean():.2f}% | "
-                f"{100 * col('eta_r_A', 's150').mean():+.2f}% / {100 * col('eta_r_A', 's225').mean():+.2f}% | "
-                f"{100 * pp.mean():+.2f}% +- {100 * spread(pp):.2f}% | {100 * b.mean():+.2f}% +- {100 * spread(b):.2f}%")
-
-    r0 = results[0]
-    # the shipped table and the paper's method from the stored results kept beside each width
-    L.append(f"| 3 (shipped) | {pair_cells(r0['pair'], '_w3')} | {prod_cells(r0['production'], '_table')} |")
-    for r in results:
-        L.append(f"| {r['w']:g} | {pair_cells(r['pair'], '')} | {prod_cells(r['production'], '')} |")
-    L.append(f"| paper's method (no correction) | {pair_cells([], '')} | {prod_cells(r0['production'], '_off')} |")
-    L += ["", "A narrower band leaves less of the pair resistance for the table to put back, and eta_r in A moves "
-          "up with a smaller spread; but between w and 3 h the grid's resistance depends on the alignment again "
-          "(the reason for the band), and the node-centred free pair drifts from the table's alignment mean. "
-          "A width is adopted only with the whole table re-measured (`fdm case near_contact_table`) and the "
-          "near-contact targets re-checked at every R/h. The particle part is the deviatoric one, with the unheld "
-          "bands of the retracted rings counted as fluid (`fdm.stress.interior_integrals`); the free pair's "
-          "particle xx, whose isotropic part moves with that split, is not shown.", ""]
-    L += _width_sections(results) + _r5_lines(checks5)
-    path = os.path.join(out_dir, "retraction_width.md")
-    write_whole(path, "\n".join(L) + "\n")
-    return path
-
-
-def _width_sections(results):
-    L = []
-    for r in results:
-        L += [f"## w = {r['w']:g} h ({r['seconds']:.0f} s)", "",
-              "| angle | gap / h | velocity error | shipped table (w = 3) |", "|---|---|---|---|"]
-        L += [f"| {p['angle']:g} | {p['gap_h']:g} | {100 * p['velocity']:+.2f}% | {100 * p['velocity_w3']:+.2f}% |"
-              for p in r["pair"]]
-        L += ["", "| configuration | eta_r in A | shipped table | paper's method | particle part | bulk deviatoric |",
-              "|---|---|---|---|---|---|"]
-        L += [f"| {p['name']} | {100 * p['eta_r_A']:+.2f}% | {100 * p['eta_r_A_table']:+.2f}% | "
-              f"{100 * p['eta_r_A_off']:+.2f}% | {100 * p['particle']:+.2f}% | {100 * p['bulk']:+.2f}% |"
-              for p in r["production"]]
-        L += ["", "Re-measured row (G, T, Gs, Gr by gap / h " + ", ".join(f"{g:g}" for g in r["gaps"]) + "): G = "
-              + ", ".join(f"{x:.3g}" for x in r["row"]["G"]), ""]
-    return L
-
-
-def _r5_lines(checks5):
-    L = []
-    if checks5:
-        L += ["## R/h = 5 (R = 0.05 on 100x100): the free pair with the R/h = 5 row re-measured at the same width",
-              "", f"`{CMD} --r-over-h5 " + " ".join(f"{r['w']:g}" for r in checks5) + "`", "",
-              "| w [h] | worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | shipped table (w = 3) |",
-              "|---|---|---|"]
-        for r in checks5:
-            p = r["pair"]
-            wv = [max(abs(x["velocity"]) for x in p if x["angle"] == a) for a in (0.0, 90.0, 45.0)]
-            w3 = [max(abs(x["velocity_w3"]) for x in p if x["angle"] == a) for a in (0.0, 90.0, 45.0)]
-            L.append(f"| {r['w']:g} | " + " / ".join(f"{100 * v:.2f}%" for v in wv) + " | "
-                     + " / ".join(f"{100 * v:.2f}%" for v in w3) + " |")
-        L.append("")
-    return L
 
 
 def _stored_or(path, make):
@@ -290,24 +209,15 @@ def analyse(widths=(), r_over_h5=()):
     return load()
 
 
-def render(data, out_dir, made=None):
-    """<out_dir>/retraction_width.md from `load`'s data; returns the path."""
-    return [write(data["results"], data["checks5"], out_dir)]
-
-
-def main(argv=None):
-    """``python -m reporting.retraction_width W [W ...]``: the R/h = 3 experiment per width;
-    ``--r-over-h5 W [W ...]``: the R/h = 5 check of those widths (free pair only); then the page
-    (``fdm report retraction_width --solve`` measures 1.5, 2 and 2.5)."""
+def script(argv):
+    """``python -m reporting.scripts retraction_width W [W ...]``: the R/h = 3 experiment per width;
+    ``--r-over-h5 W [W ...]``: the R/h = 5 check of those widths (free pair only); returns (data,
+    command), whose page `reporting.scripts` writes (``fdm report retraction_width --solve``
+    measures 1.5, 2 and 2.5)."""
     argv = list(argv or [])
     r5 = bool(argv) and argv[0] == "--r-over-h5"
     widths = [float(x) for x in (argv[1:] if r5 else argv)]
     if not widths:
-        raise SystemExit("usage: python -m reporting.retraction_width [--r-over-h5] W [W ...]   (band widths in h, e.g. 1.5 2 2.5)")
-    print("wrote", *render(analyse(() if r5 else widths, widths if r5 else ()), os.path.join(ROOT, "reports")))
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main, sys.argv[1:])
+        raise SystemExit("usage: python -m reporting.scripts retraction_width [--r-over-h5] W [W ...]   (band widths in h, e.g. 1.5 2 2.5)")
+    return analyse(() if r5 else widths, widths if r5 else ()), " ".join(
+        [".venv/bin/python -m reporting.scripts retraction_width", *argv])
