@@ -384,6 +384,53 @@ def stored():
     return [d for d in (load(n) for n in names) if d is not None]
 
 
+# ---------------------------------------------------------------- the report's data
+#: per-disk attribution of the report: configurations at phi in A >= POOL_PHI
+POOL_PHI = 0.3
+
+
+def _stored_run_disks():
+    """Per-disk stresslet errors of the runs' own solves (ring + table), from the snapshot store."""
+    import glob
+    import json
+
+    from .radius_accuracy_table_report import stresslet_errors
+
+    out = []
+    for p in sorted(glob.glob(os.path.join(SNAPSHOTS, "*_step*.json"))):
+        with open(p) as f:
+            d = json.load(f)
+        if d["phi_A"] >= POOL_PHI:
+            out.append({"phi_A": d["phi_A"], "stresslet_err": stresslet_errors(d, "fdm_h_table"),
+                        "gap_over_h": d["gap_over_h"], "near_05h": d["near_05h"]})
+    return out
+
+
+def _stored_cost():
+    p = os.path.join(STORE, "cost.json")
+    if not os.path.exists(p):
+        return None
+    import json
+
+    with open(p) as f:
+        return json.load(f)
+
+
+def load_all():
+    """{"layouts": `stored`, "run_disks": `_stored_run_disks`, "cost":
+    the stored cost measurement or None} (no solve)."""
+    return {"layouts": stored(), "run_disks": _stored_run_disks(), "cost": _stored_cost()}
+
+
+def analyse():
+    """Measure every layout of `cases.particle_description` on every gauge (what is not stored;
+    resumable per gauge), then `load_all`."""
+    for layout in BY_NAME.values():
+        measure(layout, list(GAUGES))
+    return load_all()
+
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--layouts", help="comma-separated layout names (default: all of LAYOUTS)")

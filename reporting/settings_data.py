@@ -255,7 +255,7 @@ def _eta_particle_description():
     from cases import particle_description as PD
     from fdm.scene import default_nc
 
-    from .particle_description import by_run
+    from .pages.particle_description import by_run
 
     h = _json("reports/radius_accuracy_table.json")["h"]
     out = []

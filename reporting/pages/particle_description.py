@@ -1,7 +1,7 @@
 """The particle descriptions side by side on every gauge of `cases.particle_description`:
-reports/particle_description.md and .png, rendered from runs/particle_description/*.json (no
-solve: ``load``; ``analyse`` measures what is missing first; ``render`` writes the page and the
-figure from that data alone).
+reports/particle_description.md and .png, from the data of that study (``load_all`` reads
+runs/particle_description/*.json, ``analyse`` measures what is missing first); ``render`` writes
+the page and the figure from that data alone.
 
     .venv/bin/fdm report particle_description            render from the store
     .venv/bin/fdm report particle_description --solve    measure what is missing first
@@ -12,8 +12,17 @@ import os
 
 import numpy as np
 
-from cases import _common as C
-from cases import particle_description as PD
+from . import _common as C
+
+#: the study's introduction, phis of the array's boundary-integral values, stored configuration
+#: studies, command and per-disk pool, quoted on the page
+INTRO = ("Particle descriptions side by side: the paper's ring (Eq. 18) against rings with a held\n"
+         "interior (`fdm.description`), fdm only, on every gauge whose reference is known or stored.")
+BIE_PHIS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
+CONFIG_STUDIES = ("production_accuracy", "radius_accuracy")
+COMMAND = ".venv/bin/python -m cases.particle_description"
+FROM_STUDY = {"INTRO": "__doc__.split('\\n\\n')[0]", "BIE_PHIS": "tuple(BIE)",
+              "CONFIG_STUDIES": "tuple(s for s, _ in CONFIGS)", "COMMAND": "COMMAND", "POOL_PHI": "POOL_PHI"}
 
 
 #: accuracy targets of a particle description: (label, gauge reader, bound)
@@ -132,7 +141,7 @@ def _section5_lines(data):
 
 
 def _array_lines(data, rh):
-    phis = list(PD.BIE)
+    phis = list(BIE_PHIS)
     L = [f"| layout | " + " | ".join(f"phi {p:g}" for p in phis) + " |", "|---|" + "---|" * len(phis)]
     for d in data:
         if "array" not in d:
@@ -143,7 +152,7 @@ def _array_lines(data, rh):
 
 
 def _grid_lines(data):
-    phis = list(PD.BIE)
+    phis = list(BIE_PHIS)
     L = ["| layout | grid | " + " | ".join(f"phi {p:g}" for p in phis) + " |", "|---|---|" + "---|" * len(phis)]
     for d in data:
         if "array" not in d:
@@ -211,7 +220,7 @@ def _config_lines(data):
     ring = next((d["configs"] for d in data if d["layout"]["name"] == "ring" and "configs" in d), None)
     if ring is not None:
         rows.insert(0, ("paper's method as stored (its own N_c)", ring, "err_stored_paper"))
-    studies = [s for s, _ in PD.CONFIGS]
+    studies = list(CONFIG_STUDIES)
     L = ["| layout | " + " | ".join(f"{s} (mean +- std, worst)" for s in studies) + " |",
          "|---|" + "---|" * len(studies)]
     for label, cfgs, key in rows:
@@ -227,23 +236,6 @@ def _config_lines(data):
 #: per-disk attribution: configurations at phi in A >= POOL_PHI, bins of the smallest gap / h and
 #: of the number of neighbours closer than 0.5 h
 POOL_PHI, GAP_BINS, NEAR_BINS = 0.3, ((0.0, 0.25), (0.25, 1.0), (1.0, 1e9)), ((0, 0), (1, 1), (2, 2), (3, 99))
-
-
-def _stored_run_disks():
-    """Per-disk stresslet errors of the runs' own solves (ring + table), from the snapshot store."""
-    import glob
-    import json
-
-    from cases.radius_accuracy_table_report import stresslet_errors
-
-    out = []
-    for p in sorted(glob.glob(os.path.join(PD.SNAPSHOTS, "*_step*.json"))):
-        with open(p) as f:
-            d = json.load(f)
-        if d["phi_A"] >= POOL_PHI:
-            out.append({"phi_A": d["phi_A"], "stresslet_err": stresslet_errors(d, "fdm_h_table"),
-                        "gap_over_h": d["gap_over_h"], "near_05h": d["near_05h"]})
-    return out
 
 
 def _disk_lines(data, runs):
@@ -274,21 +266,11 @@ def _disk_lines(data, runs):
     return L
 
 
-def _stored_cost():
-    p = os.path.join(PD.STORE, "cost.json")
-    if not os.path.exists(p):
-        return None
-    import json
-
-    with open(p) as f:
-        return json.load(f)
-
-
 def _cost_lines(c):
     if c is None:
-        return ["(not measured yet: `" + PD.COMMAND + " --cost --layouts ...`)"]
+        return ["(not measured yet: `" + COMMAND + " --cost --layouts ...`)"]
     L = [f"Best of {c['repeat']} solves per setting, all timed in one process, interleaved "
-         f"(`{PD.COMMAND} --cost --layouts NAME,...`; 2-core machine, wall seconds of the step's solve).\n",
+         f"(`{COMMAND} --cost --layouts NAME,...`; 2-core machine, wall seconds of the step's solve).\n",
          "| configuration | setting | multipliers | unknowns | interior points | seconds | x ring + table |",
          "|---|---|---|---|---|---|---|"]
     for r in c["rows"]:
@@ -300,7 +282,7 @@ def _cost_lines(c):
 def _plot(data, path):
     plt = C.pyplot()
     fig, ax = plt.subplots(1, 4, figsize=(17, 4.2))
-    phis = np.array(list(PD.BIE))
+    phis = np.array(list(BIE_PHIS))
     for i, d in enumerate(data):
         name, col = d["layout"]["name"], f"C{i % 10}"        # one colour per layout in every panel
         if "array" in d:
@@ -387,29 +369,15 @@ def _verdict_lines(data):
     return L
 
 
-def load():
-    """{"layouts": `cases.particle_description.stored`, "run_disks": `_stored_run_disks`, "cost":
-    the stored cost measurement or None} (no solve)."""
-    return {"layouts": PD.stored(), "run_disks": _stored_run_disks(), "cost": _stored_cost()}
-
-
-def analyse():
-    """Measure every layout of `cases.particle_description` on every gauge (what is not stored;
-    resumable per gauge), then `load`."""
-    for layout in PD.BY_NAME.values():
-        PD.measure(layout, list(PD.GAUGES))
-    return load()
-
-
 def render(all_data, out_dir, made=None):
     """<out_dir>/particle_description.md and .png from `load`'s data; returns the paths."""
     data = all_data["layouts"]
     md, png = (os.path.join(out_dir, "particle_description" + e) for e in (".md", ".png"))
     _plot(data, png)
-    cmd, solve = ".venv/bin/fdm report particle_description", f"{PD.COMMAND} [--layouts NAME,...] [--gauges G,...]"
+    cmd, solve = ".venv/bin/fdm report particle_description", f"{COMMAND} [--layouts NAME,...] [--gauges G,...]"
     L = ["# Particle descriptions: the paper's ring against a held interior\n",
          f"Rendered by `{cmd}` from runs/particle_description/*.json; measured by `{solve}`.\n",
-         " ".join(PD.__doc__.split("\n\n")[0].split()) + "\n",
+         " ".join(INTRO.split()) + "\n",
          f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), "", "## Layouts\n",
          *_layout_lines(data),
          "\n## The acceptance targets (absolute errors; yes = met)\n", *_target_lines(data),
