@@ -187,8 +187,9 @@ def run(quick=False):
             print(f"near_contact_table: R/h {r_h:g}, gaps {missing} done in {time.perf_counter() - t0:.0f} s",
                   flush=True)
         rows += [r for r in part if r["gap_h"] in cfg["gaps"]]
-    return {"rows": rows, "r_over_h": list(cfg["r_over_h"]), "gaps": list(cfg["gaps"]), "quick": quick,
+    data = {"rows": rows, "r_over_h": list(cfg["r_over_h"]), "gaps": list(cfg["gaps"]), "quick": quick,
             "shipped": None if quick else shipped()}
+    return {**data, "table": table(data)}
 
 
 def _stored_rows(path, desc):
@@ -332,62 +333,10 @@ def shipped():
 
 
 def load():
-    """The stored rows (`stored`) and the shipped table: the page's data (no solve)."""
-    return {**stored(), "shipped": shipped()}
-
-
-def shipped_differs(tab, ship):
-    """True when the package table's numbers ``ship`` are not those of `tab` (the stored rows)."""
-    return any(ship.get(k) != tab[k] for k in ("r_over_h", "gap_over_h", "retract", "retract_radius", *KEYS.values()))
-
-
-def render(data, outdir, made):
-    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
-    cmd, elapsed = made
-    tab = table(data)
-    plt = C.pyplot()
-    fig, axes = plt.subplots(1, 4, figsize=(18, 4))
-    for i, r_h in enumerate(tab["r_over_h"]):
-        for ax, key in zip(axes, KEYS.values()):
-            m, sp = np.array(tab[key][i]), np.array(tab[key + "_spread"][i])
-            ax.errorbar(tab["gap_over_h"], m, yerr=sp / 2, fmt="-o", ms=3, capsize=2, label=f"R/h = {r_h:g}")
-    for ax, (title, yl) in zip(axes, (("squeeze: grid-resolved G", "G [eta 2 a* / h]"),
-                                      ("drive: missing T of a held pair", "T [eta R eps]"),
-                                      ("shear: grid-resolved Gs", "Gs [eta]"), ("roll: grid-resolved Gr", "Gr [eta]"))):
-        ax.set(xscale="log", xlabel="gap / h", ylabel=yl, title=title + " (bars: alignment spread)")
-    png = C.save(fig, os.path.join(outdir, "near_contact_table.png"), axes)
-    heads = ["R/h"] + [f"{g:g} h" for g in tab["gap_over_h"]]
-
-    def grid_table(key):
-        return C.md_table(heads, [[f"{r_h:g}"] + [f"{m:.3g} +- {s / 2:.2g}" for m, s in
-                                                  zip(tab[key][i], tab[key + "_spread"][i])]
-                                  for i, r_h in enumerate(tab["r_over_h"])])
-
-    rel = []
-    for r in data["rows"]:
-        for mode in MODES:
-            e = [(a["f_fdm"] - a["f_ref"]) / abs(a["f_ref"]) for a in r[mode]]
-            rel.append((f"{r['r_over_h']:g}", f"{r['gap_h']:g}", mode, f"{r[mode][0]['f_ref']:.4g}",
-                        ", ".join(C.pct(x) for x in e)))
-    grids = ", ".join(f"R/h {r_h:g}: {grid_of(r_h)}x{grid_of(r_h)}" for r_h in tab["r_over_h"])
-    body = [f"Grids ({grids}), R = (R/h) h, alignments (angle, midpoint offset in h): "
-            + "; ".join(f"({a:g} deg, {o})" for a, o in ALIGNMENTS) + f". Reference bfm P{REF['order']}, "
-            f"h_surface = R/{REF['divisor']}; fdm rings retracted by max({RETRACT:g} h, {RETRACT_R:g} R) (R/h = 10: {band_of(10.0):g} h). The table below "
-            "(mean +- half the spread over the alignments) is the solver's `fdm/data/near_contact_table.json`, "
-            "written from these rows by `.venv/bin/python -m cases.near_contact_table --write-table`"
-            + (" (**the shipped table differs from these rows: run that command**)." if not data["quick"]
-               and data.get("shipped") is not None and shipped_differs(tab, data["shipped"]) else "."),
-            f"![table]({os.path.basename(png)})",
-            "### G: grid-resolved squeeze resistance, units eta 2 a* / h", grid_table("G"),
-            "### T: missing driving force of a held pair in elongation, units eta R eps cos 2 alpha",
-            grid_table("T"),
-            "### Gs: grid-resolved shear (Delta-mode) resistance, units eta", grid_table("Gs"),
-            "### Gr: grid-resolved roll (S-mode) resistance, units eta", grid_table("Gr"),
-            "### fdm (retracted rings, no correction) against the reference, per alignment",
-            C.md_table(["R/h", "gap/h", "mode", "ref", "(fdm - ref) / ref per alignment"], rel)]
-    C.write_md(os.path.join(outdir, "near_contact_table.md"), TITLE, cmd, "\n\n".join(body), elapsed,
-               stored=STORE if not data.get("quick") else None)
-    return [os.path.join(outdir, "near_contact_table.md"), png]
+    """The stored rows (`stored`), the table they give (`table`) and the shipped table: the page's
+    data (no solve)."""
+    data = stored()
+    return {**data, "table": table(data), "shipped": shipped()}
 
 
 if __name__ == "__main__":
