@@ -1,5 +1,6 @@
 """Shared plumbing of the validation cases: cached solves of the paper's Section 5 test with
-both solvers, the error measure, and the Markdown/PNG writers.
+both solvers, the error measure, the folders of `fdm case` (the Markdown/PNG writers of the pages
+are `reporting.pages._common`).
 
 Error of the particle contribution (used by every case): the fdm bulk stress minus the
 converged boundary-fitted bulk stress, divided by the reference particle contribution,
@@ -17,7 +18,6 @@ import os
 import time
 
 import numpy as np
-from fdm.outputs import write_whole
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -109,63 +109,16 @@ def evaluate(fs, u, p, pts, chunk=2000):
     return np.concatenate([a for a, _ in parts]), np.concatenate([g for _, g in parts], axis=2)
 
 
-# ---------------------------------------------------------------------------------- output
+# ---------------------------------------------------------------------------------- folders
 def out_dir(quick, out=None):
     d = out if out is not None else (QUICK_OUT if quick else REPORTS)
     os.makedirs(d, exist_ok=True)
     return d
 
 
-def md_table(headers, rows):
-    def fmt(v):
-        if isinstance(v, float):
-            return f"{v:.4g}" if abs(v) < 1e-3 or abs(v) >= 1e4 else f"{v:.6g}"
-        return str(v)
-
-    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
-    lines += ["| " + " | ".join(fmt(v) for v in r) + " |" for r in rows]
-    return "\n".join(lines)
-
-
-def write_md(path, title, cmd, body, elapsed, stored=None):
-    """Write a case report: title, the reproducing command at the top, body, total time
-    (`stored`: where the rows read back instead of solved live, named in the time line)."""
-    how = (f"this call; rows already stored in {stored} are read back, not solved again, and their solve times above "
-           "are those of the run that measured them" if stored else
-           "2-core machine; the single-solve times above are wall seconds of that run")
-    write_whole(path, f"# {title}\n\nProduced by:\n\n```\n{cmd}\n```\n\n{body.strip()}\n\n"
-                      f"Total case time {elapsed:.1f} s ({how}).\n")
-    return path
-
-
-def pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save(fig, path, axes=()):
-    """Legends on `axes`, tight layout, write the PNG, close; returns the path."""
-    for a in axes:
-        a.legend(fontsize=8)
-    fig.tight_layout()
-    write_whole(path, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
-    fig.clf()
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return path
-
-
 def pct(x):
+    """A signed percentage (the studies' progress lines; the pages have their own)."""
     return f"{100.0 * x:+.2f}%"
-
-
-def sci(x, d=2):
-    return f"{x:.{d}e}"
 
 
 def spread(values):

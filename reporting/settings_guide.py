@@ -394,7 +394,7 @@ def _panel(ax, cells, g, colour_of):
 
 def _figure(data):
     """PNG bytes of the error map: one panel per gauge, the colour legend in the last."""
-    from cases._common import pyplot
+    from .pages._common import pyplot
     from matplotlib.lines import Line2D
 
     plt = pyplot()

@@ -171,7 +171,7 @@ def _table(rows):
 
 
 def _plot(data, path):
-    from cases import _common as C
+    from .pages import _common as C
 
     plt = C.pyplot()
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
