@@ -1,7 +1,9 @@
 """The report layer: every report of `reports/` is registered in
-`reporting.registry` (inputs, outputs, cost, how to make it), `reporting.dashboard` writes
-reports/README.md from the registry, and the modules here are the reports that are not a case of
-`cases/`. `add_commands` registers ``fdm report`` (entry point ``fdm.commands``)."""
+`reporting.registry` (inputs, outputs, cost, its study in `cases` and its page in
+`reporting.pages`), `reporting.dashboard` writes reports/README.md from the registry, and the
+other modules here are the reports read from run folders, sweeps and benchmarks and the sweep's
+analysis. `add_commands` registers ``fdm report`` (entry point ``fdm.commands``; ``fdm case`` is
+`reporting.case_command`)."""
 from __future__ import annotations
 
 import os

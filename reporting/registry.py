@@ -11,8 +11,10 @@ A report is three functions and a declaration:
                                       command and wall time that produced ``data``, which pages quote
     headline(data) -> str             the result in one line, with its numbers (the dashboard quotes it)
 
-A `Report` names them as ``"module:function"`` strings, imported when the report is made (so
-that listing the registry imports no solver), with its inputs (run folders, stored solves, other
+The study (``analyse``, ``load``) is a module of `cases`, the page (``render``, ``headline``) the
+module of the same name in `reporting.pages`; this module is the one that names both
+(tests/test_layering.py). A `Report` names them as ``"module:function"`` strings, imported when
+the report is made (so that listing the registry imports no solver), with its inputs (run folders, stored solves, other
 reports' JSON: paths or globs under the checkout), its outputs, the reports whose outputs it reads
 (``after``) and the time a from-scratch run takes. `make` alone runs them:
 
