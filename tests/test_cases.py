@@ -324,7 +324,8 @@ def test_radius_accuracy_report_from_the_stored_configurations(tmp_path):
     from the raw stored numbers, the rows of the JSON the viscosity-curve report reads."""
     import json
 
-    from cases.radius_accuracy import RUNS, SNAPSHOTS, load, render
+    from cases.radius_accuracy import RUNS, SNAPSHOTS, load
+    from reporting.pages.radius_accuracy import render
 
     data = load()
     cfgs = data["configs"]

@@ -32,7 +32,7 @@ def _cfg(step, ref, fdm_, phi):
 
 
 def test_by_run_mean_and_spread():
-    from cases import radius_accuracy as RA
+    from reporting.pages import radius_accuracy as RA
 
     # errors -2%, -4%, -6% (fdm / ref - 1): mean -4%, std (ddof 1) 2%
     cfgs = [_cfg(670, 2.0, 1.96, 0.36), _cfg(1330, 2.5, 2.4, 0.37), _cfg(2000, 3.0, 2.82, 0.38)]
@@ -46,8 +46,8 @@ def test_by_run_mean_and_spread():
 
 def test_report_feeds_the_sweep_report(tmp_path):
     """The JSON written by radius_accuracy is read back by sweep_report.measured_by_run."""
-    from cases import radius_accuracy as RA
     from reporting import sweep_report as SR
+    from reporting.pages import radius_accuracy as RA
 
     cfgs = [_cfg(670, 2.0, 1.96, 0.36), _cfg(2000, 3.0, 2.82, 0.38)]
     RA.write(cfgs, outdir=str(tmp_path))

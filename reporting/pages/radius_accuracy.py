@@ -1,0 +1,126 @@
+"""The page of the fixed-grid error of production eta_r at the other radii of Fig. 23 (the study:
+`cases.radius_accuracy`): reports/radius_accuracy.md and reports/radius_accuracy.json (read by the
+sweep report), with the errors of each stored configuration and their mean per run.
+
+`cases.production_accuracy` measured the systematic error of eta_r in A at R = 0.03 only
+(R/h = 3). The viscosity curve also runs R = 0.02 (R/h = 2, N_c 10), 0.025, 0.035 and 0.04
+(R/h = 4, N_c 26). Here: three configurations (SNAPSHOTS) of each sweep run at those radii, its last
+checkpoint (its step is recorded; a run resumed later keeps the snapshot measured) and the
+positions logged at about 1/3 and 2/3 of its steps (all after the start-up transient), solved
+by fdm as in production (Table 1 mesh, h = 0.01, the run's N_c, the paper's method) and by the
+boundary-fitted reference at P3, h_surface = R/10, with the Eq. 28 region integrals (A's sides
+as mesh edges). Overlapping or touching pairs are pushed apart to a gap of 0.1 h first, as in
+the production-accuracy case (the number moved is reported). Quantity: eta_r in A (Eq. 29),
+sigma_xx - sigma_yy and eps_eff in A, fdm - reference. Per run: the mean over its snapshots
+(the systematic error the sweep report removes) and their standard deviation (the spread of one
+configuration's error, quoted as the uncertainty of that correction as for R = 0.03).
+
+(The paragraph above is the study's, quoted on the page.)
+"""
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+from fdm.production.statistics import spread
+from fdm.outputs import write_whole
+
+#: the study's settings and command, quoted on the page
+H = 0.01
+RUNS = ((225, 0.02, 10), (150, 0.02, 10), (150, 0.04, 26), (150, 0.025, 16), (150, 0.035, 22),
+        (225, 0.025, 16), (225, 0.035, 22))
+COMMAND = ".venv/bin/fdm report radius_accuracy --solve"
+SNAPSHOTS = 3
+ABOUT = __doc__.split("\n\n")[1]
+FROM_STUDY = {"H": "H", "RUNS": "RUNS", "COMMAND": "COMMAND", "SNAPSHOTS": "SNAPSHOTS", "ABOUT": "__doc__.split('\\n\\n')[1]"}
+
+
+def errors(d):
+    ref, f = d["ref_P3"]["region"], d["fdm_h_off"]["region"]
+    return {"eta_r_A": f["eta_r"] / ref["eta_r"] - 1, "dev_A": f["dev"] / ref["dev"] - 1,
+            "eps_eff_A": f["eps_eff"] / ref["eps_eff"] - 1,
+            "particle_dev": d["fdm_h_off"]["particle_dev"] / d["ref_P3"]["particle_dev"] - 1}
+
+
+def by_run(cfgs):
+    """Per run: mean and standard deviation over its snapshots of each error (`errors`)."""
+    runs = {}
+    for d in cfgs:
+        runs.setdefault(d["name"], []).append(d)
+    out = []
+    for name, ds in runs.items():
+        e = [errors(d) for d in ds]
+        row = {"name": name, "n": ds[0]["n"], "radius": ds[0]["radius"], "nc": ds[0]["nc"],
+               "snapshots": len(ds), "steps": [d["step"] for d in ds],
+               "phi": float(np.mean([d["phi_A"] for d in ds]))}
+        for k in e[0]:
+            v = np.array([x[k] for x in e])
+            row[k] = float(v.mean())
+            row[k + "_std"] = spread(v) if len(v) > 1 else None
+        out.append(row)
+    return out
+
+
+def write(cfgs, outdir, bands=()):
+    """<outdir>/radius_accuracy.md and .json from the stored configurations (``bands``: the
+    R = 0.03 error by phi band of reports/production_accuracy.json, quoted for comparison)."""
+    rows = [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "R_over_h": d["radius"] / H,
+             "nc": d["nc"], "phi": d["phi_A"], **errors(d)} for d in cfgs]
+    runs = by_run(cfgs)
+    keep = {"h": H, "snapshots_per_run": SNAPSHOTS, "configs": rows, "runs": runs}
+    write_whole(os.path.join(outdir, "radius_accuracy.json"), lambda f: json.dump(keep, f, indent=1))
+    want = len(RUNS) * SNAPSHOTS
+    L = ["# Fixed-grid error of eta_r at the other radii of Fig. 23\n",
+         f"Regenerate: `{COMMAND}` (solves what is not in runs/radius_accuracy/; `.venv/bin/fdm report "
+         "radius_accuracy` rereads it).\n",
+         " ".join(ABOUT.split()) + "\n",
+         f"Measured {len(cfgs)} of {want} configurations ({len(runs)} of {len(RUNS)} runs)"
+         + (" (PARTIAL)." if len(cfgs) < want else "."), "",
+         "## Per run (the correction the sweep report applies)\n",
+         "| run | disks | R | R/h | N_c | snapshots (steps) | phi in A | eta_r error, mean +- std | "
+         "sxx - syy error | eps_eff error | particle part (whole domain) |",
+         "|---|---|---|---|---|---|---|---|---|---|---|"]
+
+    def pm(r, k):
+        sd = r[k + "_std"]
+        return f"{100 * r[k]:+.2f}%" + (f" +- {100 * sd:.2f}%" if sd is not None else "")
+
+    for r in runs:
+        L.append(f"| {r['name']} | {r['n']} | {r['radius']:g} | {r['radius'] / H:.1f} | {r['nc']} | "
+                 f"{r['snapshots']} ({', '.join(map(str, r['steps']))}) | {r['phi']:.4f} | {pm(r, 'eta_r_A')} | "
+                 f"{pm(r, 'dev_A')} | {pm(r, 'eps_eff_A')} | {pm(r, 'particle_dev')} |")
+    L += ["", "## Per configuration\n",
+          "| run | step | moved | phi in A | eta_r ref (P3) | eta_r fdm | eta_r error | sxx - syy error | "
+          "eps_eff error | particle part (whole domain) | s ref / fdm |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for d, r in zip(cfgs, rows):
+        L.append(f"| {d['name']} | {d['step']} | {d['moved']} | {r['phi']:.4f} | "
+                 f"{d['ref_P3']['region']['eta_r']:.4f} | {d['fdm_h_off']['region']['eta_r']:.4f} | "
+                 f"{100 * r['eta_r_A']:+.2f}% | {100 * r['dev_A']:+.2f}% | {100 * r['eps_eff_A']:+.2f}% | "
+                 f"{100 * r['particle_dev']:+.2f}% | {d['ref_P3']['seconds']:.0f} / {d['fdm_h_off']['seconds']:.0f} |")
+    if bands:
+        L += ["", "For comparison, R = 0.03 (R/h = 3, `reports/production_accuracy.md`), eta_r in A by phi band: "
+              + "; ".join(f"phi {b['phi_min']:.2f}-{b['phi_max']:.2f}: {100 * b['mean']:+.2f}% +- {100 * b['std']:.2f}% "
+                          f"({b['n']} configurations)" for b in bands) + "."]
+    L += ["", "The std is the spread of one configuration's error (ddof 1), quoted as the uncertainty of the run's "
+          "correction as the R = 0.03 bands are; it is conservative (the mean of the snapshots is known to about "
+          "std / sqrt(snapshots) if they are independent). A run with one snapshot takes the R = 0.03 spread at its phi "
+          "in the sweep report. Earlier snapshots come from the positions log (stored in single precision, "
+          "3e-8 from the checkpoint's centres)."]
+    path = os.path.join(outdir, "radius_accuracy.md")
+    write_whole(path, "\n".join(L) + "\n")
+    return path
+
+
+def headline(data):
+    """The eta_r-in-A error of each run (mean over its snapshots), by phi."""
+    runs = sorted(by_run(data["configs"]), key=lambda r: r["phi"])
+    return "eta_r in A error per run: " + ", ".join(f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})" for r in runs)
+
+
+def render(data, out_dir, made=None):
+    """<out_dir>/radius_accuracy.md and .json from `load`'s data; returns the paths."""
+    md = write(data["configs"], out_dir, data["bands"])
+    return [md, os.path.join(out_dir, "radius_accuracy.json")]
