@@ -232,7 +232,7 @@ def snapshots(desc, solvers, lubrication=False):
     from fdm.stress import particle_stresslets
 
     from .production_accuracy import stresslet_deviator, scene
-    from .radius_accuracy_table_report import stresslet_errors
+    from .radius_accuracy_table import stresslet_errors
 
     out = []
     for p in sorted(glob.glob(os.path.join(SNAPSHOTS, "*_step*.json"))):
@@ -394,7 +394,7 @@ def _stored_run_disks():
     import glob
     import json
 
-    from .radius_accuracy_table_report import stresslet_errors
+    from .radius_accuracy_table import stresslet_errors
 
     out = []
     for p in sorted(glob.glob(os.path.join(SNAPSHOTS, "*_step*.json"))):

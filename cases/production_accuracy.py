@@ -22,6 +22,9 @@ Each configuration's result is kept in runs/production_accuracy/<name>.json, so 
 resumes where it stopped (about 7 minutes per 150-disk configuration here).
 
     .venv/bin/fdm case production_accuracy [--quick]
+
+The page (errors against the reference, their aggregates, reports/production_accuracy.md, .png
+and .json) is `reporting.pages.production_accuracy`.
 """
 from __future__ import annotations
 
@@ -41,10 +44,16 @@ STORE = os.path.join("runs", "production_accuracy")
 FINE = {"nxA": 200, "nyA": 200, "nxB": 50, "nyB": 50, "nxC": 14, "nyC": 14}
 REF_ORDERS = (2, 3)
 
-# the report half (errors against the reference, aggregates, Markdown/PNG, the JSON of the
-# systematic error) lives in production_accuracy_report
-from . import production_accuracy_report as _report  # noqa: E402
-from .production_accuracy_report import BINS, PHI_BANDS, by_phi, errors, phi_A  # noqa: E402,F401
+
+
+def phi_A(centres, radius):
+    """Area fraction in region A (Eq. 27) of a configuration of disks of `radius` on the
+    Table 1 domain."""
+    from fdm.production.region import area_fraction, half_A
+    from fdm.scene import ThreeLayer
+
+    c = np.asarray(centres, float)
+    return area_fraction(c, np.full(len(c), radius), half_A(ThreeLayer()))
 
 
 def sources():
@@ -239,15 +248,6 @@ SETTINGS = (("h", "off", False), ("h", "lub", _cutoff), ("h/2", "off", False), (
             ("h", "table", _table), ("h", "table_nodrive", functools.partial(_table, drive=False)), ("h", "grid", _grid))
 
 
-
-def render(data, outdir, made):
-    """The page (`cases.production_accuracy_report.write`, given this case's R, store and
-    description)."""
-    cmd, elapsed = made
-    return [os.path.join(outdir, "production_accuracy.md"),
-            *_report.write(data, outdir, cmd, elapsed, radius=R, store=STORE,
-                           about=__doc__.split("\n\n")[1].replace("\n", " "))]
-
 def save_config(path, d):
     with open(path + ".tmp", "w") as f:
         json.dump(d, f)
@@ -313,26 +313,17 @@ def stored():
     return {"configs": out, "quick": False, "total": len(sources())}
 
 
-def main(argv=None):
-    """``python -m cases.production_accuracy --stored-only``: solve only the fdm settings the stored
-    configurations lack (no new reference solve), then write the report. The full case is
-    ``fdm case production_accuracy --publish``; ``fdm report production_accuracy`` renders the
-    stored configurations (`reporting.registry`)."""
+
+def script(argv):
+    """``python -m reporting.scripts production_accuracy --stored-only``: solve only the fdm
+    settings the stored configurations lack (no new reference solve); returns (data, command),
+    whose page `reporting.scripts` writes. The full case is ``fdm case production_accuracy
+    --publish``; ``fdm report production_accuracy`` renders the stored configurations."""
     import argparse
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stored-only", action="store_true", required=True,
                     help="solve only the settings the stored configurations lack (no new reference solves)")
     ap.parse_args(argv)
-    t0 = time.perf_counter()
     data = {**run(stored_only=True), "total": len(sources())}
-    from reporting.store import Made
-
-    made = Made(".venv/bin/python -m cases.production_accuracy --stored-only", time.perf_counter() - t0)
-    print("wrote", render(data, "reports", made))
-
-
-if __name__ == "__main__":
-    from fdm.cli import script
-
-    script(main)
+    return data, ".venv/bin/python -m reporting.scripts production_accuracy --stored-only"

@@ -31,8 +31,7 @@ import time
 import numpy as np
 
 from . import _common as C
-from .production_accuracy import H, save_config, ref_solve, scene, separate
-from .production_accuracy_report import phi_A
+from .production_accuracy import H, phi_A, save_config, ref_solve, scene, separate
 
 STORE = os.path.join("runs", "radius_accuracy")
 SWEEP = os.path.join("runs", "viscosity_curve")

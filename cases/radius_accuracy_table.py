@@ -12,7 +12,7 @@ number of disks moved, the largest shift and the smallest gap before and after a
 two densest points fdm is also solved at h/2 with the table model (the observed order in h and a
 Richardson estimate), and one dense configuration by the reference at P4 (its own error at the
 smallest gaps). Per particle: the rigid-velocity error binned by the smallest gap / h and by the
-number of neighbours closer than 0.5 h (`cases.production_accuracy_report.errors`).
+number of neighbours closer than 0.5 h (`reporting.pages.production_accuracy.errors`).
 
 Each configuration is kept in runs/radius_accuracy_table/<run>_step<k>.json (the case resumes);
 the report is reports/radius_accuracy_table.md and reports/radius_accuracy_table.json (the keys
@@ -32,8 +32,7 @@ import numpy as np
 
 from fdm.geometry import pair_gaps
 
-from .production_accuracy import H, save_config, fdm_solve, ref_solve, separate
-from .production_accuracy_report import phi_A
+from .production_accuracy import H, save_config, fdm_solve, ref_solve, separate, phi_A
 
 STORE = os.path.join("runs", "radius_accuracy_table")
 SWEEP = os.path.join("runs", "viscosity_curve_table")
@@ -137,7 +136,7 @@ def solve_missing(only=None):
 
 
 def spec():
-    """What the report says about the design (`radius_accuracy_table_report.write`)."""
+    """What the report says about the design (its page, `reporting.pages.radius_accuracy_table`)."""
     return {"command": COMMAND, "reread": ".venv/bin/fdm report radius_accuracy_table", "about": " ".join(__doc__.split("\n\n")[1].split()), "n_runs": len(RUNS),
             "steps": {"dense (phi >= %g)" % DENSE_PHI: STEPS_DENSE, "other": STEPS}}
 
@@ -153,17 +152,12 @@ def analyse(only=None):
     return load()
 
 
-def headline(data):
-    """The eta_r-in-A error of each table-model run (mean over its snapshots), by phi."""
-    from .radius_accuracy_table_report import by_run
-
-    runs = sorted(by_run(data["configs"]), key=lambda r: r["phi"])
-    return "table model, eta_r in A error per run: " + ", ".join(f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})"
-                                                                 for r in runs)
-
-
-def render(data, out_dir, made=None):
-    """<out_dir>/radius_accuracy_table.md and .json (`radius_accuracy_table_report.write`); returns the paths."""
-    from .radius_accuracy_table_report import write
-
-    return [write(data["configs"], out_dir, data["spec"]), os.path.join(out_dir, "radius_accuracy_table.json")]
+def stresslet_errors(d, key="fdm_h_table"):
+    """Per disk: the signed error of its stresslet deviator along the reference's,
+    (dev_fdm - dev_ref) . dev_ref / |dev_ref| / mean |dev_ref| (`fdm.stress.particle_stresslets`);
+    [] where the configuration was solved before the stresslets were kept."""
+    if "stresslet_dev" not in d[key] or "stresslet_dev" not in d["ref_P3"]:
+        return []
+    f, r = np.asarray(d[key]["stresslet_dev"]), np.asarray(d["ref_P3"]["stresslet_dev"])
+    nr = np.hypot(r[:, 0], r[:, 1])
+    return (np.einsum("ij,ij->i", f - r, r) / np.maximum(nr, 1e-300) / nr.mean()).tolist()

@@ -190,10 +190,10 @@ PRODUCTION_SETTINGS = (("fdm_h_off", "none", 1), ("fdm_h_table", "table", 1), ("
 
 def _eta_production_accuracy():
     """eta_r cells of the production-accuracy configurations (R = 0.03 runs), per phi band of the
-    report (`cases.production_accuracy_report.by_phi`): the paper's method's bands as
+    report (`reporting.pages.production_accuracy.by_phi`): the paper's method's bands as
     reports/production_accuracy.json stores them, the other settings' from the configurations."""
     from cases import production_accuracy as PA
-    from cases.production_accuracy_report import PHI_BANDS as BANDS, by_phi, errors, phi_A
+    from .pages.production_accuracy import PHI_BANDS as BANDS, by_phi, errors, phi_A
     from fdm.scene import default_nc
 
     pattern = "runs/production_accuracy/*.json"

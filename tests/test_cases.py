@@ -237,7 +237,8 @@ def test_production_configuration_gate():
     here. Measured: particle part of the deviatoric bulk stress +2.83% (the single disk at this
     R/h and N_c is +2.0%, reports/nc_convergence.md), rigid velocities 0.04% median / 0.10% max;
     the correction changes nothing at these gaps (all > 2 h). eta_r in region A (Eqs. 28-29): +0.11%."""
-    from cases.production_accuracy import errors, run
+    from cases.production_accuracy import run
+    from reporting.pages.production_accuracy import errors
 
     d = run(quick=True)["configs"][0]
     e = errors(d, ref="ref_P2")
@@ -270,7 +271,8 @@ def test_separate_pushes_overlaps_apart_inside_the_region():
 def test_eta_r_error_is_banded_by_the_area_fraction_in_A():
     """`by_phi` puts each configuration in its band of phi in A (Eq. 27; disks well inside
     A = [-0.5, 0.5]^2, so phi = n pi R^2) and averages the eta_r-in-A errors per band."""
-    from cases.production_accuracy import PHI_BANDS, R, by_phi
+    from cases.production_accuracy import R
+    from reporting.pages.production_accuracy import PHI_BANDS, by_phi
 
     def cfg(n):     # n disks on a grid inside A, 0.1 apart
         k = np.arange(n)
@@ -295,7 +297,8 @@ def test_production_accuracy_report_from_the_stored_configurations(tmp_path):
     from the raw stored numbers."""
     import json
 
-    from cases.production_accuracy import render, stored
+    from cases.production_accuracy import stored
+    from reporting.pages.production_accuracy import render
     from reporting.store import Made
 
     data = stored()

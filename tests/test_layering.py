@@ -64,13 +64,6 @@ def test_fdm_imports_neither_cases_nor_the_reference_nor_the_reports():
     assert not bad, bad
 
 
-#: modules not yet split by role (study and page in one module), each with what it still imports
-#: across the line; the list only shrinks
-NOT_YET_SPLIT = {
-    "cases.production_accuracy",        # main(): the --stored-only script writes its page
-}
-
-
 def _crossing(graph, src, dst):
     """(module, imported) pairs where a module of package `src` imports one of package `dst`."""
     def inside(m, pkg):
@@ -82,29 +75,29 @@ def _crossing(graph, src, dst):
 def test_the_studies_import_no_reporting():
     """No module of `cases` imports `reporting`, lazily or not (`fdm case`, which stores and
     renders, is `reporting.case_command`)."""
-    bad = [(m, t) for m, t in _crossing(_graph(), "cases", "reporting") if m not in NOT_YET_SPLIT]
+    bad = _crossing(_graph(), "cases", "reporting")
     assert not bad, bad
 
 
 def test_the_pages_import_no_cases():
     """No module of `reporting.pages` imports `cases`: a page reads nothing but its data."""
-    assert not _crossing(_graph(), "reporting.pages", "cases")
+    bad = _crossing(_graph(), "reporting.pages", "cases")
+    assert not bad, bad
 
 
 def test_package_level_direction():
     """As packages: `cases` reaches no `reporting` module and `reporting.pages` no `cases`
-    module, through any chain of project imports (beyond the modules listed in NOT_YET_SPLIT)."""
+    module, through any chain of project imports."""
     g = _graph()
 
     def reach(start):
         seen, todo = set(), [m for m in g if m == start or m.startswith(start + ".")]
-        todo = [m for m in todo if m not in NOT_YET_SPLIT]
         while todo:
             m = todo.pop()
             if m in seen:
                 continue
             seen.add(m)
-            todo.extend(t for t in g[m] if t not in NOT_YET_SPLIT)
+            todo.extend(g[m])
         return seen
 
     assert not [m for m in reach("cases") if m.split(".")[0] == "reporting"]

@@ -93,7 +93,7 @@ def test_table_snapshot_steps_follow_the_runs_phi(tmp_path, monkeypatch):
 def test_table_report_order_richardson_and_the_sweep_bands(tmp_path):
     """Errors -4% at h, -1% at h/2: observed order 2, Richardson 2 f(h/2) - f(h) = ref (1 + 0.02);
     the JSON gives the sweep report one band per run and the mean over runs."""
-    from cases import radius_accuracy_table_report as TR
+    from reporting.pages import radius_accuracy_table as TR
     from reporting import sweep_report as SR
 
     a = [_tcfg("a", 250, 3.0, 2.88, 0.41, fine=2.97, rigid_err=0.01), _tcfg("a", 400, 3.0, 2.94, 0.42, fine=2.97)]
@@ -115,7 +115,7 @@ def test_table_report_order_richardson_and_the_sweep_bands(tmp_path):
 def test_a_one_snapshot_run_borrows_the_largest_measured_spread(tmp_path):
     """A run with one snapshot has no spread of its own: its band takes the largest spread of the
     runs that have one (marked borrowed), so the sweep's interpolated SE stays finite."""
-    from cases import radius_accuracy_table_report as TR
+    from reporting.pages import radius_accuracy_table as TR
     from reporting import sweep_report as SR
 
     a = [_tcfg("a", 250, 3.0, 2.88, 0.41), _tcfg("a", 400, 3.0, 2.94, 0.42)]       # -4% and -2%

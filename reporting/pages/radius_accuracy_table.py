@@ -1,4 +1,4 @@
-"""The report half of `cases.radius_accuracy_table`: per-run systematic error of the
+"""The page of `cases.radius_accuracy_table`: per-run systematic error of the
 table-model curve, the reference's own error at the smallest gaps (P3 against P4), fdm at h/2 at
 the two densest points, and where the rest lives (per-particle errors by gap and by neighbours
 closer than 0.5 h). Writes reports/radius_accuracy_table.md and .json."""
@@ -11,10 +11,12 @@ import numpy as np
 
 from fdm.production.statistics import spread
 
-from .production_accuracy import H
-from .production_accuracy_report import BINS, errors
+from .production_accuracy import BINS, errors
 from fdm.outputs import write_whole
 
+#: the study's element size and per-disk stresslet error, as the study has them
+H = 0.01
+FROM_STUDY = {"H": "H", "stresslet_errors": "stresslet_errors"}
 #: neighbours closer than 0.5 h: bins of the count
 NEIGHBOUR_BINS = ((0, 0), (1, 1), (2, 99))
 #: configurations pooled for the per-particle analysis
@@ -191,3 +193,15 @@ def write(cfgs, outdir, spec=None):
     path = os.path.join(outdir, "radius_accuracy_table.md")
     write_whole(path, "\n".join(L) + "\n")
     return path
+
+
+def headline(data):
+    """The eta_r-in-A error of each table-model run (mean over its snapshots), by phi."""
+    runs = sorted(by_run(data["configs"]), key=lambda r: r["phi"])
+    return "table model, eta_r in A error per run: " + ", ".join(f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})"
+                                                                 for r in runs)
+
+
+def render(data, out_dir, made=None):
+    """<out_dir>/radius_accuracy_table.md and .json (`write`); returns the paths."""
+    return [write(data["configs"], out_dir, data["spec"]), os.path.join(out_dir, "radius_accuracy_table.json")]
