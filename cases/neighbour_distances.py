@@ -3,10 +3,10 @@ positions a run folder stores at every checkpoint (`positions.npz`), so the pape
 0.106 (horizontal / vertical) can be bracketed.
 
 suspension_150 finished before positions were stored: `continue_150` (``python -m
-reporting.neighbour_distances --continue-150 N``) continues it for N steps from its final
+cases.neighbour_distances --continue-150 N``) continues it for N steps from its final
 checkpoint into runs/suspension_150_positions (checkpoint every 2 steps, the committed run is not
 touched); the statistics of that stationary continuation stand for it. ``load()`` reads the
-positions, ``render`` writes the page.
+positions; the page is `reporting.pages.neighbour_distances`.
 
     .venv/bin/fdm report neighbour_distances
 """
@@ -22,7 +22,6 @@ from fdm import paper  # noqa: E402
 from fdm.production.checkpoint import load_positions  # noqa: E402
 from fdm.production.region import DISTANCE_DEFINITIONS, half_A, neighbour_distances  # noqa: E402
 from fdm.production.statistics import block_se  # noqa: E402
-from fdm.outputs import write_whole
 
 CMD = ".venv/bin/fdm report neighbour_distances"
 RUNS = {"suspension_150 (continuation)": ("cases/suspension_150.toml", "runs/suspension_150_positions"),
@@ -71,43 +70,8 @@ def load():
     return {"runs": out}
 
 
-def headline(data):
-    """The one-sided component distances of each run against the paper's."""
-    out = []
-    for run in data["runs"]:
-        r = next((r for r in run["rows"] if r["definition"] == "one-sided component"), None)
-        if r is not None:
-            out.append(f"{run['name']} {r['mean'][0]:.4f} / {r['mean'][1]:.4f}")
-    return ("one-sided component, horizontal / vertical: " + ", ".join(out) + f" (paper {PAPER[0]} / {PAPER[1]})") if out else None
-
-
-def render(data, out_dir, made):
-    """<out_dir>/neighbour_distances.md from `load`'s data; returns the path."""
-    L = ["# Closest-neighbour distances under four definitions (Fig. 21)\n",
-         f"Command: `{CMD}` (positions of every checkpoint in the run folders). Mean over the stored "
-         "configurations (steps >= 100 for runs that store positions from the start) of the per-configuration "
-         "mean over particles with centre in A; +- the blocking standard error over configurations. "
-         f"Paper: horizontal {PAPER[0]}, vertical {PAPER[1]}.\n",
-         "Definitions (`fdm.production.region.neighbour_distances`): 'two-sided' = closest centre within "
-         "+-45 degrees of the axis on either side (the series' d_h, d_v); 'one-sided' = only to the right / above; "
-         "'component' = the x (y) component |dx| (|dy|) instead of the centre distance; "
-         "'one-sided component' = both.\n",
-         "| run | configurations | steps | definition | horizontal | vertical | h / v |", "|---|---|---|---|---|---|---|"]
-    for run in data["runs"]:
-        if not run["rows"]:
-            L.append(f"| {run['name']} | 0 | - | (no positions.npz yet) | | | |")
-        for r in run["rows"]:
-            m, se = r["mean"], r["se"]
-            L.append(f"| {run['name']} | {r['n']} | {r['steps'][0]}-{r['steps'][1]} | {r['definition']} | "
-                     f"{m[0]:.4f} +- {se[0]:.4f} | {m[1]:.4f} +- {se[1]:.4f} | {m[0] / m[1]:.3f} |")
-    L += ["", f"The paper's ratio h / v is {PAPER[0] / PAPER[1]:.3f}."]
-    out = os.path.join(out_dir, "neighbour_distances.md")
-    write_whole(out, "\n".join(L) + "\n")
-    return [out]
-
-
 def main(argv=None):
-    """``python -m reporting.neighbour_distances --continue-150 N``: continue suspension_150 for N
+    """``python -m cases.neighbour_distances --continue-150 N``: continue suspension_150 for N
     steps into runs/suspension_150_positions (a run of hours; the report is then
     ``fdm report neighbour_distances``)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
