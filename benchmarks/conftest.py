@@ -7,7 +7,7 @@
 pytest-benchmark times nothing, so a run in several processes is refused here.
 
 Each scene is timed with the default ordering (`ordering='fixed-fluid'`) and with METIS of the
-whole matrix every solve (`'metis-each-step'`) in the same run; `reports/performance.py` turns the saved JSON into
+whole matrix every solve (`'metis-each-step'`) in the same run; `cases/performance.py` reads the saved JSON for
 `reports/performance.md`.
 """
 import os

@@ -4,8 +4,8 @@ Runs `steps` steps of a case's dynamics (no files but the CSV) and logs per step
 set size at the end of the step and the peak within it (VmHWM, reset every step). ``--before``
 turns the clearing off (`fdm.assemble.FixedSystem.forget_point_caches` made a no-op, so
 scikit-fem's Jacobian cache keeps every configuration's points).
-Writes benchmarks/baselines/memory_<name>_<after|before>.csv; `reports/performance.py` plots
-and tabulates them.
+Writes benchmarks/baselines/memory_<name>_<after|before>.csv; `cases/performance.py` reads them
+and `reporting/pages/performance.py` tabulates them.
 
     .venv/bin/python benchmarks/memory_run.py cases/suspension_225.toml --steps 80 [--before]
 """

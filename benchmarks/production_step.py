@@ -2,7 +2,7 @@
 for 10 steps with the default ordering ('fixed-fluid') and with METIS of the whole matrix every
 solve ('metis-each-step'), in one process; medians of t_step over steps 2-10 (everything included),
 the answers of both paths compared, and the committed suspension_150 checkpoint resumed one
-step with both. Writes benchmarks/baselines/production_step.json (read by reports/performance.py).
+step with both. Writes benchmarks/baselines/production_step.json (read by cases/performance.py).
 
     .venv/bin/python benchmarks/production_step.py [--steps 10]
 """

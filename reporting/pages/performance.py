@@ -1,51 +1,32 @@
-"""reports/performance.md from the saved benchmark runs: the per-configuration stage table of
-'metis-each-step' (METIS of the whole matrix every solve; "old" in the tables) against the default
-'fixed-fluid' (the fixed fluid ordering reused, multipliers inserted; "new"), the pytest-benchmark
-figures, and the production step of `fdm run` side by side.
-
-    .venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines --benchmark-save=solver
-    .venv/bin/python benchmarks/production_step.py
-    .venv/bin/fdm report performance
-"""
-import glob
-import json
+"""The page of fdm's performance, reports/performance.md (the study: `cases.performance`, which
+reads the saved benchmark runs): the per-configuration stage table of 'metis-each-step' against
+the default 'fixed-fluid', the pytest-benchmark figures, the production step, the symbolic phase
+and memory along a run."""
 import os
+
 from fdm.outputs import write_whole
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BASE = os.path.join(ROOT, "benchmarks", "baselines")
+#: the commands that make the benchmarks, quoted on the page
 CMD_BENCH = ".venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines --benchmark-save=solver"
 CMD_NOCNR = ("FDM_REPRODUCIBLE=0 .venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines "
              "--benchmark-save=solver_nocnr")
 CMD_PROD = ".venv/bin/python benchmarks/production_step.py"
 CMD = "fdm report performance"
 STAGES = ("ring", "system", "ordering", "analysis", "numeric", "solve", "bulk_stress", "total")
+FROM_STUDY = {"CMD_BENCH": "CMD_BENCH", "CMD_NOCNR": "CMD_NOCNR", "CMD_PROD": "CMD_PROD", "CMD": "CMD"}
 
 
-def latest_benchmark(name="solver"):
-    """(path relative to the checkout, JSON) of the latest pytest-benchmark save ``name``, or (None, None)."""
-    files = sorted(glob.glob(os.path.join(BASE, "*", f"*_{name}.json")))
-    if not files:
-        return None, None
-    with open(files[-1]) as f:
-        return os.path.relpath(files[-1], ROOT), json.load(f)
-
-
-def _json(path):
-    if not os.path.exists(path):
-        return None
-    with open(path) as f:
-        return json.load(f)
-
-
-def load():
-    """Every stored benchmark the page reads: {"bench", "nocnr": `latest_benchmark`, "production":
-    benchmarks/baselines/production_step.json, "symbolic": [reports/symbolic_reuse_*.json],
-    "memory": `memory_rows`}."""
-    return {"bench": latest_benchmark(), "nocnr": latest_benchmark("solver_nocnr"),
-            "production": _json(os.path.join(BASE, "production_step.json")),
-            "symbolic": [_json(p) for p in sorted(glob.glob(os.path.join(ROOT, "reports", "symbolic_reuse_*.json")))],
-            "memory": memory_rows()}
+_CHANGES = ["## Where the time goes, by ordering", "",
+            "- 'metis-each-step' (old): PARDISO's analysis (METIS of the whole 246k matrix, iparm 2 = 2) every configuration, "
+            "75-80% of a production step, and 5988 perturbed pivots (the multipliers' zero diagonal).",
+            "- 'fixed-fluid' (new, the default; `fdm.ordering`): METIS of the fixed fluid block once per run; each multiplier row is placed "
+            "right after the latest-ordered fluid unknown it touches, rigid unknowns last, and the result is given "
+            "to PARDISO as a user permutation (iparm 5 = 1). Analysis drops to the symbolic factorization; 5 "
+            "perturbed pivots remain, so the pivot perturbation is 1e-10 (iparm 10 = 10) and no refinement step "
+            "is needed (residual ~1e-14).",
+            "- Determinism: MKL's conditional numerical reproducibility (MKL_CBWR=AUTO, iparm 34 = threads) is on "
+            "by default (`FDM_REPRODUCIBLE=0` turns it off); two solves of one configuration are bit-identical "
+            "(`tests/test_solver_object.py`), so a resumed run continues exactly; its cost is the table above.", ""]
 
 
 def headline(data):
@@ -95,20 +76,6 @@ def symbolic_section(runs):
           "factorisation dearer (the multiplier rows' nonzeros grow as k^2). (Lubrication pairs that form or break change the rigid block's pattern too; "
           "padding that block fully would be cheap, 3 n x 3 n, but does not help while the rows move.)", ""]
     return L
-
-
-def memory_rows():
-    """[(tag, path, command, {column: values})] of benchmarks/memory_run.py's CSVs, 'before' first."""
-    rows = []
-    for tag in ("before", "after"):
-        for path in sorted(glob.glob(os.path.join(BASE, f"memory_*_{tag}.csv"))):
-            with open(path) as f:
-                cmd = f.readline().lstrip("# ").strip()
-                head = f.readline().strip().split(",")
-                data = [list(map(float, ln.split(","))) for ln in f if ln.strip()]
-            cols = {k: [r[i] for r in data] for i, k in enumerate(head)}
-            rows.append((tag, os.path.relpath(path, ROOT), cmd, cols))
-    return rows
 
 
 def memory_section(rows):
@@ -207,19 +174,6 @@ def production_section(p):
                 f"(old), max relative difference {max(res['max_rel_diff'].values()):.1e} (sxx/syy: the isotropic "
                 "pressure level, pinned at one corner, is the worst-conditioned output; the deviatoric stress, "
                 "eta_r and the rigid velocities agree to ~1e-13).", ""]
-
-
-_CHANGES = ["## Where the time goes, by ordering", "",
-            "- 'metis-each-step' (old): PARDISO's analysis (METIS of the whole 246k matrix, iparm 2 = 2) every configuration, "
-            "75-80% of a production step, and 5988 perturbed pivots (the multipliers' zero diagonal).",
-            "- 'fixed-fluid' (new, the default; `fdm.ordering`): METIS of the fixed fluid block once per run; each multiplier row is placed "
-            "right after the latest-ordered fluid unknown it touches, rigid unknowns last, and the result is given "
-            "to PARDISO as a user permutation (iparm 5 = 1). Analysis drops to the symbolic factorization; 5 "
-            "perturbed pivots remain, so the pivot perturbation is 1e-10 (iparm 10 = 10) and no refinement step "
-            "is needed (residual ~1e-14).",
-            "- Determinism: MKL's conditional numerical reproducibility (MKL_CBWR=AUTO, iparm 34 = threads) is on "
-            "by default (`FDM_REPRODUCIBLE=0` turns it off); two solves of one configuration are bit-identical "
-            "(`tests/test_solver_object.py`), so a resumed run continues exactly; its cost is the table above.", ""]
 
 
 def render(data, out_dir, made=None):
