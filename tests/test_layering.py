@@ -131,14 +131,16 @@ def _body(fn):
 
 def test_a_page_quotes_its_study_constants_as_they_are():
     """A constant a page keeps from its study (its ``FROM_STUDY``: the page's name -> the
-    expression in the study module of the same name) equals the study's."""
+    expression in the study module of the same name, or in its ``STUDY``) equals the study's."""
     import importlib
 
     for name in _modules():
         if not name.startswith("reporting.pages.") or name.rsplit(".", 1)[1].startswith("_"):
             continue
         page = importlib.import_module(name)
-        study = importlib.import_module("cases." + name.rsplit(".", 1)[1])
+        if not getattr(page, "FROM_STUDY", None):
+            continue
+        study = importlib.import_module(getattr(page, "STUDY", "cases." + name.rsplit(".", 1)[1]))
         for const, expr in getattr(page, "FROM_STUDY", {}).items():
             mine, theirs = getattr(page, const), eval(expr, vars(study))
             if callable(mine):          # a formula: the same code (docstrings aside)
