@@ -9,7 +9,7 @@ Build (from the checkout root):
 Three pages are generated at every build into ``docs/_generated/`` (not committed) from the
 code itself, so that they cannot drift from it: the CLI reference from `fdm.cli.parser`, the
 file-format reference from `fdm.options`, and "Choosing settings for an accuracy" from the stored
-report data (`reporting.settings_guide`, the same call as ``fdm report settings``).
+report data (`reporting.pages.settings_guide`, the same call as ``fdm report settings``).
 """
 from __future__ import annotations
 

@@ -5,7 +5,7 @@
 - ``file_format.md``: every table and key of the scene, case and sweep files, from
   `fdm.options`, the list the readers check against;
 - ``settings.md``: "Choosing settings for an accuracy", rendered from the stored report data
-  by `reporting.settings_guide` (the page ``fdm report settings`` writes).
+  by `reporting.pages.settings_guide` (the page ``fdm report settings`` writes).
 
 A file is rewritten only when its text changed.
 """
@@ -95,9 +95,10 @@ def file_format_page():
 
 def settings_page(folder):
     """Render the settings page and its figure into `folder` from the stored report data."""
-    from reporting import settings_guide
+    from reporting import settings_data
+    from reporting.pages import settings_guide
 
-    settings_guide.render(settings_guide.analyse(), folder)
+    settings_guide.render(settings_data.analyse(), folder)
 
 
 def write_generated(folder):

@@ -162,7 +162,7 @@ REPORTS = (
                    "runs/suspension_150/series.csv", "runs/suspension_150_lub/series.csv", "benchmarks/baselines/production_step.json",
                    "benchmarks/baselines/memory_suspension_225_after.csv"),
            after=("periodic_array", "production_accuracy", "radius_accuracy", "radius_accuracy_table", "viscosity_curve", "viscosity_curve_table"),
-           cost="seconds", load="reporting.settings_data:analyse", render="reporting.settings_guide:render", headline="reporting.settings_guide:headline"),
+           cost="seconds", load="reporting.settings_data:analyse", render="reporting.pages.settings_guide:render", headline="reporting.pages.settings_guide:headline"),
 )
 BY_NAME = {r.name: r for r in REPORTS}
 

@@ -1,4 +1,4 @@
-"""The data of the settings guide (`reporting.settings_guide`): every measured error of the
+"""The data of the settings guide (`reporting.pages.settings_guide`): every measured error of the
 stored reports as cells of one setting (description, near-contact model, N_c rule, resolution)
 at one (phi, R/h) point, each with its source file and the command of the report that owns it,
 and the measured costs. Reads stored data only (the files of the registry entry ``settings``);

@@ -7,13 +7,14 @@ import re
 
 import pytest
 
-from reporting import settings_guide as S
+from reporting import settings_data
+from reporting.pages import settings_guide as S
 from reporting.registry import BY_NAME, ROOT
 
 
 @pytest.fixture(scope="module")
 def data():
-    return S.analyse()
+    return settings_data.analyse()
 
 
 def _stored(rel):
@@ -52,7 +53,7 @@ def test_render_writes_the_page_and_the_figure(data, tmp_path):
     paths = S.render(data, str(tmp_path))
     assert sorted(os.path.basename(p) for p in paths) == ["settings.md", "settings.png"]
     page = (tmp_path / "settings.md").read_text()
-    assert "## Recommendation per regime" in page and S.COMMAND in page
+    assert "## Recommendation per regime" in page and settings_data.COMMAND in page
     assert BY_NAME["near_contact"].command(solve=True) in page
     assert (tmp_path / "settings.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -4,7 +4,8 @@ near-contact model), beside the cost and the command that measured each number, 
 recommendation per regime computed from them. The contract of the report:
 
     analyse() -> dict            the data (`reporting.settings_data.analyse`: stored data only, the
-                                 registry's ``load`` of the report)
+                                 registry's ``load`` of the report; it stays on the report side,
+                                 as it reads the registry's inputs)
     render(data, out_dir[, made])  out_dir/settings.md and out_dir/settings.png, from `data` only
     headline(data) -> str        the dashboard's line (`reporting.dashboard`)
 
@@ -16,7 +17,6 @@ import io
 import math
 import os
 
-from .settings_data import COMMAND, ROOT, analyse  # noqa: F401  (analyse: the study; COMMAND: its command)
 
 # --------------------------------------------------------------------------- recommendation
 def in_band(cell, gauge, band):
@@ -394,7 +394,7 @@ def _panel(ax, cells, g, colour_of):
 
 def _figure(data):
     """PNG bytes of the error map: one panel per gauge, the colour legend in the last."""
-    from .pages._common import pyplot
+    from ._common import pyplot
     from matplotlib.lines import Line2D
 
     plt = pyplot()
