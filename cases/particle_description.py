@@ -232,7 +232,7 @@ def snapshots(desc, solvers, lubrication=False):
     from fdm.stress import particle_stresslets
 
     from .production_accuracy import stresslet_deviator, scene
-    from .radius_accuracy_table_report import stresslet_errors
+    from .radius_accuracy_table import stresslet_errors
 
     out = []
     for p in sorted(glob.glob(os.path.join(SNAPSHOTS, "*_step*.json"))):
@@ -424,6 +424,53 @@ def stored():
         os.path.basename(p)[:-5] for p in glob.glob(os.path.join(STORE, "*.json"))
         if os.path.basename(p)[:-5] not in BY_NAME and not os.path.basename(p).startswith(("reference_", "cost")))
     return [d for d in (load(n) for n in names) if d is not None]
+
+
+# ---------------------------------------------------------------- the report's data
+#: per-disk attribution of the report: configurations at phi in A >= POOL_PHI
+POOL_PHI = 0.3
+
+
+def _stored_run_disks():
+    """Per-disk stresslet errors of the runs' own solves (ring + table), from the snapshot store."""
+    import glob
+    import json
+
+    from .radius_accuracy_table import stresslet_errors
+
+    out = []
+    for p in sorted(glob.glob(os.path.join(SNAPSHOTS, "*_step*.json"))):
+        with open(p) as f:
+            d = json.load(f)
+        if d["phi_A"] >= POOL_PHI:
+            out.append({"phi_A": d["phi_A"], "stresslet_err": stresslet_errors(d, "fdm_h_table"),
+                        "gap_over_h": d["gap_over_h"], "near_05h": d["near_05h"]})
+    return out
+
+
+def _stored_cost():
+    p = os.path.join(STORE, "cost.json")
+    if not os.path.exists(p):
+        return None
+    import json
+
+    with open(p) as f:
+        return json.load(f)
+
+
+def load_all():
+    """{"layouts": `stored`, "run_disks": `_stored_run_disks`, "cost":
+    the stored cost measurement or None} (no solve)."""
+    return {"layouts": stored(), "run_disks": _stored_run_disks(), "cost": _stored_cost()}
+
+
+def analyse():
+    """Measure every layout of `cases.particle_description` on every gauge (what is not stored;
+    resumable per gauge), then `load_all`."""
+    for layout in BY_NAME.values():
+        measure(layout, list(GAUGES))
+    return load_all()
+
 
 
 def main(argv=None):

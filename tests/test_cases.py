@@ -144,11 +144,12 @@ def test_every_case_is_a_registered_report_and_unknown_ones_are_refused():
     import argparse
 
     import cases
+    from reporting import case_command
     from reporting.registry import BY_NAME
 
     ap = argparse.ArgumentParser()
     sub = ap.add_subparsers(dest="cmd")
-    cases.add_commands(sub)
+    case_command.add_commands(sub)
     a = ap.parse_args(["case", "nc_convergence", "--quick"])
     assert (a.name, a.quick) == ("nc_convergence", True)
     for name in cases.CASES + cases.LONG:
@@ -162,9 +163,9 @@ def test_every_case_is_a_registered_report_and_unknown_ones_are_refused():
 def test_speed_vs_error_quick(tmp_path):
     """Speed vs error (timings are machine dependent, so only definedness is gated): the quick
     run finishes, every error is finite, and the report states a verdict at 1% and 0.1%."""
-    import cases
+    from reporting import case_command
 
-    data, paths = cases.run_case("speed_vs_error", quick=True, out=str(tmp_path))
+    data, paths = case_command.run_case("speed_vs_error", quick=True, out=str(tmp_path))
     assert all(math.isfinite(r["err"]) and r["time"] > 0 for r in data["single"]["rows"])
     text = open(paths[0]).read()
     assert "error <= 1%" in text and "error <= 0.1%" in text
@@ -215,9 +216,10 @@ def test_near_contact_quick(tmp_path, monkeypatch):
 
     monkeypatch.setitem(near_contact.QUICK, "gaps", (1.0,))
     data = near_contact.run(quick=True)
+    from reporting.pages.near_contact import render
     from reporting.store import Made
 
-    pngs = near_contact.render(data, str(tmp_path), Made("cmd", 0.0))
+    pngs = render(data, str(tmp_path), Made("cmd", 0.0))
     assert (tmp_path / "near_contact.md").exists() and all(os.path.exists(p) for p in pngs)
     g = near_contact.gate_row(data)
     assert g["off"]["err_n"] > 0.3 and abs(g["on"]["err_n"]) < 0.05
@@ -235,7 +237,8 @@ def test_production_configuration_gate():
     here. Measured: particle part of the deviatoric bulk stress +2.83% (the single disk at this
     R/h and N_c is +2.0%, reports/nc_convergence.md), rigid velocities 0.04% median / 0.10% max;
     the correction changes nothing at these gaps (all > 2 h). eta_r in region A (Eqs. 28-29): +0.11%."""
-    from cases.production_accuracy import errors, run
+    from cases.production_accuracy import run
+    from reporting.pages.production_accuracy import errors
 
     d = run(quick=True)["configs"][0]
     e = errors(d, ref="ref_P2")
@@ -268,7 +271,8 @@ def test_separate_pushes_overlaps_apart_inside_the_region():
 def test_eta_r_error_is_banded_by_the_area_fraction_in_A():
     """`by_phi` puts each configuration in its band of phi in A (Eq. 27; disks well inside
     A = [-0.5, 0.5]^2, so phi = n pi R^2) and averages the eta_r-in-A errors per band."""
-    from cases.production_accuracy import PHI_BANDS, R, by_phi
+    from cases.production_accuracy import R
+    from reporting.pages.production_accuracy import PHI_BANDS, by_phi
 
     def cfg(n):     # n disks on a grid inside A, 0.1 apart
         k = np.arange(n)
@@ -293,7 +297,8 @@ def test_production_accuracy_report_from_the_stored_configurations(tmp_path):
     from the raw stored numbers."""
     import json
 
-    from cases.production_accuracy import render, stored
+    from cases.production_accuracy import stored
+    from reporting.pages.production_accuracy import render
     from reporting.store import Made
 
     data = stored()
@@ -322,7 +327,8 @@ def test_radius_accuracy_report_from_the_stored_configurations(tmp_path):
     from the raw stored numbers, the rows of the JSON the viscosity-curve report reads."""
     import json
 
-    from cases.radius_accuracy import RUNS, SNAPSHOTS, load, render
+    from cases.radius_accuracy import RUNS, SNAPSHOTS, load
+    from reporting.pages.radius_accuracy import render
 
     data = load()
     cfgs = data["configs"]
