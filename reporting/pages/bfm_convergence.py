@@ -149,6 +149,19 @@ def _plot(rows, fin, ref, path):
         plt.close(fig)
 
 
+def headline(data):
+    """The converged reference of the Section 5 test with its error estimate, and the fitted
+    velocity orders on the exact solution."""
+    top, _, _, fin, ref, est = _reference(data["paper"])
+    ex = data["exact"]
+    fits = []
+    for order in dict.fromkeys(r[0] for r in ex):
+        sub = [r for r in ex if r[0] == order]
+        fits.append(f"P{order} {np.polyfit(np.log([r[2] for r in sub]), np.log([r[4] for r in sub]), 1)[0]:.2f}")
+    return (f"Section 5 reference P{top}, h_surface R/{fin['d']}: particle xx {ref[('particle', 'xx')]:.7f} "
+            f"+- {est[('particle', 'xx')]:.1e}; exact solution, fitted velocity L2 orders {', '.join(fits)}")
+
+
 def render(data, out_dir, made):
     """<out_dir>/bfm_reference.md and bfm_convergence.png from `analyse`'s data; returns the paths."""
     cmd, elapsed = made

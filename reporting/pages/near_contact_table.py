@@ -24,6 +24,16 @@ def shipped_differs(tab, ship):
     return any(ship.get(k) != tab[k] for k in ("r_over_h", "gap_over_h", "retract", "retract_radius", *KEYS.values()))
 
 
+def headline(data):
+    """What the retracted grid alone gets wrong of the reference squeeze force (the part the table
+    adds back), over every measured R/h and gap, and the table's size."""
+    err = [abs((a["f_fdm"] - a["f_ref"]) / a["f_ref"]) for r in data["rows"] for a in r["squeeze"]]
+    rh, gaps = data["r_over_h"], data["gaps"]
+    return (f"{len(data['rows'])} rows (R/h {min(rh):g}-{max(rh):g}, gaps {min(gaps):g}-{max(gaps):g} h, 4 alignments): "
+            f"the retracted grid alone misses up to {100 * max(err):.0f}% of the reference squeeze force "
+            f"(median {100 * float(np.median(err)):.1f}%), which the table adds back")
+
+
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made

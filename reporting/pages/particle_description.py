@@ -210,6 +210,20 @@ def _snapshot_lines(data):
     return L
 
 
+def _dynamic_lines(data):
+    """The dynamic cross-check's trajectories stepped by fdm with each layout, against the stored
+    remeshed reference: the largest position difference over the largest displacement."""
+    rows = [(d["layout"]["name"] + label, d[key]) for key, label in (("dynamic", " (no model)"),
+                                                                  ("dynamic_table", " + its table model"))
+            for d in data if key in d]
+    if not rows:
+        return ["Not measured yet (`--gauges dynamic,dynamic_table`)."]
+    L = ["| layout | pair through near contact | five disks |", "|---|---|---|"]
+    L += [f"| {label} | " + " | ".join(f"{100 * g[k]['rel_diff']:.2f}% ({g[k]['n_steps']} steps)" for k in ("pair", "five"))
+          + " |" for label, g in rows]
+    return L
+
+
 def _config_lines(data):
     """eta_r in A of the 12 + 21 stored production / radius-accuracy configurations, per layout
     and study: mean +- std and the worst configuration; the paper's method as stored beside."""
@@ -392,7 +406,9 @@ def render(all_data, out_dir, made=None):
          *_snapshot_lines(data), "\n## Fig. 23 snapshots per disk: stresslet errors by gap and by close neighbours\n",
          *_disk_lines(data, all_data["run_disks"]),
          "\n## Stored production and radius-accuracy configurations: eta_r in A against P3 (fdm only)\n",
-         *_config_lines(data), "\n## Cost of a production solve\n", *_cost_lines(all_data["cost"]), ""]
+         *_config_lines(data),
+         "\n## Dynamic cross-check: fdm's trajectories against the reference remeshed every step\n",
+         *_dynamic_lines(data), "\n## Cost of a production solve\n", *_cost_lines(all_data["cost"]), ""]
     from fdm.outputs import write_whole
 
     write_whole(md, "\n".join(L) + "\n")
