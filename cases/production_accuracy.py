@@ -43,7 +43,8 @@ MIN_GAP = 0.1 * H
 STORE = os.path.join("runs", "production_accuracy")
 FINE = {"nxA": 200, "nyA": 200, "nxB": 50, "nyB": 50, "nxC": 14, "nyC": 14}
 REF_ORDERS = (2, 3)
-
+#: the description the page quotes (the second paragraph of this docstring)
+ABOUT = __doc__.split("\n\n")[1]
 
 
 def phi_A(centres, radius):
@@ -262,7 +263,7 @@ def run(quick=False, stored_only=False):
     srcs = sources()
     if quick:
         name, c, nc = [s for s in srcs if s[0].startswith("n20")][0]
-        return {"configs": [one(name, c, nc, {}, orders=(2,), fine=False)], "quick": True}
+        return {"configs": [one(name, c, nc, {}, orders=(2,), fine=False)], "quick": True, "about": ABOUT}
     os.makedirs(STORE, exist_ok=True)
     solvers = {}
     paths = {name: os.path.join(STORE, f"{name}.json") for name, _, _ in srcs}
@@ -299,7 +300,7 @@ def run(quick=False, stored_only=False):
             save_config(paths[name], d)
             print(f"production_accuracy: {name} + {', '.join(added)} in {time.perf_counter() - t0:.0f} s", flush=True)
         done.append(d)
-    return {"configs": done, "quick": False, "total": len(srcs)}
+    return {"configs": done, "quick": False, "total": len(srcs), "about": ABOUT}
 
 
 def stored():
@@ -310,7 +311,7 @@ def stored():
         if os.path.exists(path):
             with open(path) as f:
                 out.append(json.load(f))
-    return {"configs": out, "quick": False, "total": len(sources())}
+    return {"configs": out, "quick": False, "total": len(sources()), "about": ABOUT}
 
 
 

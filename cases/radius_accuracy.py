@@ -142,14 +142,18 @@ def solve_missing(only=None):
               flush=True)
 
 
+#: the description the page quotes (the second paragraph of this docstring)
+ABOUT = __doc__.split("\n\n")[1]
+
+
 def load():
     """{"configs": the stored configurations, "bands": the R = 0.03 bands of
-    reports/production_accuracy.json ([] without it)} (no solve)."""
+    reports/production_accuracy.json ([] without it), "about": `ABOUT`} (no solve)."""
     path, bands = os.path.join(C.REPORTS, "production_accuracy.json"), []
     if os.path.exists(path):
         with open(path) as f:
             bands = json.load(f).get("eta_r_by_phi") or []
-    return {"configs": stored(), "bands": bands}
+    return {"configs": stored(), "bands": bands, "about": ABOUT}
 
 
 def analyse(only=None):

@@ -142,8 +142,12 @@ def spec():
 
 
 def load():
-    """{"configs": every stored configuration, "spec": `spec`} (no solve)."""
-    return {"configs": stored(), "spec": spec()}
+    """{"configs": every stored configuration, each with the per-disk stresslet errors of the
+    table-model solve (``stresslet_err``, `stresslet_errors`), "spec": `spec`} (no solve)."""
+    configs = stored()
+    for d in configs:
+        d["stresslet_err"] = stresslet_errors(d)
+    return {"configs": configs, "spec": spec()}
 
 
 def analyse(only=None):

@@ -11,6 +11,8 @@ from fdm.production.statistics import summarize
 from fdm import paper
 from fdm.outputs import write_whole
 
+from .pages._common import save
+
 PAPER = {"sxx": paper.SIGMA_XX, "syy": paper.SIGMA_YY, "sxy": f"~{paper.SIGMA_XY:g} (+-{paper.SIGMA_XY_FLUCTUATION:g})",
          "d_h": paper.D_H, "d_v": paper.D_V, "eps_eff": f"{paper.EPS_EFF:g} (phi {paper.PHI:g})"}
 KEYS = ["phi", "sxx", "syy", "sxy", "eps_eff", "eta_r", "d_h", "d_v", "p_mean", "half_trace", "half_diff"]
@@ -85,11 +87,7 @@ def plot_fields(res, path):
             a.plot(c[0] + r * np.cos(th), c[1] + r * np.sin(th), "k-", lw=0.5)
         a.set(xlim=(-ax_, ax_), ylim=(-ay_, ay_), aspect="equal", title=title)
         fig.colorbar(cs, ax=a, shrink=0.8)
-    fig.tight_layout()
-    try:
-        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=100), binary=True)
-    finally:
-        plt.close(fig)
+    save(fig, path, dpi=100)
 
 
 def _cell(v):

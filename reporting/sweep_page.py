@@ -12,6 +12,7 @@ import numpy as np
 from fdm import paper
 from fdm.outputs import write_whole
 
+from .pages._common import save
 from .viscosity_fits import (EXPO, SYSTEMATIC, analyse, corrected, fit, fit_kd_free, fit_text, kd, run_systematic,
                              error_scale, systematic_cell, systematic_sources, verdict, versus_fit, versus_local)
 
@@ -76,11 +77,7 @@ def plot_eps_eff(plt, path, groups, style, done, x, lin, quad, eps):
     ax.plot([paper.PHI], [paper.EPS_EFF], "r*", ms=10, label=f"paper: {paper.EPS_EFF:g} at phi {paper.PHI:g}")
     ax.set(xlabel="phi (mean area fraction in A)", ylabel="eps_eff in A", title="effective strain rate in A")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    try:
-        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
-    finally:
-        plt.close(fig)
+    save(fig, path)
 
 
 def _mb(v):
@@ -174,11 +171,7 @@ def _plot_curve(plt, a, png):
             ax.plot(xx, f(xx, p[0]), "k" + ls, lw=0.9, label=f"{name.split(' ')[0]} fit")
     ax.set(xlabel="phi (mean area fraction in A)", ylabel="eta_r", title="Fig. 23: relative viscosity")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    try:
-        write_whole(png, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
-    finally:
-        plt.close(fig)
+    save(fig, png)
     return x
 
 

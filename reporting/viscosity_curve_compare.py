@@ -1,12 +1,6 @@
-"""Fig. 23 by both methods side by side: the paper's method
-(`cases/viscosity_curve.toml`) and the table near-contact model (`cases/viscosity_curve_table.toml`),
-point by point (same disks, radius, seeds and time step), raw and corrected for each method's own
-fixed-grid error (`reports/radius_accuracy.json` / `reports/radius_accuracy_table.json`, through
-`reporting.viscosity_fits.analyse`), each corrected curve fitted (Krieger-Dougherty, exponential),
-and the paper's footnote 1 tested: "using a repulsion force ... the bulk stress is hardly
-affected: the difference is within the statistical fluctuations". Here the near-contact model
-plays the repulsion's part; the difference of eta_r between the methods per point is given in
-combined SEs (raw: the runs' blocking SEs; corrected: with the spreads of the two corrections).
+"""The data of Fig. 23 by both methods side by side, the paper's method and the table
+near-contact model point by point (what is compared, and why: the page,
+`reporting.pages.viscosity_curve_compare`).
 
     .venv/bin/fdm report viscosity_curve_compare
 

@@ -65,7 +65,7 @@ def test_pattern_finds_issue_numbers_and_nothing_else():
     w = "issue"      # not written out next to a number, so that this file passes its own test
     for s in (f"({w} 24)", f"{w.title()} 7: the cut-off", f"{w}s 7 and 15", f"{w.upper()} 3"):
         assert PATTERN.search(s), s
-    for s in ("tissue 3", "the issue's target", "issues", "no issue here"):
+    for s in (f"t{w} 3", "the issue's target", "issues", "no issue here"):
         assert not PATTERN.search(s), s
 
 

@@ -36,16 +36,19 @@ def pyplot():
     return plt
 
 
-def save(fig, path, axes=()):
-    """Legends on `axes`, tight layout, write the PNG, close; returns the path."""
+def save(fig, path, axes=(), dpi=110):
+    """Legends on `axes`, tight layout, write the PNG whole, close the figure (also when the
+    write fails); returns the path."""
+    import matplotlib.pyplot as plt
+
     for a in axes:
         a.legend(fontsize=8)
     fig.tight_layout()
-    write_whole(path, lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
-    fig.clf()
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
+    try:
+        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=dpi), binary=True)
+    finally:
+        fig.clf()
+        plt.close(fig)
     return path
 
 

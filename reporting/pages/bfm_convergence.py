@@ -8,6 +8,8 @@ import os
 
 import numpy as np
 
+from . import _common as C
+
 #: the study's settings, quoted on the page
 R = 0.05
 FAR_OVER_SURFACE = 10.0
@@ -140,13 +142,7 @@ def _plot(rows, fin, ref, path):
         a_.grid(True, which="both", alpha=0.3)
         a_.legend(fontsize=7)
     fig.suptitle("BFM reference, paper Section 5 test (vs finest highest-order level)")
-    fig.tight_layout()
-    from fdm.outputs import write_whole
-
-    try:
-        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=120), binary=True)
-    finally:
-        plt.close(fig)
+    C.save(fig, path, dpi=120)
 
 
 def headline(data):

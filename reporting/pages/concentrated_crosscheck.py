@@ -1,15 +1,6 @@
 """The page of the concentrated dynamic cross-check (the study: `cases.concentrated_crosscheck`):
-reports/concentrated_crosscheck.md, .png and .npz (all trajectories).
-
-Parameters (a figure caption): unit box, eps = 0.5, eta = 1, 30 disks R = 0.03 at seeded random
-non-overlapping positions in |x| <= 0.12, |y| <= 0.45 (area fraction 0.39 there, 0.085 in the
-box; the compression along y squeezes the strip to |y| <= 0.17 and brings the disks into
-near contact), dt = 0.01 for 200 steps (strain 1.0; the strip widens to |x| <= 0.33, so no disk
-reaches a wall); fdm 100x100 (R/h = 3, the production resolution) with default N_c; reference
-P2-P1, h_surface = R/10. eta_r = (B_xx - B_yy) / (4 eta eps) of the whole box (bulk stress,
-Eq. 25 / Eq. 21).
-
-The caption above is the study's, quoted on the page.
+reports/concentrated_crosscheck.md, .png and .npz (all trajectories); the caption it quotes
+comes with the study's data.
 """
 from __future__ import annotations
 
@@ -19,7 +10,7 @@ import numpy as np
 
 from fdm.outputs import write_whole
 
-#: the study's settings and command, quoted on the page (the paragraph above is the study's caption)
+#: the study's settings and command, quoted on the page
 EPS, DT, R = 0.5, 0.01, 0.03
 GRID = 100
 CMD = ".venv/bin/python -m reporting.scripts concentrated_crosscheck"
@@ -27,15 +18,14 @@ CMD = ".venv/bin/python -m reporting.scripts concentrated_crosscheck"
 SETTINGS = {"fdm": ("fdm (the paper's method)", "-"),
             "fdm_lub": ("fdm + cutoff lubrication", "--"),
             "fdm_table": ("fdm + table model", ":")}
-#: the study's caption (the second paragraph of its docstring, and of this one)
-CAPTION = __doc__.split("\n\n")[1]
 FROM_STUDY = {"EPS": "EPS", "DT": "DT", "R": "R", "GRID": "GRID", "CMD": "CMD",
-              "SETTINGS": "{k: (v[0], v[2]) for k, v in SETTINGS.items()}", "CAPTION": "__doc__.split('\\n\\n')[1]"}
+              "SETTINGS": "{k: (v[0], v[2]) for k, v in SETTINGS.items()}"}
 
 
 def render(data, out_dir, made=None):
     """<out_dir>/concentrated_crosscheck.md, .png and .npz from the trajectories; returns the paths."""
-    md = report(data["trajectories"], data["n_steps"], os.path.join(out_dir, "concentrated_crosscheck.md"))
+    md = report(data["trajectories"], data["n_steps"], os.path.join(out_dir, "concentrated_crosscheck.md"),
+                data["caption"])
     base = os.path.splitext(md)[0]
     return [md, base + ".png", base + ".npz"]
 
@@ -49,7 +39,7 @@ def headline(data):
         f"{label} {100 * (out[key]['eta'][:k].mean() / ref - 1):+.2f}%" for key, (label, _) in SETTINGS.items())
 
 
-def report(out, n_steps, path):
+def report(out, n_steps, path, caption):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -81,7 +71,7 @@ def report(out, n_steps, path):
     write_whole(base + ".png", lambda f: fig.savefig(f, format="png", dpi=110), binary=True)
     plt.close(fig)
     L = ["# Concentrated dynamic cross-check\n", f"Command: `{CMD} --steps {n_steps}`\n",
-         CAPTION.replace("\n", " ") + "\n",
+         caption.replace("\n", " ") + "\n",
          f"Steps compared: {k} (strain {EPS * DT * k:.2f}).\n",
          "| solver | steps with an overlap | overlapping pairs per step (max) | deepest overlap / R | min gap / h "
          "| eta_r mean +- std | eta_r vs reference | s / step |", "|---|---|---|---|---|---|---|---|"]

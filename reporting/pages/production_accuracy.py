@@ -2,20 +2,7 @@
 their aggregates (by setting, by gap bin, by area-fraction band), the Markdown report with its PNG,
 and `reports/production_accuracy.json`, the systematic error of production eta_r read by
 `reporting.sweep_report.systematic`.
-
-Configurations (a figure caption): 4 from the continuation of suspension_150 (phi ~ 0.20,
-runs/suspension_150_positions), 5 from suspension_225 (phi ~ 0.30, its positions log), 3 from
-the dilute runs (phi 0.03-0.09, their checkpoints). Production runs overlap (fdm tolerates it,
-a boundary-fitted mesh cannot): overlapping or touching pairs are pushed apart along their line
-of centres to a gap of 0.1 h (`separate`, the number moved is reported). Quantities: the
-particle part of the deviatoric bulk stress (P_xx - P_yy)/2 and the deviatoric bulk stress of
-the whole domain (Eqs. 21-25; its relative error is that of a whole-domain eta_r), rigid
-velocity and omega errors per particle binned by the particle's smallest gap / h, and the
-Eq. 28 stress of the extended A-domain with its eps_eff and eta_r (Eq. 29), the quantities of
-the production series (reference: `bfm_reference.solve(..., region=True)`, A's sides are mesh
-edges; fdm: `fdm.production.region.region_stress`).
-
-(The paragraph above is the study's, quoted on the page.)
+The description it quotes comes with the study's data.
 """
 from __future__ import annotations
 
@@ -30,11 +17,10 @@ from fdm.outputs import write_whole
 BINS = ((0.0, 0.25), (0.25, 1.0), (1.0, 2.0), (2.0, np.inf))
 #: area-fraction bands of the systematic error of eta_r (dilute runs, suspension_150, suspension_225)
 PHI_BANDS = ((0.0, 0.12), (0.12, 0.25), (0.25, 1.0))
-#: the study's radius, store and description, quoted on the page
+#: the study's radius and store, quoted on the page
 R = 0.03
 STORE = os.path.join("runs", "production_accuracy")
-ABOUT = __doc__.split("\n\n")[1]
-FROM_STUDY = {"R": "R", "STORE": "STORE", "ABOUT": "__doc__.split('\\n\\n')[1]", "phi_A": "phi_A"}
+FROM_STUDY = {"R": "R", "STORE": "STORE", "phi_A": "phi_A"}
 
 
 def phi_A(centres, radius):
@@ -324,4 +310,4 @@ def render(data, outdir, made):
     cmd, elapsed = made
     return [os.path.join(outdir, "production_accuracy.md"),
             *write(data, outdir, cmd, elapsed, radius=R, store=STORE,
-                           about=ABOUT.replace("\n", " "))]
+                           about=data["about"].replace("\n", " "))]

@@ -1,21 +1,7 @@
 """The page of the fixed-grid error of production eta_r at the other radii of Fig. 23 (the study:
 `cases.radius_accuracy`): reports/radius_accuracy.md and reports/radius_accuracy.json (read by the
 sweep report), with the errors of each stored configuration and their mean per run.
-
-`cases.production_accuracy` measured the systematic error of eta_r in A at R = 0.03 only
-(R/h = 3). The viscosity curve also runs R = 0.02 (R/h = 2, N_c 10), 0.025, 0.035 and 0.04
-(R/h = 4, N_c 26). Here: three configurations (SNAPSHOTS) of each sweep run at those radii, its last
-checkpoint (its step is recorded; a run resumed later keeps the snapshot measured) and the
-positions logged at about 1/3 and 2/3 of its steps (all after the start-up transient), solved
-by fdm as in production (Table 1 mesh, h = 0.01, the run's N_c, the paper's method) and by the
-boundary-fitted reference at P3, h_surface = R/10, with the Eq. 28 region integrals (A's sides
-as mesh edges). Overlapping or touching pairs are pushed apart to a gap of 0.1 h first, as in
-the production-accuracy case (the number moved is reported). Quantity: eta_r in A (Eq. 29),
-sigma_xx - sigma_yy and eps_eff in A, fdm - reference. Per run: the mean over its snapshots
-(the systematic error the sweep report removes) and their standard deviation (the spread of one
-configuration's error, quoted as the uncertainty of that correction as for R = 0.03).
-
-(The paragraph above is the study's, quoted on the page.)
+The description it quotes comes with the study's data.
 """
 from __future__ import annotations
 
@@ -33,8 +19,7 @@ RUNS = ((225, 0.02, 10), (150, 0.02, 10), (150, 0.04, 26), (150, 0.025, 16), (15
         (225, 0.025, 16), (225, 0.035, 22))
 COMMAND = ".venv/bin/fdm report radius_accuracy --solve"
 SNAPSHOTS = 3
-ABOUT = __doc__.split("\n\n")[1]
-FROM_STUDY = {"H": "H", "RUNS": "RUNS", "COMMAND": "COMMAND", "SNAPSHOTS": "SNAPSHOTS", "ABOUT": "__doc__.split('\\n\\n')[1]"}
+FROM_STUDY = {"H": "H", "RUNS": "RUNS", "COMMAND": "COMMAND", "SNAPSHOTS": "SNAPSHOTS"}
 
 
 def errors(d):
@@ -63,7 +48,7 @@ def by_run(cfgs):
     return out
 
 
-def write(cfgs, outdir, bands=()):
+def write(cfgs, outdir, bands=(), about=""):
     """<outdir>/radius_accuracy.md and .json from the stored configurations (``bands``: the
     R = 0.03 error by phi band of reports/production_accuracy.json, quoted for comparison)."""
     rows = [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "R_over_h": d["radius"] / H,
@@ -75,7 +60,7 @@ def write(cfgs, outdir, bands=()):
     L = ["# Fixed-grid error of eta_r at the other radii of Fig. 23\n",
          f"Regenerate: `{COMMAND}` (solves what is not in runs/radius_accuracy/; `.venv/bin/fdm report "
          "radius_accuracy` rereads it).\n",
-         " ".join(ABOUT.split()) + "\n",
+         " ".join(about.split()) + "\n",
          f"Measured {len(cfgs)} of {want} configurations ({len(runs)} of {len(RUNS)} runs)"
          + (" (PARTIAL)." if len(cfgs) < want else "."), "",
          "## Per run (the correction the sweep report applies)\n",
@@ -122,5 +107,5 @@ def headline(data):
 
 def render(data, out_dir, made=None):
     """<out_dir>/radius_accuracy.md and .json from `load`'s data; returns the paths."""
-    md = write(data["configs"], out_dir, data["bands"])
+    md = write(data["configs"], out_dir, data["bands"], data["about"])
     return [md, os.path.join(out_dir, "radius_accuracy.json")]

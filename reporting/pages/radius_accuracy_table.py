@@ -16,7 +16,7 @@ from fdm.outputs import write_whole
 
 #: the study's element size and per-disk stresslet error, as the study has them
 H = 0.01
-FROM_STUDY = {"H": "H", "stresslet_errors": "stresslet_errors"}
+FROM_STUDY = {"H": "H"}
 #: neighbours closer than 0.5 h: bins of the count
 NEIGHBOUR_BINS = ((0, 0), (1, 1), (2, 99))
 #: configurations pooled for the per-particle analysis
@@ -98,17 +98,18 @@ def _fine_lines(rows):
     return L
 
 
-def per_particle(cfgs, key="fdm_h_table", pool_phi=POOL_PHI):
-    """Rigid-velocity error |U_fdm - U_ref| / max |U_ref| (and |omega| error) of every disk of
-    the configurations at phi >= pool_phi, binned by its smallest gap / h and by its number of
+def per_particle(cfgs, pool_phi=POOL_PHI):
+    """Rigid-velocity error |U_fdm - U_ref| / max |U_ref| (and |omega| error) and stresslet error
+    (``stresslet_err`` of the study's data) of every disk of the table-model solves of the
+    configurations at phi >= pool_phi, binned by its smallest gap / h and by its number of
     neighbours closer than 0.5 h."""
     du, dw, ds, gap, nb = [], [], [], [], []
     for d in cfgs:
         if d["phi_A"] < pool_phi:
             continue
-        e = errors(d)[key]
+        e = errors(d)["fdm_h_table"]
         du += e["du"]; dw += e["dw"]; gap += d["gap_over_h"]; nb += d["near_05h"]
-        ds += stresslet_errors(d, key)
+        ds += d.get("stresslet_err", [])        # none where no stresslets were kept
     du, dw, ds, gap, nb = map(np.asarray, (du, dw, ds, gap, nb))
     has_s = ds.size == du.size and ds.size > 0
 
@@ -124,17 +125,6 @@ def per_particle(cfgs, key="fdm_h_table", pool_phi=POOL_PHI):
 
     return {"n": int(du.size), "by_gap": [stats((gap >= lo) & (gap < hi), f"{lo:g}-{hi:g} h") for lo, hi in BINS],
             "by_neighbours": [stats((nb >= lo) & (nb <= hi), f"{lo}" if lo == hi else f">= {lo}") for lo, hi in NEIGHBOUR_BINS]}
-
-
-def stresslet_errors(d, key="fdm_h_table"):
-    """Per disk: the signed error of its stresslet deviator along the reference's,
-    (dev_fdm - dev_ref) . dev_ref / |dev_ref| / mean |dev_ref| (`fdm.stress.particle_stresslets`);
-    [] where the configuration was solved before the stresslets were kept."""
-    if "stresslet_dev" not in d[key] or "stresslet_dev" not in d["ref_P3"]:
-        return []
-    f, r = np.asarray(d[key]["stresslet_dev"]), np.asarray(d["ref_P3"]["stresslet_dev"])
-    nr = np.hypot(r[:, 0], r[:, 1])
-    return (np.einsum("ij,ij->i", f - r, r) / np.maximum(nr, 1e-300) / nr.mean()).tolist()
 
 
 _PCOLS = (("du_med", "du median"), ("du_p90", "du 90%"), ("du_max", "du max"), ("dw_med", "omega err median"),

@@ -24,9 +24,9 @@ DILUTE = "cases/viscosity_curve_table_dilute.toml"
 CMD = ".venv/bin/fdm report viscosity_curve_compare"
 #: the data's module (on the report side: it reads the sweeps through `reporting.viscosity_fits`)
 STUDY = "reporting.viscosity_curve_compare"
-#: the study's introduction (the first paragraph of its docstring, and of this one)
+#: the introduction the page quotes (the first paragraph of this docstring)
 INTRO = __doc__.split("\n\n")[0]
-FROM_STUDY = {"SWEEPS": "SWEEPS", "DILUTE": "DILUTE", "INTRO": "__doc__.split('\\n\\n')[0]"}
+FROM_STUDY = {"SWEEPS": "SWEEPS", "DILUTE": "DILUTE"}
 
 
 def _cell(p, k, fmt):
