@@ -59,9 +59,19 @@ REF = {"order": 3, "divisor": 10}
 #: together: the spread with R/2 is the R/h = 10 rows of reports/near_contact_table.md)
 
 
-def band_of(r_h):
-    """The retraction band (in h) the row R/h is measured with: max(RETRACT, RETRACT_R R/h)."""
-    return float(max(RETRACT, RETRACT_R * r_h))
+def band_of(r_h, description=None):
+    """The retraction band (in h) the row R/h is measured with: max(RETRACT, RETRACT_R R/h) for
+    the ring, the description's own band (`fdm.description.Description.band`) where it sets one."""
+    w, wr = _band_constants(description)
+    return float(max(w, wr * r_h))
+
+
+def _band_constants(description):
+    """(h part, R part) of the band of `description` (this module's RETRACT, RETRACT_R unless
+    the description sets its own)."""
+    if description is None or (description.retract is None and description.retract_radius is None):
+        return RETRACT, RETRACT_R
+    return description.band.h, description.band.radius
 STORE = os.path.join("runs", "near_contact_table")
 TABLE = os.path.join(C.REPO, "fdm", "data", "near_contact_table.json")
 
@@ -87,7 +97,8 @@ def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID, description
     v, w1, w2, eps = {"squeeze": (0.5 * n, 0.0, 0.0, 0.0), "drive": (0.0 * n, 0.0, 0.0, C.PAPER["eps"]),
                       "shear": (0.5 * t, 0.0, 0.0, 0.0), "roll": (0.0 * n, 1.0, -1.0, 0.0)}[mode]
     sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"], description=description,
-               lubrication=Lubrication(model="grid", retract=band_of(round(radius * grid, 9))) if grid_rings else None,
+               lubrication=Lubrication(model="grid", retract=band_of(round(radius * grid, 9), description))
+               if grid_rings else None,
                particles=(Particle(centre=tuple(m - d * n), radius=radius, velocity=tuple(v), omega=w1),
                           Particle(centre=tuple(m + d * n), radius=radius, velocity=tuple(-v), omega=w2)))
     return sc, n, t
@@ -131,7 +142,7 @@ def row(r_h, g, alignments, refs=None, description=None):
     cn = float(c_normal(g * h, a_star, eta))
     ct = float(c_tangential(g * h, a_star, eta))
     d1 = radius * (1.0 + g * h / (2 * radius))
-    out = {"r_over_h": r_h, "gap_h": g, "grid": grid, "retract": band_of(r_h), "c_n": cn, "c_t": ct,
+    out = {"r_over_h": r_h, "gap_h": g, "grid": grid, "retract": band_of(r_h, description), "c_n": cn, "c_t": ct,
            **{m: [] for m in MODES}}
     for mode in MODES:
         if refs is not None:
@@ -231,10 +242,8 @@ def measure_description(desc, r_over_h=None, write_table=True, reverse=False):
     data = {"rows": rows, "r_over_h": list(R_OVER_H), "gaps": list(GAPS), "quick": False}
     if len(rows) < len(R_OVER_H) * len(GAPS) or not write_table:
         return data
-    tab = {**table(data), "description": desc.as_dict(),
+    tab = {**table(data, desc), "description": desc.as_dict(),
            "command": f".venv/bin/python -m cases.near_contact_table --description {desc.name}"}
-    from fdm.outputs import write_whole
-
     write_whole(table_path(desc), json.dumps(tab, indent=1))
     return data
 
@@ -300,9 +309,10 @@ def main(argv=None):
 KEYS = {"squeeze": "G", "drive": "T", "shear": "Gs", "roll": "Gr"}
 
 
-def table(data):
+def table(data, description=None):
     """The package table: mean and spread over the alignments of each mode's measure on the
-    (R/h, gap/h) grid."""
+    (R/h, gap/h) grid (rows measured with the band of `description`, `band_of`)."""
+    w, wr = _band_constants(description)
     nr, ng = len(data["r_over_h"]), len(data["gaps"])
     out = {}
     for mode, key in KEYS.items():
@@ -318,11 +328,11 @@ def table(data):
         out[key], out[key + "_spread"] = m.tolist(), sp.tolist()
     return {"grid": [grid_of(r_h) for r_h in data["r_over_h"]],
             "about": "grid-resolved near-contact resistance of fdm (Q2-Q1, default N_c, rings retracted by "
-                     f"max({RETRACT:g} h, {RETRACT_R:g} R)) on a uniform grid, from cases/near_contact_table.py: G = c_n - (F_ref - F_fdm) "
+                     f"max({w:g} h, {wr:g} R)) on a uniform grid, from cases/near_contact_table.py: G = c_n - (F_ref - F_fdm) "
                      "of a squeezed pair in units of eta 2 a* / h; T = (F_ref - F_fdm) / (eta R eps cos 2 alpha) of a "
                      "held pair in elongation (mean of the 0-degree alignments); Gs, Gr = c_t - missing shear / roll resistance, units eta; mean "
                      "(and max - min) over 4 grid alignments",
-            "command": C.command("near_contact_table"), "retract": RETRACT, "retract_radius": RETRACT_R,
+            "command": C.command("near_contact_table"), "retract": w, "retract_radius": wr,
             "r_over_h": data["r_over_h"], "gap_over_h": data["gaps"], **out}
 
 

@@ -206,8 +206,12 @@ def fdm_solve(c, nc, lev, lub, solvers, radius=R):
 
 
 def _band(lub):
-    """[h, radius] of the ring retraction band of `lub` (`fdm.description.Band`), None without."""
-    b = getattr(lub, "ring_retraction", None)
+    """[h, radius] of the ring retraction band of `lub` for the paper's ring
+    (`fdm.lubrication.retraction_band`), None without."""
+    from fdm.lubrication import Lubrication, retraction_band
+    from fdm.scene import Scene
+
+    b = retraction_band(Scene(lubrication=lub)) if isinstance(lub, Lubrication) else None
     return None if b is None else [b.h, b.radius]
 
 
@@ -237,7 +241,7 @@ def _table(drive=True):
 def _grid():
     from fdm.lubrication import Lubrication
 
-    return Lubrication(model="grid")            # the table's band (RETRACT, RETRACT_R)
+    return Lubrication(model="grid")            # the ring's band, the one its table is measured with
 
 
 #: (level, name, lubrication) of the fdm solves per configuration: 'lub' is the cut-off

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
@@ -33,6 +33,12 @@ from .validate import finite, show
 
 #: the innermost radius (in R) a retracted point moves to (`retract_points`)
 R_MIN = 0.5
+#: default band of the near-contact retraction (models 'table' and 'grid' of `fdm.lubrication`):
+#: max(RETRACT h, RETRACT_R R); the ring's shipped table is measured with it. 2.5 h rather than 3 h:
+#: at R/h = 3 it brings eta_r in A of the production configurations closer to the reference with a
+#: smaller spread, for a somewhat larger worst error of the free pair (reports/retraction_width.md)
+RETRACT = 2.5
+RETRACT_R = 0.5
 
 
 @dataclass(frozen=True)
@@ -84,6 +90,10 @@ class Description:
         The ring's points sit at R - inset h instead of on the circle (0: Eq. 18). The grid holds
         the fluid rigidly a fraction of an element beyond the points; an inset ring moves that
         reach back onto the surface.
+    retract, retract_radius : float or None
+        The near-contact retraction band of this description, max(retract h, retract_radius R)
+        (`band`; models 'table' and 'grid' of `fdm.lubrication`); None: the defaults `RETRACT`,
+        `RETRACT_R`. A description's near-contact table is measured with its band.
 
     Examples
     --------
@@ -104,6 +114,8 @@ class Description:
     inset: float = 0.0
     ring_density: float = 1.0
     fractions: Tuple[float, ...] = ()
+    retract: Optional[float] = None
+    retract_radius: Optional[float] = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -133,6 +145,13 @@ class Description:
         finite("description inset", self.inset)
         if not 0 <= self.inset < 1:
             raise SceneError(f"description {self.name!r}: inset must be in [0, 1) h, got {show(self.inset)}")
+        for key in ("retract", "retract_radius"):
+            v = getattr(self, key)
+            if v is not None:
+                finite(f"description {key}", v)
+                if v < 0 or (key == "retract" and v <= 0):
+                    raise SceneError(f"description {self.name!r}: {key} must be {'> 0' if key == 'retract' else '>= 0'}, "
+                                     f"got {show(v)}")
         if self.min_r_over_h < 0:
             raise SceneError(f"description {self.name!r}: min_r_over_h must be >= 0, got {show(self.min_r_over_h)}")
         if not (depths or fractions) and (self.density != 1.0 or self.min_r_over_h != 0.0):
@@ -142,8 +161,15 @@ class Description:
 
     @property
     def is_ring(self):
-        """True for the paper's description (no interior points)."""
-        return not self.depths and not self.fractions and not self.inset and self.ring_density == 1.0
+        """True for the paper's description (no interior points) with the default retraction band."""
+        return (not self.depths and not self.fractions and not self.inset and self.ring_density == 1.0
+                and self.retract is None and self.retract_radius is None)
+
+    @property
+    def band(self):
+        """The near-contact retraction band (`Band`) of this description."""
+        return Band(h=RETRACT if self.retract is None else float(self.retract),
+                    radius=RETRACT_R if self.retract_radius is None else float(self.retract_radius))
 
     def inner_counts(self, radius, h):
         """(radii, counts) of the inner rings of a disk of `radius` on elements of size `h`."""
@@ -154,9 +180,12 @@ class Description:
         return radii, [max(4, 2 * int(math.ceil(self.density * math.pi * r / h - 1e-9))) for r in radii]
 
     def as_dict(self):
-        return {"name": self.name, "depths": list(self.depths), "density": self.density,
-                "min_r_over_h": self.min_r_over_h, "inset": self.inset,
-                "ring_density": self.ring_density, "fractions": list(self.fractions)}
+        """The fields as plain data (the band only where the description sets its own)."""
+        out = {"name": self.name, "depths": list(self.depths), "density": self.density,
+               "min_r_over_h": self.min_r_over_h, "inset": self.inset,
+               "ring_density": self.ring_density, "fractions": list(self.fractions)}
+        out.update({k: getattr(self, k) for k in ("retract", "retract_radius") if getattr(self, k) is not None})
+        return out
 
 
 #: the named descriptions (`Scene(description="inner")`, `[description] name = "inner"`)

@@ -39,6 +39,8 @@ A scene file reads like a figure caption::
     ring_density = 1.0
     inset = 0.0
     min_r_over_h = 0.0
+    retract = 2.5       #   its near-contact retraction band max(retract h, retract_radius R)
+    retract_radius = 0.5
 
 Every key is listed, with its kind, default and meaning, in `fdm.options.SCENE`, and
 type-checked against it (`fdm.validate`): booleans must be TOML booleans, integers integers,

@@ -103,12 +103,8 @@ SERIES_RANGE = 8.0
 TABLE_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "near_contact_table.json")
 #: the near-contact models, from the one list of options (`fdm.options.LUBRICATION_MODELS`)
 MODELS = LUBRICATION_MODELS
-#: default band of the ring retraction of models 'table' and 'grid': max(RETRACT h, RETRACT_R R)
-#: (`fdm.description.Band`; the shipped table is measured with it). 2.5 h rather than 3 h: at R/h = 3
-#: it brings eta_r in A of the production configurations closer to the reference with a smaller
-#: spread, for a somewhat larger worst error of the free pair (reports/retraction_width.md)
-RETRACT = 2.5
-RETRACT_R = 0.5
+#: default band of the ring retraction of models 'table' and 'grid' (`fdm.description.RETRACT`)
+from .description import RETRACT, RETRACT_R  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -156,12 +152,13 @@ class Lubrication:
         imposed elongation (needs the flow of Eq. 5, not a custom boundary velocity).
     retract : float or None
         Models 'table' and 'grid': a fixed band width w (in h) of the ring retraction. None: the
-        band the table was measured with ('table'), max(`RETRACT` h, `RETRACT_R` R) ('grid').
+        band the table was measured with ('table'), the particle description's band
+        (`fdm.description.Description.band`, 'grid'); `retraction_band` resolves it for a scene.
 
     Examples
     --------
-    >>> from fdm.lubrication import Lubrication
-    >>> Lubrication().model, Lubrication().ring_retraction
+    >>> from fdm.lubrication import Lubrication, retraction_band
+    >>> Lubrication().model, retraction_band(fdm.Scene(particles=(fdm.Particle((0, 0), 0.05),)))
     ('table', Band(h=2.5, radius=0.5))
     >>> Lubrication(model="table", cutoff=2.0)
     Traceback (most recent call last):
@@ -176,17 +173,6 @@ class Lubrication:
     tangential: bool = False
     drive: bool = True
     retract: Optional[float] = None
-
-    @property
-    def ring_retraction(self):
-        """The ring retraction band (`fdm.description.Band`), or None (the paper's rings)."""
-        from .description import Band
-
-        if self.model not in ("table", "grid"):
-            return None
-        if self.retract is not None:
-            return Band(h=float(self.retract))
-        return GridTable.load().band if self.model == "table" else Band(h=RETRACT, radius=RETRACT_R)
 
     def __post_init__(self):
         if self.model not in MODELS:
@@ -205,6 +191,21 @@ class Lubrication:
             raise SceneError(f"lubrication cutoff = {self.cutoff!r} applies to the models 'cutoff' and 'series', "
                              f"not to {self.model!r} (the default model is 'table'): name the model, "
                              "e.g. model = \"cutoff\"")
+
+
+def retraction_band(scene):
+    """The ring retraction band (`fdm.description.Band`) of the scene's near-contact model, or
+    None (no retracting model: the points stay where the description puts them): the model's
+    fixed ``retract``, else the band the description's table was measured with ('table') or the
+    description's band ('grid')."""
+    from .description import Band
+
+    lub = scene.lubrication
+    if lub is None or lub.model not in ("table", "grid"):
+        return None
+    if lub.retract is not None:
+        return Band(h=float(lub.retract))
+    return GridTable.load(scene.description).band if lub.model == "table" else scene.description.band
 
 
 def table_path(description=None):
@@ -258,14 +259,20 @@ class GridTable:
                                  f"{name!r} ({os.path.basename(path)}); measure it with: .venv/bin/python -m "
                                  f"cases.near_contact_table --description {name}, or use another model")
             tab, ring = cls(path), cls.load()
-            if tab.band != ring.band or not np.array_equal(tab.gap_over_h, ring.gap_over_h):
-                # the band and the largest gap are the model's, read without the scene
-                raise SceneError(f"{path}: measured with another retraction band or gap grid than {TABLE_PATH}")
+            if not np.array_equal(tab.gap_over_h, ring.gap_over_h):
+                # the largest gap is the model's (`cutoff_gap`), read without the scene
+                raise SceneError(f"{path}: measured on another gap grid than {TABLE_PATH}")
             cls._described[name] = tab
         tab = cls._described[name]
-        if tab.description != description.as_dict():
+        from .description import Description
+
+        if tab.description is None or Description(**tab.description) != description:
             raise SceneError(f"the near-contact table {os.path.basename(table_path(description))} was measured for the "
                              f"layout {tab.description}, not {description.as_dict()}; measure it again for this layout")
+        if tab.band != description.band:
+            raise SceneError(f"the near-contact table {os.path.basename(table_path(description))} was measured with the "
+                             f"retraction band max({tab.band.h:g} h, {tab.band.radius:g} R), not the description's "
+                             f"max({description.band.h:g} h, {description.band.radius:g} R); measure it again")
         return tab
 
     @property
@@ -306,7 +313,7 @@ def check_scene(scene):
     if lub is None or lub.model != "table" or not scene.particles:
         return
     tab = GridTable.load(scene.description)
-    if lub.retract is not None and lub.ring_retraction != tab.band:
+    if lub.retract is not None and retraction_band(scene) != tab.band:
         raise SceneError(f"Lubrication(model='table', retract={lub.retract!r}): the table was measured with "
                          f"the band max({tab.band.h:g} h, {tab.band.radius:g} R); regenerate it "
                          "(fdm case near_contact_table) to change it")

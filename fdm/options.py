@@ -92,6 +92,9 @@ SCENE = {
         "ring_density": Option("float>0", 1.0, "points per element on the ring: N_c = 2 ceil(d pi R / h)"),
         "inset": Option("float>=0", 0.0, "the ring at R - inset h"),
         "min_r_over_h": Option("float>=0", 0.0, "smallest R/h that gets interior points"),
+        "retract": Option("float>0", None, "near-contact retraction band max(retract h, retract_radius R), in h "
+                          "(default: fdm.description.RETRACT)"),
+        "retract_radius": Option("float>=0", None, "the band's part in R (default: fdm.description.RETRACT_R)"),
     },
 }
 

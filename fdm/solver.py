@@ -116,8 +116,7 @@ class Solver:
         self.check(scene)
         t0 = time.perf_counter()
         drop = scene.allow_overlap if drop_covered is None else bool(drop_covered)
-        lub_ = scene.lubrication
-        rg = held_points(scene, drop_covered=drop, retract=None if lub_ is None else lub_.ring_retraction)
+        rg = held_points(scene, drop_covered=drop, retract=lubrication.retraction_band(scene))
         t1 = time.perf_counter()
         pc = lubrication.pairs(scene)
         sysm = build_system(self.fixed, scene, rg, lubrication.rigid_block(scene, pc))
@@ -257,8 +256,7 @@ def _split(fs, scene, u, p, bulk, mom, info):
     if not scene.particles:
         return bulk.copy(), np.zeros((2, 2))
     A = fs.area
-    lub = scene.lubrication
-    ip, iD = interior_integrals(fs, scene, u, p, retract=None if lub is None else lub.ring_retraction)
+    ip, iD = interior_integrals(fs, scene, u, p, retract=lubrication.retraction_band(scene))
     particle = (mom - ip.sum() * np.eye(2) + 2.0 * fs.eta * iD.sum(axis=0)) / A
     info["interior_pressure"] = ip.sum() / A
     info["interior_D"] = (iD.sum(axis=0) / A).tolist()

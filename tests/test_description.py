@@ -66,7 +66,10 @@ def test_min_r_over_h_keeps_small_disks_on_the_ring_alone():
 @pytest.mark.parametrize("kw, msg", [({"depths": (-1.0,)}, "depth"), ({"depths": "ab"}, "depth"),
                                      ({"density": 0.0}, "density"), ({"inset": 1.5}, "inset"),
                                      ({"min_r_over_h": -1.0}, "min_r_over_h"), ({"name": ""}, "name"),
-                                     ({"density": 0.5}, "has none"), ({"min_r_over_h": 3.0}, "has none")])
+                                     ({"density": 0.5}, "has none"), ({"min_r_over_h": 3.0}, "has none"),
+                                     ({"retract": 0.0}, "retract must be > 0"),
+                                     ({"retract_radius": -0.1}, "retract_radius must be >= 0"),
+                                     ({"retract": float("nan")}, "retract")])
 def test_bad_layouts_are_refused(kw, msg):
     with pytest.raises(SceneError, match=msg):
         Description(**{"name": "x", **kw})
@@ -220,6 +223,50 @@ def test_a_run_with_a_held_interior_relocates_and_refuses_a_resume_with_another_
     ring = case_from_dict(d, "smoke.toml")
     with pytest.raises(SceneError, match="other physics.*description"):
         run_case(ring, resume=True, steps=13, progress=False)
+
+
+def test_a_description_carries_its_retraction_band():
+    """The band of the near-contact retraction is the description's: the defaults for the ring,
+    its own where it sets one (then it is no longer the ring, whose table it cannot use); the
+    'grid' model retracts by it, and the points move by it (a narrower band moves fewer)."""
+    from fdm.description import RETRACT, RETRACT_R
+    from fdm.lubrication import Lubrication, retraction_band
+
+    narrow = Description("narrow", ring_density=1.25, retract=1.5, retract_radius=0.25)
+    assert DESCRIPTIONS["ring"].band == Band(RETRACT, RETRACT_R) == Band(2.5, 0.5)
+    assert narrow.band == Band(1.5, 0.25) and not Description("r", retract=2.5).is_ring
+    assert Description(**narrow.as_dict()) == narrow and "retract" not in DESCRIPTIONS["ring1.25"].as_dict()
+    h, R = 0.01, 0.05
+    pair = Scene(domain=Box(nx=100, ny=100), description=narrow, lubrication=Lubrication(model="grid"),
+                 particles=(Particle(centre=(-R - h / 2, 0.0), radius=R), Particle(centre=(R + h / 2, 0.0), radius=R)))
+    assert retraction_band(pair) == Band(1.5, 0.25)
+    assert retraction_band(pair.replace(lubrication=Lubrication(model="grid", retract=4.0))) == Band(4.0)
+    assert retraction_band(pair.replace(lubrication=None)) is None
+    base = held_points(pair).points
+    moved = {w: int((np.hypot(*(held_points(pair, retract=w).points - base).T) > 1e-12).sum())
+             for w in (Band(1.5, 0.25), Band(2.5, 0.5))}
+    assert 0 < moved[Band(1.5, 0.25)] < moved[Band(2.5, 0.5)], moved
+
+
+def test_a_table_measured_with_another_band_is_refused(tmp_path, monkeypatch):
+    """A description's table is read only for the band it was measured with."""
+    import json
+
+    import fdm.lubrication as L
+
+    d = DESCRIPTIONS["ring1.25"]
+    with open(L.table_path(d)) as f:
+        tab = json.load(f)
+    narrow = Description("ring1.25", ring_density=1.25, retract=1.5, retract_radius=0.0)
+    monkeypatch.setattr(L, "table_path", lambda desc=None: str(tmp_path / "t.json") if desc is not None and not desc.is_ring else L.TABLE_PATH)
+    (tmp_path / "t.json").write_text(json.dumps({**tab, "description": narrow.as_dict()}))   # band still 2.5 h
+    monkeypatch.setattr(L.GridTable, "_described", {})
+    pair = dict(centres=[(-0.052, 0.0), (0.052, 0.0)], radius=0.05, grid=100, lubrication=L.Lubrication(model="table"))
+    with pytest.raises(SceneError, match=r"retraction band max\(2.5 h, 0.5 R\), not the description's max\(1.5 h, 0 R\)"):
+        fdm.scenes.box(**pair).replace(description=narrow)
+    (tmp_path / "t.json").write_text(json.dumps({**tab, "description": narrow.as_dict(), "retract": 1.5, "retract_radius": 0.0}))
+    monkeypatch.setattr(L.GridTable, "_described", {})
+    assert L.retraction_band(fdm.scenes.box(**pair).replace(description=narrow)) == Band(1.5, 0.0)
 
 
 def test_the_table_model_takes_the_table_of_the_description():

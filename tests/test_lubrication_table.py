@@ -162,3 +162,19 @@ def test_a_row_measured_for_another_band_is_measured_again_with_its_stored_refer
         assert sc.lubrication.retract == 2.0
         res = fdm.solve(sc)
         assert a["f_fdm"] == pytest.approx(T._measure(m, res.fields["forces"], T._fdm_torques(res), n, t), rel=1e-9)
+
+
+def test_the_rows_of_a_description_are_measured_with_its_band():
+    """`cases.near_contact_table.band_of`: the ring's rows with max(2.5 h, R/2), a description's
+    with its own band, and its table records that band (what `GridTable.load` checks)."""
+    import cases.near_contact_table as T
+    from fdm.description import Description
+
+    narrow = Description("narrow", ring_density=1.25, retract=1.5, retract_radius=0.25)
+    assert (T.band_of(3.0), T.band_of(10.0)) == (2.5, 5.0)
+    assert (T.band_of(3.0, narrow), T.band_of(10.0, narrow)) == (1.5, 2.5)
+    sc, _, _ = T.pair(0.03, 1.0, 0.0, (0.0, 0.0), "squeeze", description=narrow)
+    assert sc.lubrication.retract == 1.5
+    empty = {"rows": [], "r_over_h": [3.0], "gaps": [1.0]}
+    assert (T.table(empty, narrow)["retract"], T.table(empty, narrow)["retract_radius"]) == (1.5, 0.25)
+    assert (T.table(empty)["retract"], T.table(empty)["retract_radius"]) == (2.5, 0.5)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import fdm
-from fdm.lubrication import Lubrication
+from fdm.lubrication import Lubrication, retraction_band
 from fdm.description import held_points as ring
 from fdm.description import in_band
 from fdm.scene import Box, Particle, Scene
@@ -82,7 +82,7 @@ def test_the_band_widens_with_the_radius_where_half_a_radius_exceeds_3_h():
     assert np.array_equal(ring(sc, retract=3.0).points, base)
     moved = np.hypot(*(ring(sc, retract=Band(3.0, 0.5)).points - base).T) > 0
     assert moved.sum() >= 2
-    assert Lubrication(model="grid").ring_retraction == Band(2.5, 0.5)
+    assert retraction_band(Scene(lubrication=Lubrication(model="grid"))) == Band(2.5, 0.5)
     assert Band(3.0, 0.5).width(3.0) == 3.0 and Band(3.0, 0.5).width(10.0) == 5.0
 
 
