@@ -82,13 +82,14 @@ def _f(x, pct=True):
 
 
 def _layout_lines(data):
-    L = ["| layout | inner-ring depths [h] | inner density | ring density | min R/h | points of a disk at R/h 3 (ring + interior) |",
-         "|---|---|---|---|---|---|"]
+    L = ["| layout | inner-ring depths [h] | inner density | ring density | ring inset [h] | retraction band | min R/h | "
+         "points of a disk at R/h 3 (ring + interior) |", "|---|---|---|---|---|---|---|---|"]
     for d in data:
-        lay = d["layout"]
+        lay, band = d["layout"], _desc(d["layout"]).band
         n_in = _interior_at(lay, 3.0)
         L.append(f"| {lay['name']} | {', '.join(f'{x:g}' for x in lay['depths']) or '-'} | {lay['density']:g} | "
-                 f"{lay['ring_density']:g} | {lay['min_r_over_h']:g} | {_ring_at(lay, 3.0)} + {n_in} |")
+                 f"{lay['ring_density']:g} | {lay['inset']:g} | max({band.h:g} h, {band.radius:g} R) | "
+                 f"{lay['min_r_over_h']:g} | {_ring_at(lay, 3.0)} + {n_in} |")
     return L
 
 
@@ -377,9 +378,29 @@ def _verdict_lines(data):
         L.append(f"- With the table near-contact model (the production setting), {best['layout']['name']} is worse than "
                  f"{DEFAULT} on {len(worse)} of {len(runs)} Fig. 23 runs (its systematic is {span(runs)} on the runs below "
                  f"phi 0.3 where {DEFAULT}'s is {span(base)}), better at the two densest; the table's retraction band "
-                 f"(max(2.5 h, R/2)) unholds the part of a disk next to its close neighbours and so re-opens the leak the "
+                 f"(max({_desc(best['layout']).band.h:g} h, {_desc(best['layout']).band.radius:g} R)) unholds the part of a disk next to its close neighbours and so re-opens the leak the "
                  f"denser ring closed (without the model the densest run is {100 * by_run(best['snapshots'])['n_particles225_radius0.035'][0]:+.2f}%, "
                  f"with it {100 * runs['n_particles225_radius0.035'][0]:+.2f}%). The numbers do not favour a change of the default.")
+    return L
+
+
+def _inset_lines(data):
+    """What an inset ring (R - inset h) changes against the same layout on the circle: the
+    Section 5 test on 50x50, the array at R/h 6 and phi 0.3, the densest Fig. 23 run (no model)."""
+    base = {_desc({**d["layout"], "name": "x", "inset": 0.0}): d for d in data if not d["layout"]["inset"]}
+    dense = "n_particles225_radius0.035"
+    L = []
+    for d in data:
+        b = base.get(_desc({**d["layout"], "name": "x", "inset": 0.0})) if d["layout"]["inset"] else None
+        if b is None or not all(k in d and k in b for k in ("section5", "array", "snapshots")):
+            continue
+        pair = [(f"{100 * x['section5']['50']['err']:+.2f}%", f"{100 * x['array']['by_r_over_h']['0.3']['6']['err']:+.2f}%",
+                 f"{100 * by_run(x['snapshots'])[dense][0]:+.2f}%") for x in (b, d)]
+        L.append(f"  - {d['layout']['name']} (the ring of {b['layout']['name']} at R - {d['layout']['inset']:g} h): "
+                 f"Section 5 on 50x50 {pair[0][0]} -> {pair[1][0]}, array R/h 6 phi 0.3 {pair[0][1]} -> {pair[1][1]}, "
+                 f"densest Fig. 23 run {pair[0][2]} -> {pair[1][2]}.")
+    if L:
+        L.insert(0, "- An inset ring removes the single disk's excess and takes more from every dense gauge:")
     return L
 
 
@@ -392,7 +413,8 @@ def render(all_data, out_dir, made=None):
     L = ["# Particle descriptions: the paper's ring against a held interior\n",
          f"Rendered by `{cmd}` from runs/particle_description/*.json; measured by `{solve}`.\n",
          " ".join(INTRO.split()) + "\n",
-         f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), "", "## Layouts\n",
+         f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), *_inset_lines(data), "",
+         "## Layouts\n",
          *_layout_lines(data),
          "\n## The acceptance targets (absolute errors; yes = met)\n", *_target_lines(data),
          "\n## Single disk: the Section 5 test, the exact strain solution, rotation\n", *_section5_lines(data),
