@@ -31,7 +31,7 @@ def run_case(name, quick=False, out=None):
     from cases import _common as C
 
     from . import store
-    from .registry import resolve
+    from .registry import render_page, resolve
 
     entry = _entry(name)
     outdir = C.out_dir(quick, out)
@@ -44,7 +44,7 @@ def run_case(name, quick=False, out=None):
     # a case whose report reads its own resumable files (a ``load``) keeps no copy
     kept = [] if entry.load is not None else \
         [store.save(name, data, made.elapsed, made.command, folder=None if (out is None and not quick) else outdir)]
-    return data, [*resolve(entry.render)(data, outdir, made), *kept]
+    return data, [*render_page(entry, data, outdir, made), *kept]
 
 
 def render_case(name, folder=None, out=None):
@@ -52,10 +52,10 @@ def render_case(name, folder=None, out=None):
     from cases import _common as C
 
     from . import store
-    from .registry import resolve
+    from .registry import render_page
 
     data, elapsed, cmd = store.load(name, folder)
-    return resolve(_entry(name).render)(data, C.out_dir(False, out), store.Made(cmd, elapsed))
+    return render_page(_entry(name), data, C.out_dir(False, out), store.Made(cmd, elapsed))
 
 
 def _cmd_case(args):

@@ -39,10 +39,10 @@ def headline(report):
     """The report's headline numbers: its ``headline(data)`` (`reporting.registry`) of what is
     stored, or a reader of its outputs here, else the first line of its page that states a number
     (a percentage or an equality); None if nothing is on disk."""
-    from .registry import data_of, missing, resolve
+    from .registry import data_of, missing, page_headline
 
     if report.headline is not None and not missing(report):
-        h = resolve(report.headline)(data_of(report)[0])
+        h = page_headline(report, data_of(report)[0])
         if h:
             return h
     if report.name in HEADLINES:

@@ -13,7 +13,12 @@ A report is three functions and a declaration:
 
 The study (``analyse``, ``load``) is a module of `cases`, the page (``render``, ``headline``) the
 module of the same name in `reporting.pages`; this module is the one that names both
-(tests/test_layering.py). A `Report` names them as ``"module:function"`` strings, imported when
+(tests/test_layering.py). The constants of the study that its page quotes (a grid, a radius, a
+command, its docstring's introduction) are declared once, in the study module's ``QUOTED`` dict
+(plain values: numbers, strings, tuples, arrays); the page gets them as ``data["quoted"]``
+(`page_data`, the one place that hands data to a page: `render_page`, `page_headline`), so that a
+page imports no study and keeps no copy of one. ``QUOTED`` is read when the page is made, never
+stored: the stored data stays what the study computed. A `Report` names them as ``"module:function"`` strings, imported when
 the report is made (so that listing the registry imports no solver), with its inputs (run folders, stored solves, other
 reports' JSON: paths or globs under the checkout), its outputs, the reports whose outputs it reads
 (``after``) and the time a from-scratch run takes. `make` alone runs them:
@@ -31,6 +36,7 @@ import glob
 import importlib
 import importlib.util
 import os
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -96,7 +102,6 @@ def _stored_case(name, about, outputs, cost, **kw):
     return Report(name, about, outputs, inputs=(f"runs/reports/{name}.json",) + kw.pop("inputs", ()), cost=cost,
                   analyse=f"cases.{name}:run", render=f"reporting.pages.{name}:render",
                   headline=f"reporting.pages.{name}:headline" if name in _CASE_HEADLINES else None, **kw)
-
 
 
 def _sweep(path):
@@ -199,13 +204,17 @@ def resolve(ref):
     if callable(ref):
         return ref
     mod, _, fn = ref.partition(":")
-    if mod.endswith(".py"):
-        s = importlib.util.spec_from_file_location(os.path.basename(mod)[:-3], os.path.join(ROOT, mod))
-        m = importlib.util.module_from_spec(s)
-        s.loader.exec_module(m)
-    else:
-        m = importlib.import_module(mod)
-    return getattr(m, fn)
+    return getattr(_module(mod), fn)
+
+
+def _module(mod):
+    """The module `mod` names: a dotted name, or a script of the checkout (a path ending in .py)."""
+    if not mod.endswith(".py"):
+        return importlib.import_module(mod)
+    s = importlib.util.spec_from_file_location(os.path.basename(mod)[:-3], os.path.join(ROOT, mod))
+    m = importlib.util.module_from_spec(s)
+    s.loader.exec_module(m)
+    return m
 
 
 def data_of(report):
@@ -218,6 +227,37 @@ def data_of(report):
         return data, store.Made(report.made_by or report.command(), time.perf_counter() - t0)
     data, elapsed, cmd = store.load(report.store_name, report=report.name)
     return data, store.Made(cmd, elapsed)
+
+
+def study_module(report):
+    """The module of `report`'s study (of its ``load``, else of its ``analyse``); None for a
+    report without one."""
+    ref = report.load or report.analyse
+    if ref is None or callable(ref):
+        return None if ref is None else sys.modules.get(ref.__module__)
+    return _module(ref.partition(":")[0])
+
+
+def quoted(report):
+    """The constants `report`'s page quotes: its study module's ``QUOTED`` ({} where it declares none)."""
+    return dict(getattr(study_module(report), "QUOTED", {}))
+
+
+def page_data(report, data):
+    """``data`` as `report`'s page reads it: a copy holding the study's `quoted` constants as
+    ``data["quoted"]`` (``data`` itself where the study quotes none)."""
+    q = quoted(report)
+    return {**data, "quoted": q} if q else data
+
+
+def render_page(report, data, out_dir, made):
+    """`report`'s page (its ``render``) of the study's ``data`` into ``out_dir``; returns the paths."""
+    return resolve(report.render)(page_data(report, data), out_dir, made)
+
+
+def page_headline(report, data):
+    """`report`'s ``headline`` of the study's ``data``: the result in one line."""
+    return resolve(report.headline)(page_data(report, data))
 
 
 def make(report, solve=False):
@@ -236,7 +276,7 @@ def make(report, solve=False):
             store.save(report.store_name, data, made.elapsed, made.command)
     else:
         data, made = data_of(report)
-    return resolve(report.render)(data, out_dir, made)
+    return render_page(report, data, out_dir, made)
 
 
 def missing(report):

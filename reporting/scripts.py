@@ -14,7 +14,7 @@ SCRIPTS = ("concentrated_crosscheck", "production_accuracy", "retraction_width")
 
 
 def main(argv=None):
-    from .registry import BY_NAME, ROOT, resolve
+    from .registry import BY_NAME, ROOT, render_page, resolve
     from .store import Made
 
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -24,7 +24,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     data, command = resolve(f"cases.{name}:script")(argv)
     made = Made(command, time.perf_counter() - t0)
-    print("wrote", *resolve(BY_NAME[name].render)(data, os.path.join(ROOT, "reports"), made))
+    print("wrote", *render_page(BY_NAME[name], data, os.path.join(ROOT, "reports"), made))
 
 
 if __name__ == "__main__":

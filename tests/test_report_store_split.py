@@ -82,14 +82,14 @@ def test_stored_data_renders_the_same_bytes(name, tmp_path, monkeypatch):
     r = registry.BY_NAME[name]
     out = tmp_path / "reports"
     cmd = f".venv/bin/fdm report {name} --solve"
-    paths = m.render(data, str(out), store.Made(cmd, 12.3))
+    paths = registry.render_page(r, data, str(out), store.Made(cmd, 12.3))
     assert sorted(os.path.basename(p) for p in paths) == sorted(outs)
     first = {f: (out / f).read_bytes() for f in outs}
     store.save(r.store_name, data, 12.3, cmd)
     for f in outs:
         os.remove(out / f)
     stored, made = registry.data_of(r)
-    m.render(stored, str(out), made)
+    registry.render_page(r, stored, str(out), made)
     for f in outs:
         assert (out / f).read_bytes() == first[f], f
     md = first[outs[0]].decode() if outs[0].endswith(".md") else first[outs[1]].decode()
@@ -143,3 +143,33 @@ def test_the_registry_runs_analyse_store_render(tmp_path, monkeypatch):
     registry.make(loaded, solve=True)
     assert (tmp_path / "reports" / "fake.md").read_text() == "5 [0.0] .venv/bin/fdm report fake2\n"
     assert not store.exists("fake2")
+
+
+def test_the_page_gets_the_constants_its_study_quotes(tmp_path, monkeypatch):
+    """The study module's ``QUOTED`` reaches the page as ``data["quoted"]`` (solved or rendered
+    from the store alike) and is not stored with the data."""
+    import sys
+    import types
+
+    monkeypatch.setattr(store, "STORE", str(tmp_path / "store"))
+    monkeypatch.setattr(registry, "ROOT", str(tmp_path))
+    study = types.ModuleType("fake_study")
+    study.QUOTED = {"grid": 7}
+    monkeypatch.setitem(sys.modules, "fake_study", study)
+
+    def analyse():
+        return {"n": 1}
+
+    analyse.__module__ = "fake_study"
+    seen = []
+
+    def render(data, out_dir, made):
+        seen.append(data)
+        return []
+
+    r = registry.Report("fake", "quotes", ("reports/fake.md",), analyse=analyse, render=render)
+    registry.make(r, solve=True)
+    registry.make(r)
+    assert seen == [{"n": 1, "quoted": {"grid": 7}}] * 2
+    assert store.load("fake")[0] == {"n": 1}
+    assert registry.page_data(registry.Report("bare", "quotes nothing", (), render=render), {"n": 1}) == {"n": 1}
