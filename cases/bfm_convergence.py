@@ -29,10 +29,9 @@ FAR_OVER_SURFACE = 10.0  # h_far = 10 h_surface (the default pair R/10, L/20 is 
 STUDY = {2: (4, 8, 16, 32, 64), 3: (4, 8, 16, 32), 4: (4, 8, 16, 32)}
 QUICK = {2: (4, 8, 16, 32), 3: (4, 8, 16, 32), 4: (4, 8, 16)}
 EXACT = {2: (4, 8, 16), 3: (4, 8, 16)}
-COMPONENTS = (("bulk", "xx"), ("bulk", "yy"), ("bulk", "xy"), ("fluid", "xx"), ("fluid", "yy"),
-              ("particle", "xx"), ("particle", "yy"))
-IDX = {"xx": (0, 0), "yy": (1, 1), "xy": (0, 1)}
 TIMINGS = ("mesh", "assemble", "solve", "post", "total")
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"radius": R, "far_over_surface": FAR_OVER_SURFACE}
 
 
 def _level(order, d, hs, res):

@@ -108,19 +108,21 @@ def compare(n_steps):
     return out
 
 
-#: the caption the page quotes (the second paragraph of this docstring)
-CAPTION = __doc__.split("\n\n")[1]
+#: what the page quotes (`reporting.registry`): the settings, the command, each fdm setting's
+#: (label, line style) and the caption (the second paragraph of this docstring)
+QUOTED = {"eps": EPS, "dt": DT, "radius": R, "grid": GRID, "command": CMD,
+          "settings": {k: (label, style) for k, (label, _, style) in SETTINGS.items()},
+          "caption": __doc__.split("\n\n")[1]}
 
 
 def load(n_steps=200):
-    """{"n_steps", "caption", "trajectories": {key: arrays}} of the finished trajectories (no solve)."""
-    return {"n_steps": n_steps, "caption": CAPTION,
-            "trajectories": {k: _stored(k, n_steps, None) for k in ("ref", *SETTINGS)}}
+    """{"n_steps", "trajectories": {key: arrays}} of the finished trajectories (no solve)."""
+    return {"n_steps": n_steps, "trajectories": {k: _stored(k, n_steps, None) for k in ("ref", *SETTINGS)}}
 
 
 def analyse(n_steps=200):
     """Step what is not stored yet (`compare`; kept in runs/concentrated_crosscheck/), as `load`'s data."""
-    return {"n_steps": n_steps, "caption": CAPTION, "trajectories": compare(n_steps)}
+    return {"n_steps": n_steps, "trajectories": compare(n_steps)}
 
 
 def script(argv):

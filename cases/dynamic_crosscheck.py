@@ -29,6 +29,8 @@ NAME = "dynamic_crosscheck"
 
 # Parameters
 EPS, ETA, DT, R, L = 0.5, 1.0, 0.05, 0.05, 1.0
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"eps": EPS, "dt": DT, "radius": R}
 PAIR = [(0.012, 0.12), (-0.012, -0.12)]   # affine closest approach: gap 0.007 (near contact)
 
 

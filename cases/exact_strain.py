@@ -17,7 +17,6 @@ import time
 import numpy as np
 
 
-TITLE = "Exact cylinder-in-strain solution: error versus h"
 A_R, EPS, ETA = 0.05, 0.5, 1.0
 GRIDS, QUICK_GRIDS = (25, 50, 100, 200), (25, 50, 100)
 BFM_DIVS, QUICK_BFM_DIVS = (2, 4, 8, 16), (2, 4)

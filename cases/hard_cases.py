@@ -18,12 +18,13 @@ import numpy as np
 
 from . import _common as C
 
-TITLE = "Hard cases: thin gaps, overlap, N_c at the maximum, corner versus centre"
 R, GRID = C.PAPER["radius"], 100
 H = C.PAPER["L"] / GRID
 GAPS, QUICK_GAPS = (2.0, 1.0, 0.25), (1.0, 0.25)
 REF_LEVEL, CHECK_LEVEL = (4, 8), (3, 8)
 QUICK_REF = (3, 8)
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"radius": R, "grid": GRID, "h": H}
 CORNER_NC = 32
 
 

@@ -15,11 +15,12 @@ import numpy as np
 
 from . import _common as C
 
-TITLE = "Fig. 3: local fields on the positive x-axis"
 GRID, NC = 100, 28
 N_POINTS, QUICK_POINTS = 1001, 201
 TOLS = (0.02, 0.05, 0.10)
 MAIN_TOL = 0.05
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"grid": GRID, "nc": NC, "tols": TOLS, "main_tol": MAIN_TOL, "radius": C.PAPER["radius"]}
 
 
 def reference_fields(x):

@@ -18,6 +18,8 @@ from fdm.production.statistics import block_se  # noqa: E402
 
 CMD = "fdm report lubrication_effect"
 RUNS = (("suspension_150", "paper's method"), ("suspension_150_lub", "with the lubrication correction"))
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"command": CMD, "runs": RUNS}
 
 
 def summary(s, n, skip):

@@ -14,13 +14,14 @@ import numpy as np
 
 from . import _common as C
 
-TITLE = "Fig. 4: bulk stress versus N_c"
 GRIDS = {50: range(8, 45), 100: range(12, 73, 2), 200: range(40, 101, 4)}
 QUICK_GRIDS = {100: (24, 28, 32, 34, 36, 48, 56)}
 RADII = (0.02, 0.03, 0.04, 0.05)
 RADII_GRIDS = (50, 100)
 #: "large N_c": at least PLATEAU points per element along the circumference
 PLATEAU = 1.5
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"plateau": PLATEAU}
 
 
 def n_one(radius, grid):

@@ -18,11 +18,8 @@ from fdm.scene import default_nc  # noqa: E402
 NAME = "nc_opt_fig23"
 RADII, GRID = (0.02, 0.025, 0.03, 0.035, 0.04), 100
 CMD = ".venv/bin/fdm report nc_opt_fig23"
-
-
-def _row_line(grid, r):
-    return (f"| {r['R']:g} | {r['R'] * grid:g} | {r['nc_opt']} | {100 * r['err_opt']:+.2f}% | {r['default']} | "
-            f"{100 * r['err_default']:+.2f}% | {100 * (r['err_default'] - r['err_opt']):+.2f}% |")
+#: what the page quotes (`reporting.registry`): its introduction, the first paragraph above
+QUOTED = {"intro": __doc__.split("\n\n")[0]}
 
 
 def _radius(R, grid):
@@ -41,5 +38,7 @@ def analyse():
     rows = []
     for R in RADII:
         rows.append(_radius(R, GRID))
-        print(_row_line(GRID, rows[-1]), flush=True)
+        r = rows[-1]
+        print(f"R = {R:g}: N_c,opt {r['nc_opt']} ({100 * r['err_opt']:+.2f}%), default {r['default']} "
+              f"({100 * r['err_default']:+.2f}%)", flush=True)
     return {"grid": GRID, "rows": rows}

@@ -25,7 +25,6 @@ import numpy as np
 
 from . import _common as C
 
-TITLE = "Near contact: a free pair at gaps 4 h to 0.1 h, without and with the lubrication correction"
 RADII = (0.05, 0.03)
 GRIDS = (50, 100, 200)
 ANGLES = (0.0, 90.0, 45.0)
@@ -38,6 +37,8 @@ QUICK = {"radii": (0.05,), "grids": (100,), "angles": (0.0,), "gaps": (4.0, 1.0)
 REF = {"order": 3, "divisor": 10}
 #: accuracy targets of the table model: worst |error| of the relative velocity over gaps 4 h - 0.1 h, per R/h
 TARGETS = {3.0: 0.05, 5.0: 0.05, 10.0: 0.05, 1.5: 0.10}
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"angles": ANGLES, "ref": REF, "targets": TARGETS}
 
 
 def SETTINGS(Lubrication):

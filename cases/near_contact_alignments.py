@@ -18,6 +18,8 @@ import numpy as np
 NAME = "near_contact_alignments"
 #: (angle of the line of centres in degrees, offset of the pair's midpoint in h)
 ALIGNMENTS = ((15, (0.23, -0.31)), (60, (0.4, 0.1)), (0, (0.0, 0.0)), (90, (0.0, 0.0)))
+#: what the page quotes (`reporting.registry`): its introduction, the first paragraph above
+QUOTED = {"intro": __doc__.split("\n\n")[0]}
 
 
 def settings():
@@ -49,11 +51,6 @@ def one(R, grid, gap_h, angle, offset):
     return {name: v(fdm.solve(scene(lub))) / vr - 1 for name, lub in settings()}
 
 
-def _row_line(names, row):
-    e = row["errors"]
-    return f"| {row['gap']:g} | {row['angle']} | {row['offset']} | " + " | ".join(f"{100 * e[n]:+.1f}%" for n in names) + " |"
-
-
 def analyse(radius, grid, gaps):
     """{"radius", "grid", "names": the settings, "rows": [{"gap", "angle", "offset", "errors":
     {setting: relative error of the separation velocity}} per gap (in h) and alignment]}."""
@@ -63,5 +60,5 @@ def analyse(radius, grid, gaps):
         for ang, off in ALIGNMENTS:
             e = one(radius, grid, g, ang, off)
             rows.append({"gap": g, "angle": ang, "offset": off, "errors": {n: float(e[n]) for n in names}})
-            print(_row_line(names, rows[-1]), flush=True)
+            print(f"gap {g:g} h, angle {ang}: " + ", ".join(f"{n} {100 * e[n]:+.1f}%" for n in names), flush=True)
     return {"radius": radius, "grid": grid, "names": names, "rows": rows}

@@ -34,6 +34,8 @@ WEIGHTS = (0.25, 0.5, 0.25)
 #: extra offsets near the node (in h), to show the error is continuous there
 NEAR = ((0.02, 0.0), (0.05, 0.0), (0.1, 0.0), (0.0, 0.02), (0.0, 0.1))
 CMD = ".venv/bin/fdm report near_contact_offsets"
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"radius": R, "grid": GRID, "gap": GAP, "cell": CELL, "weights": WEIGHTS, "eps": C.PAPER["eps"]}
 
 
 def scene(offset, lubrication=None):

@@ -42,7 +42,6 @@ from fdm.lubrication import RETRACT, RETRACT_R
 from . import _common as C
 from fdm.outputs import write_whole
 
-TITLE = "The grid's own near-contact resistance (the table of Lubrication(model='table'))"
 GRID = 100
 #: largest R/L measured on GRID x GRID; above it the grid is refined (`grid_of`)
 MAX_R_OVER_L = 0.05
@@ -298,6 +297,8 @@ def main(argv=None):
 
 #: table key of each mode
 KEYS = {"squeeze": "G", "drive": "T", "shear": "Gs", "roll": "Gr"}
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"alignments": ALIGNMENTS, "modes": MODES, "ref": REF, "store": STORE, "keys": KEYS}
 
 
 def table(data):

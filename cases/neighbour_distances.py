@@ -23,10 +23,11 @@ from fdm.production.checkpoint import load_positions  # noqa: E402
 from fdm.production.region import DISTANCE_DEFINITIONS, half_A, neighbour_distances  # noqa: E402
 from fdm.production.statistics import block_se  # noqa: E402
 
-CMD = ".venv/bin/fdm report neighbour_distances"
 RUNS = {"suspension_150 (continuation)": ("cases/suspension_150.toml", "runs/suspension_150_positions"),
         "suspension_225": ("cases/suspension_225.toml", "runs/suspension_225")}
 PAPER = (paper.D_H, paper.D_V)
+#: what the page quotes (`reporting.registry`): the paper's horizontal / vertical distances
+QUOTED = {"paper": PAPER}
 MIN_STEP = 100     # skip the start-up (strain 2.5) where positions exist from the start
 
 

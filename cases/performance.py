@@ -19,6 +19,8 @@ CMD_NOCNR = ("FDM_REPRODUCIBLE=0 .venv/bin/python -m pytest benchmarks --benchma
              "--benchmark-save=solver_nocnr")
 CMD_PROD = ".venv/bin/python benchmarks/production_step.py"
 CMD = "fdm report performance"
+#: what the page quotes (`reporting.registry`): the commands that make the benchmarks and the page
+QUOTED = {"bench": CMD_BENCH, "nocnr": CMD_NOCNR, "production": CMD_PROD, "report": CMD}
 
 
 def latest_benchmark(name="solver"):

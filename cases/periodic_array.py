@@ -23,8 +23,6 @@ import time
 import numpy as np
 
 
-TITLE = "Square array of cylinders: drag in a periodic cell"
-
 # Parameters
 #: Sangani & Acrivos (1982), Int. J. Multiphase Flow 8, 193-206, Table 1 (square array):
 #: F / (mu U) per unit length, U the average velocity through the cell. The original paper was
@@ -67,6 +65,14 @@ def hasimoto(phi):
     checked against a primary source here (Sangani & Acrivos 1982 give further terms)."""
     phi = np.asarray(phi, float)
     return 4.0 * np.pi / (-0.5 * np.log(phi) - 0.738 + phi - 0.887 * phi ** 2)
+
+
+#: the dilute expansion where the page draws it, 0.02 <= phi <= HASIMOTO_MAX
+_DILUTE_PHI = np.linspace(0.02, HASIMOTO_MAX, 100)
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"printed": PRINTED, "ref_order": REF_ORDER, "n_random": N_RANDOM, "phi_random": PHI_RANDOM, "seed": SEED,
+          "min_gap": MIN_GAP, "bie_tol": BIE_TOL, "hasimoto_max": HASIMOTO_MAX,
+          "hasimoto": {"phi": _DILUTE_PHI, "drag": hasimoto(_DILUTE_PHI)}}
 
 
 def observed_order(grids, errors):

@@ -43,8 +43,9 @@ MIN_GAP = 0.1 * H
 STORE = os.path.join("runs", "production_accuracy")
 FINE = {"nxA": 200, "nyA": 200, "nxB": 50, "nyB": 50, "nxC": 14, "nyC": 14}
 REF_ORDERS = (2, 3)
-#: the description the page quotes (the second paragraph of this docstring)
-ABOUT = __doc__.split("\n\n")[1]
+#: what the page quotes (`reporting.registry`): the store of finished configurations and the
+#: description (the second paragraph of this docstring)
+QUOTED = {"store": STORE, "about": __doc__.split("\n\n")[1]}
 
 
 def phi_A(centres, radius):
@@ -55,6 +56,11 @@ def phi_A(centres, radius):
 
     c = np.asarray(centres, float)
     return area_fraction(c, np.full(len(c), radius), half_A(ThreeLayer()))
+
+
+def _with_phi(cfgs):
+    """The configurations, each with its area fraction in A (``phi_A``, Eq. 27)."""
+    return [{**d, "phi_A": phi_A(d["centres"], R)} for d in cfgs]
 
 
 def sources():
@@ -263,7 +269,7 @@ def run(quick=False, stored_only=False):
     srcs = sources()
     if quick:
         name, c, nc = [s for s in srcs if s[0].startswith("n20")][0]
-        return {"configs": [one(name, c, nc, {}, orders=(2,), fine=False)], "quick": True, "about": ABOUT}
+        return {"configs": _with_phi([one(name, c, nc, {}, orders=(2,), fine=False)]), "quick": True}
     os.makedirs(STORE, exist_ok=True)
     solvers = {}
     paths = {name: os.path.join(STORE, f"{name}.json") for name, _, _ in srcs}
@@ -300,19 +306,18 @@ def run(quick=False, stored_only=False):
             save_config(paths[name], d)
             print(f"production_accuracy: {name} + {', '.join(added)} in {time.perf_counter() - t0:.0f} s", flush=True)
         done.append(d)
-    return {"configs": done, "quick": False, "total": len(srcs), "about": ABOUT}
+    return {"configs": _with_phi(done), "quick": False, "total": len(srcs)}
 
 
 def stored():
-    """The configurations already solved (read back from `STORE`), in the case's order."""
+    """The configurations already solved (read back from `STORE`, with their ``phi_A``), in the case's order."""
     out = []
     for name, _, _ in sources():
         path = os.path.join(STORE, f"{name}.json")
         if os.path.exists(path):
             with open(path) as f:
                 out.append(json.load(f))
-    return {"configs": out, "quick": False, "total": len(sources()), "about": ABOUT}
-
+    return {"configs": _with_phi(out), "quick": False, "total": len(sources())}
 
 
 def script(argv):

@@ -142,18 +142,19 @@ def solve_missing(only=None):
               flush=True)
 
 
-#: the description the page quotes (the second paragraph of this docstring)
-ABOUT = __doc__.split("\n\n")[1]
+#: what the page quotes (`reporting.registry`): the settings, the command and the description
+#: (the second paragraph of this docstring)
+QUOTED = {"h": H, "runs": RUNS, "command": COMMAND, "snapshots": SNAPSHOTS, "about": __doc__.split("\n\n")[1]}
 
 
 def load():
     """{"configs": the stored configurations, "bands": the R = 0.03 bands of
-    reports/production_accuracy.json ([] without it), "about": `ABOUT`} (no solve)."""
+    reports/production_accuracy.json ([] without it)} (no solve)."""
     path, bands = os.path.join(C.REPORTS, "production_accuracy.json"), []
     if os.path.exists(path):
         with open(path) as f:
             bands = json.load(f).get("eta_r_by_phi") or []
-    return {"configs": stored(), "bands": bands, "about": ABOUT}
+    return {"configs": stored(), "bands": bands}
 
 
 def analyse(only=None):

@@ -135,19 +135,20 @@ def solve_missing(only=None):
             print(f"radius_accuracy_table: {name_of(n, R)} step {step} in {time.perf_counter() - t0:.0f} s", flush=True)
 
 
-def spec():
-    """What the report says about the design (its page, `reporting.pages.radius_accuracy_table`)."""
-    return {"command": COMMAND, "reread": ".venv/bin/fdm report radius_accuracy_table", "about": " ".join(__doc__.split("\n\n")[1].split()), "n_runs": len(RUNS),
-            "steps": {"dense (phi >= %g)" % DENSE_PHI: STEPS_DENSE, "other": STEPS}}
+#: what the page quotes (`reporting.registry`): the element size and the design (the commands,
+#: the second paragraph of this docstring, the number of runs and the snapshot steps)
+QUOTED = {"h": H, "command": COMMAND, "reread": ".venv/bin/fdm report radius_accuracy_table",
+          "about": " ".join(__doc__.split("\n\n")[1].split()), "n_runs": len(RUNS),
+          "steps": {"dense (phi >= %g)" % DENSE_PHI: STEPS_DENSE, "other": STEPS}}
 
 
 def load():
     """{"configs": every stored configuration, each with the per-disk stresslet errors of the
-    table-model solve (``stresslet_err``, `stresslet_errors`), "spec": `spec`} (no solve)."""
+    table-model solve (``stresslet_err``, `stresslet_errors`)} (no solve)."""
     configs = stored()
     for d in configs:
         d["stresslet_err"] = stresslet_errors(d)
-    return {"configs": configs, "spec": spec()}
+    return {"configs": configs}
 
 
 def analyse(only=None):

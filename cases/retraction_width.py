@@ -36,6 +36,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STORE = os.path.join(ROOT, "runs", "retraction_width")
 R_H, RADIUS, GRID = 3.0, 0.03, 100
 CMD = ".venv/bin/fdm report retraction_width"
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"command": CMD}
 
 
 def measure_row(w, r_h=R_H):

@@ -12,6 +12,8 @@ import numpy as np
 from . import _common as C
 
 GRID, NC = 100, 30
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"grid": GRID, "nc": NC}
 THETAS = tuple(np.linspace(0.0, np.pi / 15, 11))
 QUICK_THETAS = tuple(np.linspace(0.0, np.pi / 15, 4)[:3]) + (np.pi / 15,)
 

@@ -17,7 +17,6 @@ import numpy as np
 
 from . import _common as C
 
-TITLE = "Speed versus error: fdm against the boundary-fitted reference"
 R = C.PAPER["radius"]
 FDM_GRIDS = (50, 100, 200)
 SUPERLU_GRIDS = (50, 100)
@@ -28,6 +27,9 @@ MULTI_GRIDS = (50, 100, 200)
 MULTI_BFM = ((2, 4), (2, 8), (3, 4), (3, 8), (4, 4))
 MULTI_REF = (4, 8)           # the 10-particle reference level; checked against P3 R/8 and P4 R/4
 TARGETS = (0.01, 0.001)
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"radius": R, "multi_n": MULTI_N, "multi_seed": MULTI_SEED, "multi_gap": MULTI_GAP, "multi_wall": MULTI_WALL,
+          "targets": TARGETS}
 
 
 def fdm_cold(scene, backend=None):

@@ -17,9 +17,10 @@ import numpy as np
 from . import _common as C
 from .rotation_invariance import GRID, NC, QUICK_THETAS, THETAS, sweep
 
-TITLE = "Figs. 7-8: fluid and particle parts of the bulk stress"
 MC_POINTS, MC_SEEDS = 10_000, 10
 CONVERGED_RULE = {"n_outer": 16, "n_inner": 4}
+#: what the page quotes (`reporting.registry`)
+QUOTED = {"grid": GRID, "nc": NC, "mc_points": MC_POINTS, "mc_seeds": MC_SEEDS, "converged_rule": CONVERGED_RULE}
 #: extra rows: the paper's 100x100 N_c = 28 test and finer grids, to show how the D leak scales with h
 H_STUDY = ((50, 16), (100, 28), (200, 64))
 

@@ -193,13 +193,13 @@ def _eta_production_accuracy():
     report (`reporting.pages.production_accuracy.by_phi`): the paper's method's bands as
     reports/production_accuracy.json stores them, the other settings' from the configurations."""
     from cases import production_accuracy as PA
-    from .pages.production_accuracy import PHI_BANDS as BANDS, by_phi, errors, phi_A
+    from .pages.production_accuracy import PHI_BANDS as BANDS, by_phi, errors
     from fdm.scene import default_nc
 
     pattern = "runs/production_accuracy/*.json"
     cfgs = [_json(os.path.relpath(p, ROOT)) for p in sorted(glob.glob(_abs(pattern)))]
     E = [errors(d) for d in cfgs]
-    phis = np.array([phi_A(d["centres"], PA.R) for d in cfgs])
+    phis = np.array([PA.phi_A(d["centres"], PA.R) for d in cfgs])
     stored = _json("reports/production_accuracy.json")["settings"]["fdm_h_off"]["eta_r_A_by_phi"]
     out = []
     for key, model, div in PRODUCTION_SETTINGS:

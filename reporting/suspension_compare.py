@@ -22,6 +22,8 @@ ROWS = (("phi in A (Eq. 27)", "phi", None), ("sigma_xx (Eq. 28)", "sxx", paper.S
         ("sigma_xy", "sxy", paper.SIGMA_XY), ("sigma_xx - sigma_yy", "sdiff", None), ("eps_eff", "eps_eff", paper.EPS_EFF),
         ("eta_r (Eq. 29)", "eta_r", None), ("horizontal distance (two-sided)", "d_h", paper.D_H),
         ("vertical distance (two-sided)", "d_v", paper.D_V))
+#: what the page quotes (`reporting.registry`): the rows of its table (label, series key, the paper's value)
+QUOTED = {"rows": ROWS}
 
 
 def _one_sided_component(folder):

@@ -18,6 +18,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SWEEPS = (("paper's method", "cases/viscosity_curve.toml"), ("table model", "cases/viscosity_curve_table.toml"))
 #: short table-model runs of the dilute points (reused from the paper-method sweep if they agree)
 DILUTE = "cases/viscosity_curve_table_dilute.toml"
+#: what the page quotes (`reporting.registry`): the two sweeps (label, sweep file) and the dilute one
+QUOTED = {"sweeps": SWEEPS, "dilute": DILUTE}
 
 
 def _analysis(path):

@@ -216,10 +216,10 @@ def test_near_contact_quick(tmp_path, monkeypatch):
 
     monkeypatch.setitem(near_contact.QUICK, "gaps", (1.0,))
     data = near_contact.run(quick=True)
-    from reporting.pages.near_contact import render
+    from reporting.registry import BY_NAME, render_page
     from reporting.store import Made
 
-    pngs = render(data, str(tmp_path), Made("cmd", 0.0))
+    pngs = render_page(BY_NAME["near_contact"], data, str(tmp_path), Made("cmd", 0.0))
     assert (tmp_path / "near_contact.md").exists() and all(os.path.exists(p) for p in pngs)
     g = near_contact.gate_row(data)
     assert g["off"]["err_n"] > 0.3 and abs(g["on"]["err_n"]) < 0.05
@@ -271,18 +271,19 @@ def test_separate_pushes_overlaps_apart_inside_the_region():
 def test_eta_r_error_is_banded_by_the_area_fraction_in_A():
     """`by_phi` puts each configuration in its band of phi in A (Eq. 27; disks well inside
     A = [-0.5, 0.5]^2, so phi = n pi R^2) and averages the eta_r-in-A errors per band."""
-    from cases.production_accuracy import R
+    from cases.production_accuracy import R, phi_A
     from reporting.pages.production_accuracy import PHI_BANDS, by_phi
 
     def cfg(n):     # n disks on a grid inside A, 0.1 apart
         k = np.arange(n)
-        return {"centres": np.stack([-0.45 + 0.1 * (k % 10), -0.45 + 0.1 * (k // 10)], axis=1).tolist()}
+        c = np.stack([-0.45 + 0.1 * (k % 10), -0.45 + 0.1 * (k // 10)], axis=1)
+        return {"centres": c.tolist(), "phi_A": phi_A(c, R)}
 
     cfgs = [cfg(20), cfg(30), cfg(70), cfg(72), cfg(100)]
     phis = [n * np.pi * R * R for n in (20, 30, 70, 72, 100)]      # 0.057, 0.085, 0.198, 0.204, 0.283
     assert [sum(lo <= p < hi for lo, hi in PHI_BANDS[i:i + 1]) for i, p in zip((0, 0, 1, 1, 2), phis)] == [1] * 5
     E = [{"fdm_h_off": {"eta_r_A": v, "dev_A": 2 * v}} for v in (0.001, 0.003, 0.002, -0.002, -0.02)]
-    b = by_phi(cfgs, E, radius=R)
+    b = by_phi(cfgs, E)
     assert [x["n"] for x in b] == [2, 2, 1]
     assert np.allclose([x["mean"] for x in b], [0.002, 0.0, -0.02], atol=1e-15)
     # sample std (ddof 1, `fdm.production.statistics.spread`): |a - b| / sqrt(2) for a pair, 0 for one
@@ -298,12 +299,12 @@ def test_production_accuracy_report_from_the_stored_configurations(tmp_path):
     import json
 
     from cases.production_accuracy import stored
-    from reporting.pages.production_accuracy import render
+    from reporting.registry import BY_NAME, render_page
     from reporting.store import Made
 
     data = stored()
     assert len(data["configs"]) == data["total"] == 12
-    render(data, str(tmp_path), Made("cmd", 0.0))
+    render_page(BY_NAME["production_accuracy"], data, str(tmp_path), Made("cmd", 0.0))
     text = (tmp_path / "production_accuracy.md").read_text()
     assert "All 12 configurations done." in text and "12 of 12 configurations have the reference's region" in text
     d = next(c for c in data["configs"] if c["name"] == "s225_step300")
@@ -328,12 +329,12 @@ def test_radius_accuracy_report_from_the_stored_configurations(tmp_path):
     import json
 
     from cases.radius_accuracy import RUNS, SNAPSHOTS, load
-    from reporting.pages.radius_accuracy import render
+    from reporting.registry import BY_NAME, render_page
 
     data = load()
     cfgs = data["configs"]
     assert 1 <= len(cfgs) <= len(RUNS) * SNAPSHOTS
-    render(data, str(tmp_path))
+    render_page(BY_NAME["radius_accuracy"], data, str(tmp_path), None)
     text = (tmp_path / "radius_accuracy.md").read_text()
     d = cfgs[0]
     e = d["fdm_h_off"]["region"]["eta_r"] / d["ref_P3"]["region"]["eta_r"] - 1.0

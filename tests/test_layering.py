@@ -119,6 +119,43 @@ def test_only_the_registry_names_both():
     assert both in ([], ["reporting.registry"]), both
 
 
+def _quoted_reads(path):
+    """The names a page reads from the constants its study quotes: ``<data>["quoted"]["name"]``
+    and ``q["name"]`` (the pages call that dict ``q``)."""
+    names = set()
+    for node in ast.walk(ast.parse(open(path).read())):
+        if not (isinstance(node, ast.Subscript) and isinstance(node.slice, ast.Constant) and isinstance(node.slice.value, str)):
+            continue
+        v = node.value
+        if (isinstance(v, ast.Name) and v.id == "q") or \
+                (isinstance(v, ast.Subscript) and isinstance(v.slice, ast.Constant) and v.slice.value == "quoted"):
+            names.add(node.slice.value)
+    return names
+
+
+def test_a_page_reads_what_its_study_quotes():
+    """Each page of `reporting.pages` reads from ``data["quoted"]`` exactly the names its study
+    declares in ``QUOTED`` (`reporting.registry.quoted`): none it is not given, none left unread;
+    the values are plain (storable) data."""
+    from reporting import registry, store
+
+    mods = _modules()
+    for r in registry.REPORTS:
+        page = (r.render or "").partition(":")[0]
+        if not page.startswith("reporting.pages."):
+            continue
+        given = registry.quoted(r)
+        assert _quoted_reads(mods[page]) == set(given), (r.name, sorted(_quoted_reads(mods[page])), sorted(given))
+        store.encode(given, f"{r.name} QUOTED")
+
+
+def test_the_quoted_reads_are_found():
+    """`_quoted_reads` sees both spellings, nested reads and reads in helpers."""
+    mods = _modules()
+    assert _quoted_reads(mods["reporting.pages.near_contact"]) == {"angles", "ref", "targets"}
+    assert _quoted_reads(mods["reporting.pages.lubrication_effect"]) == {"command", "runs"}
+
+
 def _body(fn):
     """The statements of function `fn` without its docstring, as `ast.dump` text."""
     import inspect
@@ -129,9 +166,9 @@ def _body(fn):
     return [ast.dump(b) for b in body]
 
 
-def test_a_page_quotes_its_study_constants_as_they_are():
-    """A constant a page keeps from its study (its ``FROM_STUDY``: the page's name -> the
-    expression in the study module of the same name, or in its ``STUDY``) equals the study's."""
+def test_a_page_copy_of_study_constants_equals_them():
+    """A page that still keeps copies of its study's constants in a ``FROM_STUDY`` (the page's
+    name -> the expression in the study module of the same name) has them equal to the study's."""
     import importlib
 
     for name in _modules():
@@ -140,8 +177,8 @@ def test_a_page_quotes_its_study_constants_as_they_are():
         page = importlib.import_module(name)
         if not getattr(page, "FROM_STUDY", None):
             continue
-        study = importlib.import_module(getattr(page, "STUDY", "cases." + name.rsplit(".", 1)[1]))
-        for const, expr in getattr(page, "FROM_STUDY", {}).items():
+        study = importlib.import_module("cases." + name.rsplit(".", 1)[1])
+        for const, expr in page.FROM_STUDY.items():
             mine, theirs = getattr(page, const), eval(expr, vars(study))
             if callable(mine):          # a formula: the same code (docstrings aside)
                 mine, theirs = (_body(f) for f in (mine, theirs))

@@ -46,16 +46,17 @@ def test_by_run_mean_and_spread():
 
 def test_report_feeds_the_sweep_report(tmp_path):
     """The JSON written by radius_accuracy is read back by sweep_report.measured_by_run."""
+    from cases.radius_accuracy import QUOTED, SNAPSHOTS
     from reporting import sweep_report as SR
     from reporting.pages import radius_accuracy as RA
 
     cfgs = [_cfg(670, 2.0, 1.96, 0.36), _cfg(2000, 3.0, 2.82, 0.38)]
-    RA.write(cfgs, outdir=str(tmp_path))
+    RA.write(cfgs, str(tmp_path), QUOTED)
     meas = SR.measured_by_run(str(tmp_path / "radius_accuracy.json"))
     assert set(meas) == {"r"} and meas["r"]["snapshots"] == 2
     assert meas["r"]["eta_r_A"] == pytest.approx(-0.04) and meas["r"]["eta_r_A_std"] == pytest.approx(np.sqrt(8e-4))
     assert "PARTIAL" in (tmp_path / "radius_accuracy.md").read_text()
-    assert json.loads((tmp_path / "radius_accuracy.json").read_text())["snapshots_per_run"] == RA.SNAPSHOTS
+    assert json.loads((tmp_path / "radius_accuracy.json").read_text())["snapshots_per_run"] == SNAPSHOTS
 
 
 # ------------------------------------------------------------ the table-model version
@@ -93,6 +94,7 @@ def test_table_snapshot_steps_follow_the_runs_phi(tmp_path, monkeypatch):
 def test_table_report_order_richardson_and_the_sweep_bands(tmp_path):
     """Errors -4% at h, -1% at h/2: observed order 2, Richardson 2 f(h/2) - f(h) = ref (1 + 0.02);
     the JSON gives the sweep report one band per run and the mean over runs."""
+    from cases.radius_accuracy_table import QUOTED
     from reporting.pages import radius_accuracy_table as TR
     from reporting import sweep_report as SR
 
@@ -101,7 +103,7 @@ def test_table_report_order_richardson_and_the_sweep_bands(tmp_path):
     (f1, f2) = TR.fine_rows(a)
     assert f1["order"] == pytest.approx(2.0) and f1["err_richardson"] == pytest.approx(0.02)
     assert f2["order"] == pytest.approx(1.0)
-    TR.write(a + b, outdir=str(tmp_path))
+    TR.write(a + b, str(tmp_path), QUOTED)
     sysm = SR.systematic_from_runs(str(tmp_path / "radius_accuracy_table.json"))
     m, sd, of, info = sysm
     assert of == "eta_r" and [round(x["mean"], 12) for x in info["eta_r_by_phi"]] == [-0.005, -0.03]
@@ -115,12 +117,13 @@ def test_table_report_order_richardson_and_the_sweep_bands(tmp_path):
 def test_a_one_snapshot_run_borrows_the_largest_measured_spread(tmp_path):
     """A run with one snapshot has no spread of its own: its band takes the largest spread of the
     runs that have one (marked borrowed), so the sweep's interpolated SE stays finite."""
+    from cases.radius_accuracy_table import QUOTED
     from reporting.pages import radius_accuracy_table as TR
     from reporting import sweep_report as SR
 
     a = [_tcfg("a", 250, 3.0, 2.88, 0.41), _tcfg("a", 400, 3.0, 2.94, 0.42)]       # -4% and -2%
     b = [_tcfg("b", 400, 2.0, 1.98, 0.20)]                                            # one snapshot
-    TR.write(a + b, outdir=str(tmp_path))
+    TR.write(a + b, str(tmp_path), QUOTED)
     sysm = SR.systematic_from_runs(str(tmp_path / "radius_accuracy_table.json"))
     band_b, band_a = sysm[3]["eta_r_by_phi"]
     assert band_b["n"] == 1 and band_b.get("std_borrowed") and band_b["std"] == pytest.approx(band_a["std"])

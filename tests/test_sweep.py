@@ -370,10 +370,10 @@ def test_compare_report_footnote_and_closest_approach(tmp_path, monkeypatch):
     P, T = (lab for lab, _ in V.SWEEPS)
     rows = [{P: {"done": True}, T: {"done": True}, "diff": 0.1, "diff_se": 2.5, "diff_c": 0.05, "diff_c_se": 1.0},
             {P: {"done": True}, T: {"done": False}, "diff": 0.3, "diff_se": 6.0}]
-    text = page._footnote(rows)
+    text = page._footnote(rows, (P, T))
     assert "over 1 point(s) finished by both" in text and "2.5 combined SEs raw, 1.0 corrected" in text
     assert "1 raw point(s) beyond 2 SE" in text
-    assert "not testable yet" in page._footnote(rows[1:])
+    assert "not testable yet" in page._footnote(rows[1:], (P, T))
 
 
 def test_status_reads_the_run_folders(tmp_path, capsys):

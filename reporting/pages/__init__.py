@@ -3,7 +3,8 @@ and ``headline(data) -> str`` (and the plots and Markdown lines they are made of
 but ``data``. The studies that make ``data`` are in `cases`; `reporting.registry` names both.
 
 No module of this package imports `cases` (tests/test_layering.py): a constant a page quotes from
-its study (a grid, a radius) is kept in the page and listed in its ``FROM_STUDY`` (the page's
-name -> the expression in the study module of the same name), which tests/test_layering.py
-evaluates there and compares.
+its study (a grid, a radius, a command, an introduction) is declared in the study's ``QUOTED`` and
+reaches the page as ``data["quoted"]`` (`reporting.registry.page_data`); a page calls that dict
+``q`` and reads exactly the names the study declares (tests/test_layering.py). What is the page's
+own (a title, a plot style, the columns of a table) stays in the page.
 """

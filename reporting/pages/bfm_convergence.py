@@ -10,10 +10,6 @@ import numpy as np
 
 from . import _common as C
 
-#: the study's settings, quoted on the page
-R = 0.05
-FAR_OVER_SURFACE = 10.0
-FROM_STUDY = {"R": "R", "FAR_OVER_SURFACE": "FAR_OVER_SURFACE"}
 COMPONENTS = (("bulk", "xx"), ("bulk", "yy"), ("bulk", "xy"), ("fluid", "xx"), ("fluid", "yy"),
               ("particle", "xx"), ("particle", "yy"))
 IDX = {"xx": (0, 0), "yy": (1, 1), "xy": (0, 1)}
@@ -44,11 +40,12 @@ def _reference(rows):
     return top, tops, lower_row, fin, ref, est
 
 
-def _converged_lines(cmd, top, tops, lower_row, fin, ref, est):
+def _converged_lines(cmd, q, top, tops, lower_row, fin, ref, est):
+    """The head of the page and the converged values (``q``: the study's quoted constants)."""
     L = ["# Boundary-fitted reference for the paper's Section 5 test\n", f"Produced by:\n\n```\n{cmd}\n```\n",
-         "Test: one fixed disk R = 0.05 at the centre of the unit box, eps = 0.5, eta = 1, Eq. (5) "
+         f"Test: one fixed disk R = {q['radius']:g} at the centre of the unit box, eps = 0.5, eta = 1, Eq. (5) "
          "on the box, p = 0 at the bottom-left corner. gmsh mesh graded from h_surface on the circle to "
-         f"h_far = {FAR_OVER_SURFACE:g} h_surface (at 3R from the surface), isoparametric circle of the "
+         f"h_far = {q['far_over_surface']:g} h_surface (at 3R from the surface), isoparametric circle of the "
          "velocity order, Taylor-Hood P_k-P_(k-1), NGSolve direct solver "
          f"({fin['inverse']}). Particle stress from the variational (residual) traction "
          "(1/A) sum int (sigma.n) x ds, n out of the particle; fluid stress (1/A) int_fluid sigma; "
@@ -60,7 +57,7 @@ def _converged_lines(cmd, top, tops, lower_row, fin, ref, est):
         L.append(f"| {pc[0]} {pc[1]} | {ref[pc]:.10f} | {est[pc]:.1e} |")
     L.append(f"| particle xx direct sigma.n (cross-check) | {fin['direct'][0, 0]:.10f} | |")
     L.append(f"| 2 eta <D> - 2 eta E (max abs) | {fin['two_eta_D_minus_two_eta_E']:.1e} | |")
-    L.append(f"| Einstein 4 pi eta R^2 eps / A | {4 * np.pi * R ** 2 * 0.5:.10f} | |")
+    L.append(f"| Einstein 4 pi eta R^2 eps / A | {4 * np.pi * q['radius'] ** 2 * 0.5:.10f} | |")
     return L + [""]
 
 
@@ -163,7 +160,7 @@ def render(data, out_dir, made):
     cmd, elapsed = made
     rows, ex = data["paper"], data["exact"]
     top, tops, lower_row, fin, ref, est = _reference(rows)
-    L = _converged_lines(cmd, top, tops, lower_row, fin, ref, est) + _level_lines(rows, fin, ref) + _exact_lines(ex)
+    L = _converged_lines(cmd, data["quoted"], top, tops, lower_row, fin, ref, est) + _level_lines(rows, fin, ref) + _exact_lines(ex)
     L.append(f"Total script time {elapsed:.1f} s (2-core machine).\n")
     md, png = os.path.join(out_dir, "bfm_reference.md"), os.path.join(out_dir, "bfm_convergence.png")
     with open(md, "w") as f:

@@ -8,12 +8,10 @@ import numpy as np
 
 from fdm.outputs import write_whole
 
-#: the study's settings, quoted on the page
-EPS, DT, R = 0.5, 0.05, 0.05
-FROM_STUDY = {"EPS": "EPS", "DT": "DT", "R": "R"}
 
-
-def _plot(pair, five, png):
+def _plot(pair, five, q, png):
+    """The trajectories of both cases and the pair's gap (``q``: the study's quoted constants)."""
+    eps, dt, R = q["eps"], q["dt"], q["radius"]
     import matplotlib
 
     matplotlib.use("Agg")
@@ -26,9 +24,9 @@ def _plot(pair, five, png):
             a.plot(*c["pf"][:, i].T, "o", ms=2.5, label="fdm" if i == 0 else None)
             a.add_patch(plt.Circle(c["pr"][-1, i], R, fill=False, color="k", lw=0.5))
         a.set_aspect("equal")
-        a.set_title(f"{name}: trajectories (strain {EPS * DT * (c['pf'].shape[0] - 1):.2f})")
+        a.set_title(f"{name}: trajectories (strain {eps * dt * (c['pf'].shape[0] - 1):.2f})")
         a.legend()
-    strain = EPS * DT * np.arange(pair["pf"].shape[0])
+    strain = eps * dt * np.arange(pair["pf"].shape[0])
     ax[2].plot(strain, pair["sep_r"] - 2 * R, "k-", label="reference")
     ax[2].plot(strain, pair["sep_f"] - 2 * R, "o", ms=3, label="fdm")
     ax[2].set(xlabel="strain", ylabel="gap", title="pair: surface gap vs strain")
@@ -38,10 +36,11 @@ def _plot(pair, five, png):
     plt.close(fig)
 
 
-def _lines(pair, five, costs, png, cmd):
+def _lines(pair, five, costs, q, png, cmd):
+    R = q["radius"]
     lines = ["# Dynamic cross-check: fdm against the boundary-fitted reference\n",
              f"Command: `{cmd}`\n",
-             "Free disks R = 0.05 in the unit box, eps = 0.5, dt = 0.05, Euler then AB2 for both solvers; "
+             f"Free disks R = {R:g} in the unit box, eps = {q['eps']:g}, dt = {q['dt']:g}, Euler then AB2 for both solvers; "
              "fdm 100x100 default N_c, reference P2-P1 with h_surface = R/10 remeshed every step.\n",
              "| case | steps | max trajectory difference | largest displacement | relative | max velocity difference / max velocity | min gap fdm | min gap ref | fdm s/step | ref s/step |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -60,11 +59,12 @@ def _lines(pair, five, costs, png, cmd):
     return lines
 
 
-def report(pair, five, costs, path, cmd):
-    """Write the report at ``path`` and its PNG beside it from the data of `analyse`; returns the path."""
+def report(pair, five, costs, q, path, cmd):
+    """Write the report at ``path`` and its PNG beside it from the data of `analyse` (``q``: the
+    study's quoted constants); returns the path."""
     png = os.path.splitext(path)[0] + ".png"
-    _plot(pair, five, png)
-    write_whole(path, "\n".join(_lines(pair, five, costs, png, cmd)) + "\n")
+    _plot(pair, five, q, png)
+    write_whole(path, "\n".join(_lines(pair, five, costs, q, png, cmd)) + "\n")
     return path
 
 
@@ -76,6 +76,6 @@ def headline(data):
 
 def render(data, out_dir, made):
     """<out_dir>/dynamic_crosscheck.md and .png (the wall time is not printed in them); returns the paths."""
-    path = report(data["pair"], data["five"], data["costs"], os.path.join(out_dir, "dynamic_crosscheck.md"),
+    path = report(data["pair"], data["five"], data["costs"], data["quoted"], os.path.join(out_dir, "dynamic_crosscheck.md"),
                   cmd=made.command)
     return [path, os.path.splitext(path)[0] + ".png"]

@@ -6,10 +6,6 @@ import os
 from . import _common as C
 
 TITLE = "Hard cases: thin gaps, overlap, N_c at the maximum, corner versus centre"
-#: the study's settings, quoted on the page
-R, GRID = 0.05, 100
-H = 1.0 / GRID
-FROM_STUDY = {"R": "R", "GRID": "GRID", "H": "H"}
 
 
 def headline(data):
@@ -21,10 +17,12 @@ def headline(data):
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made
+    q = data["quoted"]
+
     def f(v, fmt):
         return "" if v is None else format(v, fmt)
 
-    body = [f"100x100 (h = {H}), R = {R}, eps = 0.5, eta = 1, fixed particles. Reference: bfm {data['ref_level']} "
+    body = [f"{q['grid']}x{q['grid']} (h = {q['h']}), R = {q['radius']}, eps = 0.5, eta = 1, fixed particles. Reference: bfm {data['ref_level']} "
             "(the single-particle rows: converged_paper_reference); `ref err est` = |P3 - P4| at h_surface = R/8 "
             "relative to the particle contribution. err = (bulk_xx[fdm] - bulk_xx[ref]) / particle_xx[ref]. "
             "fdm reports no condition number; the relative residual after its iterative refinement and the "

@@ -9,12 +9,6 @@ from fdm.outputs import write_whole
 from . import _common as C
 
 TITLE = "Fig. 3: local fields on the positive x-axis"
-#: the study's settings, quoted on the page
-GRID, NC = 100, 28
-TOLS = (0.02, 0.05, 0.10)
-MAIN_TOL = 0.05
-R = 0.05
-FROM_STUDY = {"GRID": "GRID", "NC": "NC", "TOLS": "TOLS", "MAIN_TOL": "MAIN_TOL", "R": "C.PAPER['radius']"}
 
 
 def headline(data):
@@ -26,9 +20,12 @@ def headline(data):
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made
+    q = data["quoted"]
+    grid, nc, R, main_tol = q["grid"], q["nc"], q["radius"], q["main_tol"]
     plt = C.pyplot()
     x = data["x"]
     path_csv = f"{outdir}/local_fields.csv"
+
     def rows(fh):
         w = csv.writer(fh)
         w.writerow(["x", "speed_fdm", "p_fdm", "speed_ref", "p_ref"])
@@ -40,22 +37,22 @@ def render(data, outdir, made):
     sub = slice(None, None, max(1, len(x) // 125))
     for a, key, lab in ((ax[0], "speed", "|u|"), (ax[1], "p", "p"), (ax[2], "p", "p (zoom)")):
         a.plot(x, data[f"{key}_ref"], "k-", lw=1.2, label="reference (bfm)")
-        a.plot(x[sub], data[f"{key}_fdm"][sub], "o", mfc="none", ms=4, label=f"fdm {GRID}x{GRID}, N_c = {NC}")
+        a.plot(x[sub], data[f"{key}_fdm"][sub], "o", mfc="none", ms=4, label=f"fdm {grid}x{grid}, N_c = {nc}")
         a.axvline(R, color="0.5", ls="--", lw=0.8)
         a.set(xlabel="x (y = 0)", ylabel=lab)
-    d = data["departure"][MAIN_TOL]
-    ax[2].axvline(R + d, color="C3", ls=":", lw=1, label=f"departure ({100 * MAIN_TOL:.0f}%): {d:.4f}")
+    d = data["departure"][main_tol]
+    ax[2].axvline(R + d, color="C3", ls=":", lw=1, label=f"departure ({100 * main_tol:.0f}%): {d:.4f}")
     ax[2].set_xlim(0.0, 0.15)
     png = C.save(fig, f"{outdir}/local_fields.png", axes=ax)
     lo, hi = data["p_inside_range"]
     body = [
-        f"fdm {GRID}x{GRID} (h = {data['h']}), N_c = {NC}; reference = bfm P4, h_surface = R/8 (the converged level). "
+        f"fdm {grid}x{grid} (h = {data['h']}), N_c = {nc}; reference = bfm P4, h_surface = R/8 (the converged level). "
         f"{len(x)} points on y = 0, 0 <= x < 0.5. Data: `local_fields.csv` (reference NaN inside the particle).",
         "![local fields](local_fields.png)",
         C.md_table(["quantity", "value", "paper"], [
             *[(f"departure distance from the surface, abs(dp) > {100 * t:.0f}% of abs(p_ref(R))",
-               f"{data['departure'][t]:.4f} ({data['departure'][t] / data['h']:.2f} h)", "~0.01" if t == MAIN_TOL else "")
-              for t in TOLS],
+               f"{data['departure'][t]:.4f} ({data['departure'][t] / data['h']:.2f} h)", "~0.01" if t == main_tol else "")
+              for t in q["tols"]],
             ("p on the surface: reference / fdm", f"{data['p_surface_ref']:.4f} / {data['p_surface_fdm']:.4f}",
              "bfm minimum on the surface, fdm goes up"),
             ("fdm p inside the particle (min .. max)", f"{lo:.4f} .. {hi:.4f}", "not constant, not zero"),

@@ -4,11 +4,6 @@ import os
 
 from fdm.outputs import write_whole
 
-#: the report's command and the two runs, quoted on the page
-CMD = "fdm report lubrication_effect"
-RUNS = (("suspension_150", "paper's method"), ("suspension_150_lub", "with the lubrication correction"))
-FROM_STUDY = {"CMD": "CMD", "RUNS": "RUNS"}
-
 
 def _rows(d, n, skip):
     ms = lambda v: f"{v[0]:.4f} +- {v[1]:.4f}"
@@ -23,17 +18,19 @@ def _rows(d, n, skip):
 
 
 def headline(data):
-    n, (a, b) = data["n"], data["runs"]
-    return (f"first {n} steps: steps with an overlap {a['overlap_steps']} ({RUNS[0][1]}) against {b['overlap_steps']} "
-            f"({RUNS[1][1]}); smallest gap {a['min_gap']:.4f} against {b['min_gap']:.4f}")
+    """The overlap counts and the smallest gap of the two runs."""
+    n, (a, b), runs = data["n"], data["runs"], data["quoted"]["runs"]
+    return (f"first {n} steps: steps with an overlap {a['overlap_steps']} ({runs[0][1]}) against {b['overlap_steps']} "
+            f"({runs[1][1]}); smallest gap {a['min_gap']:.4f} against {b['min_gap']:.4f}")
 
 
 def render(data, out_dir, made):
     """<out_dir>/lubrication_effect.md from `load`'s data; returns the path."""
-    n, skip = data["n"], data["skip"]
+    n, skip, q = data["n"], data["skip"], data["quoted"]
+    runs = q["runs"]
     cols = [_rows(d, n, skip) for d in data["runs"]]
     lines = [f"# Lubrication correction on the production run (first {n} steps)", "", "Produced by:", "",
-             "```", CMD, "```", "",
+             "```", q["command"], "```", "",
              "Both runs: Table 1 mesh, 150 free disks R = 0.03 (N_c = 19), eps = 0.5, dt = 0.05, same seeds; "
              "the second switches on `fdm.lubrication` (defaults) from its case file. Over this short a "
              "window eta_r is not converged (compare the two columns, not with the paper); the overlap "
@@ -45,7 +42,7 @@ def render(data, out_dir, made):
              "from +2.2% to +5.2% against the reference "
              "(`reports/production_accuracy.md`). Its sigma and eta_r rows are therefore not comparable until "
              "that run is redone; the overlap rows are unaffected.", "",
-             f"| quantity | {RUNS[0][0]} ({RUNS[0][1]}) | {RUNS[1][0]} ({RUNS[1][1]}) |", "|---|---|---|"]
+             f"| quantity | {runs[0][0]} ({runs[0][1]}) | {runs[1][0]} ({runs[1][1]}) |", "|---|---|---|"]
     for k in cols[0]:
         lines.append(f"| {k} | {cols[0][k]} | {cols[1][k]} |")
     out = os.path.join(out_dir, "lubrication_effect.md")

@@ -7,9 +7,6 @@ import os
 from . import _common as C
 
 TITLE = "Fig. 4: bulk stress versus N_c"
-#: the plateau of the scan starts at this many points per element (the study's, quoted on the page)
-PLATEAU = 1.5
-FROM_STUDY = {"PLATEAU": "PLATEAU"}
 
 
 def headline(data):
@@ -50,7 +47,7 @@ def render(data, outdir, made):
             "N_c,opt, sign change and plateau over even N_c (odd rings break the y -> -y mirror symmetry of the "
             "flow and scatter by up to +-25% on 50x50; they are in the full tables below).",
             C.md_table(["grid", "2 pi R/h", "N_c,opt (min abs err)", "err at N_c,opt", "first sign change",
-                        f"plateau N_c >= {PLATEAU} x 2piR/h", "plateau mean err", "plateau min..max", "paper"],
+                        f"plateau N_c >= {data['quoted']['plateau']} x 2piR/h", "plateau mean err", "plateau min..max", "paper"],
                        [(f"{g}x{g}", f"{s['n_one']:.1f}", s["nc_opt"], C.pct(s["err_opt"]), s["crossing"],
                          s["plateau_from"], C.pct(s["plateau_mean"]),
                          f"{C.pct(s['plateau_min'])} .. {C.pct(s['plateau_max'])}",

@@ -7,12 +7,6 @@ import os
 from . import _common as C
 
 TITLE = "Near contact: a free pair at gaps 4 h to 0.1 h, without and with the lubrication correction"
-#: the study's settings, quoted on the page
-ANGLES = (0.0, 90.0, 45.0)
-REF = {"order": 3, "divisor": 10}
-#: accuracy targets of the table model: worst |error| of the relative velocity over gaps 4 h - 0.1 h, per R/h
-TARGETS = {3.0: 0.05, 5.0: 0.05, 10.0: 0.05, 1.5: 0.10}
-FROM_STUDY = {"ANGLES": "ANGLES", "REF": "REF", "TARGETS": "TARGETS"}
 
 
 _ROW_HEAD = ["grid", "gap/h", "ref U2-U1 along", "ref across", "along off", "along on", "along series",
@@ -20,18 +14,19 @@ _ROW_HEAD = ["grid", "gap/h", "ref U2-U1 along", "ref across", "along off", "alo
              "particle xx on", "particle xx table", "lub. part xx", "fdm on [s]"]
 
 
-def summary(rows):
+def summary(rows, angles, targets):
     """Worst |error| of U2-U1 (along at 0 and 90 degrees, across at 45) over the gaps, per
-    (R/h, angle) and setting, against the target of that R/h (`TARGETS`)."""
+    (R/h, angle of `angles`) and setting, against the target of that R/h (`targets`: R/h -> the
+    worst |error| of the table model the study accepts)."""
     out = []
     for r_h in sorted({r["radius"] * r["grid"] for r in rows}):
-        for angle in ANGLES:
+        for angle in angles:
             sel = [r for r in rows if abs(r["radius"] * r["grid"] - r_h) < 1e-9 and r["angle"] == angle]
             if not sel:
                 continue
             key = "err_t" if angle == 45.0 else "err_n"
             worst = {k: max(abs(r[k][key]) for r in sel) for k in ("off", "on", "series", "table")}
-            target = TARGETS.get(round(r_h, 6))
+            target = targets.get(round(r_h, 6))
             if target is not None and angle == 45.0:
                 target = 0.10
             ok = "-" if target is None else ("yes" if worst["table"] <= target else "no")
@@ -71,16 +66,17 @@ def _plot(plt, rows, radii, angles, grids, outdir):
     return C.save(fig, f"{outdir}/near_contact.png")
 
 
-def _settings_lines(data, rows, radii, grids):
+def _settings_lines(data, rows, radii, angles, grids):
     """The settings paragraph, the worst-error summary and the beta calibration."""
     from fdm.lubrication import Lubrication, cutoff_gap
 
+    q = data["quoted"]
     lub = Lubrication(model="cutoff")
     cuts = ", ".join(f"{cutoff_gap(lub, r / 2, 1.0 / g) * g:.2f} h ({g}x{g}, R = {r})" for r in radii for g in grids)
     return [f"Correction settings (`fdm.lubrication.Lubrication(model='cutoff')`): cut-off by the rule of "
             f"`fdm.lubrication.cutoff_gap` with beta = {lub.grid_resistance:g}: {cuts}; cap at "
             f"gap {lub.min_gap} a*, tangential modes {'on' if lub.tangential else 'off'}. Reference: bfm "
-            f"P{REF['order']}, h_surface = R/{REF['divisor']}, gap refined to gap/2. 'off' = the paper's method; "
+            f"P{q['ref']['order']}, h_surface = R/{q['ref']['divisor']}, gap refined to gap/2. 'off' = the paper's method; "
             "'series' = `Lubrication(model='series')` (same beta, range 8 h); 'table' = "
             "`Lubrication(model='table')` (analytic minus the grid-resolved squeeze resistance "
             "of `fdm/data/near_contact_table.json`, plus the missing drive, on rings retracted by "
@@ -89,7 +85,7 @@ def _settings_lines(data, rows, radii, grids):
             "a node, is that of the 0- and 90-degree rows below; the 45-degree rows and R/h 2.5 are outside "
             "what it was measured on).",
             "### Worst error over gaps 4 h - 0.1 h (against the table model's targets)",
-            summary(rows),
+            summary(rows, angles, q["targets"]),
             "Errors of the relative velocity are divided by |U2 - U1| of the reference (so the 45-degree "
             "pair, which the strain shears rather than separates, is measured across the line of centres), "
             "rotation errors by eps, the particle-stress error by the reference particle xx. The grey band "
@@ -167,9 +163,9 @@ def render(data, outdir, made):
     cmd, elapsed = made
     rows = [r for r in data["rows"] if "ref" in r]
     radii = sorted({r["radius"] for r in rows}, reverse=True)
-    angles = [a for a in ANGLES if any(r["angle"] == a for r in rows)]
+    angles = [a for a in data["quoted"]["angles"] if any(r["angle"] == a for r in rows)]
     grids = sorted({r["grid"] for r in rows})
     png = _plot(C.pyplot(), rows, radii, angles, grids, outdir)
-    body = _settings_lines(data, rows, radii, grids) + _tangential_lines(data) + _row_lines(data, rows, radii, angles)
+    body = _settings_lines(data, rows, radii, angles, grids) + _tangential_lines(data) + _row_lines(data, rows, radii, angles)
     C.write_md(f"{outdir}/near_contact.md", TITLE, cmd, "\n\n".join(body), elapsed)
     return [os.path.join(outdir, "near_contact.md"), png]

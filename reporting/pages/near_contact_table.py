@@ -9,19 +9,12 @@ import numpy as np
 from . import _common as C
 
 TITLE = "The grid's own near-contact resistance (the table of Lubrication(model='table'))"
-#: the study's settings, quoted on the page
-ALIGNMENTS = ((0.0, (0.0, 0.0)), (0.0, (0.37, 0.21)), (30.0, (0.19, 0.43)), (60.0, (0.41, 0.07)))
-MODES = ("squeeze", "drive", "shear", "roll")
-REF = {"order": 3, "divisor": 10}
-STORE = os.path.join("runs", "near_contact_table")
-#: table key of each mode
-KEYS = {"squeeze": "G", "drive": "T", "shear": "Gs", "roll": "Gr"}
-FROM_STUDY = {"ALIGNMENTS": "ALIGNMENTS", "MODES": "MODES", "REF": "REF", "STORE": "STORE", "KEYS": "KEYS"}
 
 
-def shipped_differs(tab, ship):
-    """True when the package table's numbers ``ship`` are not those of `tab` (the stored rows)."""
-    return any(ship.get(k) != tab[k] for k in ("r_over_h", "gap_over_h", "retract", "retract_radius", *KEYS.values()))
+def shipped_differs(tab, ship, keys):
+    """True when the package table's numbers ``ship`` are not those of `tab` (the stored rows;
+    `keys`: the table key of each mode)."""
+    return any(ship.get(k) != tab[k] for k in ("r_over_h", "gap_over_h", "retract", "retract_radius", *keys.values()))
 
 
 def headline(data):
@@ -37,12 +30,12 @@ def headline(data):
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made
-    tab = data["table"]
+    tab, q = data["table"], data["quoted"]
     retract, retract_r = tab["retract"], tab["retract_radius"]
     plt = C.pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(18, 4))
     for i, r_h in enumerate(tab["r_over_h"]):
-        for ax, key in zip(axes, KEYS.values()):
+        for ax, key in zip(axes, q["keys"].values()):
             m, sp = np.array(tab[key][i]), np.array(tab[key + "_spread"][i])
             ax.errorbar(tab["gap_over_h"], m, yerr=sp / 2, fmt="-o", ms=3, capsize=2, label=f"R/h = {r_h:g}")
     for ax, (title, yl) in zip(axes, (("squeeze: grid-resolved G", "G [eta 2 a* / h]"),
@@ -59,18 +52,18 @@ def render(data, outdir, made):
 
     rel = []
     for r in data["rows"]:
-        for mode in MODES:
+        for mode in q["modes"]:
             e = [(a["f_fdm"] - a["f_ref"]) / abs(a["f_ref"]) for a in r[mode]]
             rel.append((f"{r['r_over_h']:g}", f"{r['gap_h']:g}", mode, f"{r[mode][0]['f_ref']:.4g}",
                         ", ".join(C.pct(x) for x in e)))
     grids = ", ".join(f"R/h {r_h:g}: {n}x{n}" for r_h, n in zip(tab["r_over_h"], tab["grid"]))
     body = [f"Grids ({grids}), R = (R/h) h, alignments (angle, midpoint offset in h): "
-            + "; ".join(f"({a:g} deg, {o})" for a, o in ALIGNMENTS) + f". Reference bfm P{REF['order']}, "
-            f"h_surface = R/{REF['divisor']}; fdm rings retracted by max({retract:g} h, {retract_r:g} R) (R/h = 10: {float(max(retract, retract_r * 10.0)):g} h). The table below "
+            + "; ".join(f"({a:g} deg, {o})" for a, o in q["alignments"]) + f". Reference bfm P{q['ref']['order']}, "
+            f"h_surface = R/{q['ref']['divisor']}; fdm rings retracted by max({retract:g} h, {retract_r:g} R) (R/h = 10: {float(max(retract, retract_r * 10.0)):g} h). The table below "
             "(mean +- half the spread over the alignments) is the solver's `fdm/data/near_contact_table.json`, "
             "written from these rows by `.venv/bin/python -m cases.near_contact_table --write-table`"
             + (" (**the shipped table differs from these rows: run that command**)." if not data["quick"]
-               and data.get("shipped") is not None and shipped_differs(tab, data["shipped"]) else "."),
+               and data.get("shipped") is not None and shipped_differs(tab, data["shipped"], q["keys"]) else "."),
             f"![table]({os.path.basename(png)})",
             "### G: grid-resolved squeeze resistance, units eta 2 a* / h", grid_table("G"),
             "### T: missing driving force of a held pair in elongation, units eta R eps cos 2 alpha",
@@ -80,5 +73,5 @@ def render(data, outdir, made):
             "### fdm (retracted rings, no correction) against the reference, per alignment",
             C.md_table(["R/h", "gap/h", "mode", "ref", "(fdm - ref) / ref per alignment"], rel)]
     C.write_md(os.path.join(outdir, "near_contact_table.md"), TITLE, cmd, "\n\n".join(body), elapsed,
-               stored=STORE if not data.get("quick") else None)
+               stored=q["store"] if not data.get("quick") else None)
     return [os.path.join(outdir, "near_contact_table.md"), png]

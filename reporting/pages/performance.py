@@ -6,14 +6,7 @@ import os
 
 from fdm.outputs import write_whole
 
-#: the commands that make the benchmarks, quoted on the page
-CMD_BENCH = ".venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines --benchmark-save=solver"
-CMD_NOCNR = ("FDM_REPRODUCIBLE=0 .venv/bin/python -m pytest benchmarks --benchmark-storage=benchmarks/baselines "
-             "--benchmark-save=solver_nocnr")
-CMD_PROD = ".venv/bin/python benchmarks/production_step.py"
-CMD = "fdm report performance"
 STAGES = ("ring", "system", "ordering", "analysis", "numeric", "solve", "bulk_stress", "total")
-FROM_STUDY = {"CMD_BENCH": "CMD_BENCH", "CMD_NOCNR": "CMD_NOCNR", "CMD_PROD": "CMD_PROD", "CMD": "CMD"}
 
 
 _CHANGES = ["## Where the time goes, by ordering", "",
@@ -102,9 +95,10 @@ def memory_section(rows):
     return L
 
 
-def _header():
+def _header(q):
+    """The title and the commands that regenerate the page (``q``: the study's quoted commands)."""
     return ["# Performance of fdm: the fixed fluid ordering against METIS every solve\n",
-            f"Regenerate: `{CMD_BENCH}`, then `{CMD_PROD}`, then `{CMD}`. Both paths run in the same process "
+            f"Regenerate: `{q['bench']}`, then `{q['production']}`, then `{q['report']}`. Both paths run in the same process "
             "(`fdm.Solver(scene, ordering=...)`), so their ratio is meaningful even on a shared machine; "
             "absolute seconds are not (2 cores, other jobs at low priority).\n"]
 
@@ -137,7 +131,7 @@ def benchmark_section(data):
     L.append("")
     path2, nocnr = data["nocnr"]
     if nocnr:
-        L += [f"Cost of bit-reproducibility (MKL CNR mode): `{CMD_NOCNR}` saved `{path2}`.", "",
+        L += [f"Cost of bit-reproducibility (MKL CNR mode): `{data['quoted']['nocnr']}` saved `{path2}`.", "",
               "| scene | ordering | median, CNR on [s] | median, CNR off [s] | on / off |", "|---|---|---|---|---|"]
         off = {(b["group"], b["params"]["ordering"]): b["stats"]["median"] for b in nocnr["benchmarks"]}
         for b in bench["benchmarks"]:
@@ -178,7 +172,7 @@ def production_section(p):
 
 def render(data, out_dir, made=None):
     """<out_dir>/performance.md from `load`'s data; returns the path."""
-    L = (_header() + benchmark_section(data) + production_section(data["production"]) + _CHANGES
+    L = (_header(data["quoted"]) + benchmark_section(data) + production_section(data["production"]) + _CHANGES
          + symbolic_section(data["symbolic"]) + memory_section(data["memory"]))
     out = os.path.join(out_dir, "performance.md")
     write_whole(out, "\n".join(L) + "\n")

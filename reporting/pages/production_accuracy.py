@@ -2,7 +2,8 @@
 their aggregates (by setting, by gap bin, by area-fraction band), the Markdown report with its PNG,
 and `reports/production_accuracy.json`, the systematic error of production eta_r read by
 `reporting.sweep_report.systematic`.
-The description it quotes comes with the study's data.
+The store and the description it quotes come with the study's data (``data["quoted"]``), the
+area fraction in A of each configuration (``phi_A``) with the configuration.
 """
 from __future__ import annotations
 
@@ -17,38 +18,23 @@ from fdm.outputs import write_whole
 BINS = ((0.0, 0.25), (0.25, 1.0), (1.0, 2.0), (2.0, np.inf))
 #: area-fraction bands of the systematic error of eta_r (dilute runs, suspension_150, suspension_225)
 PHI_BANDS = ((0.0, 0.12), (0.12, 0.25), (0.25, 1.0))
-#: the study's radius and store, quoted on the page
-R = 0.03
-STORE = os.path.join("runs", "production_accuracy")
-FROM_STUDY = {"R": "R", "STORE": "STORE", "phi_A": "phi_A"}
 
 
-def phi_A(centres, radius):
-    """Area fraction in region A (Eq. 27) of a configuration of disks of `radius` on the
-    Table 1 domain."""
-    from fdm.production.region import area_fraction, half_A
-    from fdm.scene import ThreeLayer
-
-    c = np.asarray(centres, float)
-    return area_fraction(c, np.full(len(c), radius), half_A(ThreeLayer()))
-
-
-def by_phi(cfgs, E, key="fdm_h_off", phis=None, radius=None):
+def by_phi(cfgs, E, key="fdm_h_off", phis=None):
     """The eta_r-in-A error of setting `key` per band of `PHI_BANDS`: a list of
     {phi, phi_min, phi_max, n, mean, std, dev_mean, dev_std} for the bands holding
     configurations (dev: the error of sigma_xx - sigma_yy in A, where the errors carry it).
-    `phis`: the configurations' phi_A when the caller has them already, else computed for disks
-    of `radius`."""
-    phis = np.array([phi_A(d["centres"], radius) for d in cfgs]) if phis is None else np.asarray(phis)
-    q = np.array([e[key]["eta_r_A"] for e in E])
+    `phis`: the configurations' area fractions in A (default: their ``phi_A``)."""
+    phis = np.array([d["phi_A"] for d in cfgs] if phis is None else phis, float)
+    err = np.array([e[key]["eta_r_A"] for e in E])
     v = np.array([e[key].get("dev_A", np.nan) for e in E])
     out = []
     for lo, hi in PHI_BANDS:
         m = (phis >= lo) & (phis < hi)
         if m.any():
             out.append({"phi": float(phis[m].mean()), "phi_min": float(phis[m].min()),
-                        "phi_max": float(phis[m].max()), "n": int(m.sum()), "mean": float(q[m].mean()),
-                        "std": spread(q[m]), "dev_mean": float(v[m].mean()), "dev_std": spread(v[m])})
+                        "phi_max": float(phis[m].max()), "n": int(m.sum()), "mean": float(err[m].mean()),
+                        "std": spread(err[m]), "dev_mean": float(v[m].mean()), "dev_std": spread(v[m])})
     return out
 
 
@@ -113,8 +99,8 @@ def _plot_errors(cfgs, E, keys, png):
     g = np.concatenate([np.array(d["gap_over_h"]) for d in cfgs]) if cfgs else np.zeros(0)
     edges = np.array([0.0, 0.15, 0.25, 0.5, 1.0, 2.0, 4.0, np.inf])       # medians per gap bin: the lines
     for (k, m), col in zip(zip(keys, "o^svD"), ("C0", "C1", "C2", "C3", "C4")):
-        for a, q, floor in ((ax[0], "du", 1e-6), (ax[1], "dw", 1e-7)):
-            v = np.concatenate([e[k][q] for e in E])
+        for a, what, floor in ((ax[0], "du", 1e-6), (ax[1], "dw", 1e-7)):
+            v = np.concatenate([e[k][what] for e in E])
             a.loglog(np.maximum(g, 1e-2), np.maximum(v, floor), m, ms=2.0, color=col, alpha=0.25)
             b = np.digitize(g, edges) - 1
             x = [np.median(g[b == i]) for i in range(edges.size - 1) if (b == i).sum() >= 5]
@@ -226,12 +212,12 @@ def _region_summary_lines(E_r, rk, agg):
     L = ["", "| setting | eta_r in A: mean | std | min | max | mean of abs | (sigma_xx - sigma_yy) in A: mean | std |",
          "|---|---|---|---|---|---|---|---|"]
     for k in rk:
-        q = np.array([e[k]["eta_r_A"] for e in E_r])
+        eta = np.array([e[k]["eta_r_A"] for e in E_r])
         v = np.array([e[k]["dev_A"] for e in E_r])
-        agg.setdefault(k, {}).update({"eta_r_A_mean": float(q.mean()), "eta_r_A_std": spread(q),
+        agg.setdefault(k, {}).update({"eta_r_A_mean": float(eta.mean()), "eta_r_A_std": spread(eta),
                                       "dev_A_mean": float(v.mean()), "dev_A_std": spread(v)})
-        L.append(f"| {k[4:]} | {100 * q.mean():+.2f}% | {100 * spread(q):.2f}% | {100 * q.min():+.2f}% | "
-                 f"{100 * q.max():+.2f}% | {100 * np.abs(q).mean():.2f}% | {100 * v.mean():+.2f}% | "
+        L.append(f"| {k[4:]} | {100 * eta.mean():+.2f}% | {100 * spread(eta):.2f}% | {100 * eta.min():+.2f}% | "
+                 f"{100 * eta.max():+.2f}% | {100 * np.abs(eta).mean():.2f}% | {100 * v.mean():+.2f}% | "
                  f"{100 * spread(v):.2f}% |")
     if "fdm_h/2_off" in rk:
         L += ["", _observed_order(E_r, "eta_r_A", "eta_r in A")]
@@ -276,24 +262,24 @@ def _write_json(path, n_cfgs, total, agg, n_region):
     write_whole(path, lambda f: json.dump(data, f, indent=2))
 
 
-def write(data, outdir, cmd, elapsed, radius, store, about):
-    """The report of `cases.production_accuracy` (which passes its disk radius, its store of
-    finished configurations and the paragraph of its docstring that describes it)."""
-    cfgs = data["configs"]
+def write(data, outdir, cmd, elapsed):
+    """The report of `cases.production_accuracy` (its data quotes the store of finished
+    configurations and the paragraph of its docstring that describes it)."""
+    cfgs, q = data["configs"], data["quoted"]
     E = [errors(d) for d in cfgs]
     keys = [k for k in E[0] if k.startswith("fdm_") and all(k in e for e in E)] if E else []
     png = os.path.join(outdir, "production_accuracy.png")
     _plot_errors(cfgs, E, keys, png)
     total = data.get("total", len(cfgs))
     agg = {}
-    L = _intro_lines(cfgs, total, cmd, elapsed, store, about, keys) + _particle_lines(cfgs, E, keys, agg)
+    L = _intro_lines(cfgs, total, cmd, elapsed, q["store"], q["about"].replace("\n", " "), keys) + _particle_lines(cfgs, E, keys, agg)
     # eta_r in A: the configurations whose reference has the region integrals (the others wait for
     # their P3 re-solve with A's sides as mesh edges)
     RE = [(d, e) for d, e in zip(cfgs, E) if "region" in e and all("eta_r_A" in e[k] for k in keys)]
     rk = keys if RE else []
     if rk:
         cfgs_r, E_r = [d for d, _ in RE], [e for _, e in RE]
-        phis = [phi_A(d["centres"], radius) for d in cfgs_r]        # once, for the table and the bands
+        phis = [d["phi_A"] for d in cfgs_r]
         L += _region_lines(cfgs_r, E_r, len(E), rk, phis) + _region_summary_lines(E_r, rk, agg)
         bands = {k: by_phi(cfgs_r, E_r, k, phis) for k in rk}
         agg["fdm_h_off"]["eta_r_A_by_phi"] = bands.get("fdm_h_off", [])
@@ -306,8 +292,6 @@ def write(data, outdir, cmd, elapsed, radius, store, about):
 
 
 def render(data, outdir, made):
-    """The page (`write`, given the study's R, store and description)."""
+    """The page (`write`); returns the paths."""
     cmd, elapsed = made
-    return [os.path.join(outdir, "production_accuracy.md"),
-            *write(data, outdir, cmd, elapsed, radius=R, store=STORE,
-                           about=data["about"].replace("\n", " "))]
+    return [os.path.join(outdir, "production_accuracy.md"), *write(data, outdir, cmd, elapsed)]

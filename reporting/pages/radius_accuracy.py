@@ -1,7 +1,7 @@
 """The page of the fixed-grid error of production eta_r at the other radii of Fig. 23 (the study:
 `cases.radius_accuracy`): reports/radius_accuracy.md and reports/radius_accuracy.json (read by the
 sweep report), with the errors of each stored configuration and their mean per run.
-The description it quotes comes with the study's data.
+The settings, command and description it quotes come with the study's data (``data["quoted"]``).
 """
 from __future__ import annotations
 
@@ -12,14 +12,6 @@ import numpy as np
 
 from fdm.production.statistics import spread
 from fdm.outputs import write_whole
-
-#: the study's settings and command, quoted on the page
-H = 0.01
-RUNS = ((225, 0.02, 10), (150, 0.02, 10), (150, 0.04, 26), (150, 0.025, 16), (150, 0.035, 22),
-        (225, 0.025, 16), (225, 0.035, 22))
-COMMAND = ".venv/bin/fdm report radius_accuracy --solve"
-SNAPSHOTS = 3
-FROM_STUDY = {"H": "H", "RUNS": "RUNS", "COMMAND": "COMMAND", "SNAPSHOTS": "SNAPSHOTS"}
 
 
 def errors(d):
@@ -48,20 +40,22 @@ def by_run(cfgs):
     return out
 
 
-def write(cfgs, outdir, bands=(), about=""):
-    """<outdir>/radius_accuracy.md and .json from the stored configurations (``bands``: the
-    R = 0.03 error by phi band of reports/production_accuracy.json, quoted for comparison)."""
-    rows = [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "R_over_h": d["radius"] / H,
+def write(cfgs, outdir, q, bands=()):
+    """<outdir>/radius_accuracy.md and .json from the stored configurations (``q``: the study's
+    quoted constants; ``bands``: the R = 0.03 error by phi band of reports/production_accuracy.json,
+    quoted for comparison)."""
+    h = q["h"]
+    rows = [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "R_over_h": d["radius"] / h,
              "nc": d["nc"], "phi": d["phi_A"], **errors(d)} for d in cfgs]
     runs = by_run(cfgs)
-    keep = {"h": H, "snapshots_per_run": SNAPSHOTS, "configs": rows, "runs": runs}
+    keep = {"h": h, "snapshots_per_run": q["snapshots"], "configs": rows, "runs": runs}
     write_whole(os.path.join(outdir, "radius_accuracy.json"), lambda f: json.dump(keep, f, indent=1))
-    want = len(RUNS) * SNAPSHOTS
+    want = len(q["runs"]) * q["snapshots"]
     L = ["# Fixed-grid error of eta_r at the other radii of Fig. 23\n",
-         f"Regenerate: `{COMMAND}` (solves what is not in runs/radius_accuracy/; `.venv/bin/fdm report "
+         f"Regenerate: `{q['command']}` (solves what is not in runs/radius_accuracy/; `.venv/bin/fdm report "
          "radius_accuracy` rereads it).\n",
-         " ".join(about.split()) + "\n",
-         f"Measured {len(cfgs)} of {want} configurations ({len(runs)} of {len(RUNS)} runs)"
+         " ".join(q["about"].split()) + "\n",
+         f"Measured {len(cfgs)} of {want} configurations ({len(runs)} of {len(q['runs'])} runs)"
          + (" (PARTIAL)." if len(cfgs) < want else "."), "",
          "## Per run (the correction the sweep report applies)\n",
          "| run | disks | R | R/h | N_c | snapshots (steps) | phi in A | eta_r error, mean +- std | "
@@ -73,7 +67,7 @@ def write(cfgs, outdir, bands=(), about=""):
         return f"{100 * r[k]:+.2f}%" + (f" +- {100 * sd:.2f}%" if sd is not None else "")
 
     for r in runs:
-        L.append(f"| {r['name']} | {r['n']} | {r['radius']:g} | {r['radius'] / H:.1f} | {r['nc']} | "
+        L.append(f"| {r['name']} | {r['n']} | {r['radius']:g} | {r['radius'] / h:.1f} | {r['nc']} | "
                  f"{r['snapshots']} ({', '.join(map(str, r['steps']))}) | {r['phi']:.4f} | {pm(r, 'eta_r_A')} | "
                  f"{pm(r, 'dev_A')} | {pm(r, 'eps_eff_A')} | {pm(r, 'particle_dev')} |")
     L += ["", "## Per configuration\n",
@@ -107,5 +101,5 @@ def headline(data):
 
 def render(data, out_dir, made=None):
     """<out_dir>/radius_accuracy.md and .json from `load`'s data; returns the paths."""
-    md = write(data["configs"], out_dir, data["bands"], data["about"])
+    md = write(data["configs"], out_dir, data["quoted"], data["bands"])
     return [md, os.path.join(out_dir, "radius_accuracy.json")]

@@ -14,9 +14,6 @@ from fdm.production.statistics import spread
 from .production_accuracy import BINS, errors
 from fdm.outputs import write_whole
 
-#: the study's element size and per-disk stresslet error, as the study has them
-H = 0.01
-FROM_STUDY = {"H": "H"}
 #: neighbours closer than 0.5 h: bins of the count
 NEIGHBOUR_BINS = ((0, 0), (1, 1), (2, 99))
 #: configurations pooled for the per-particle analysis
@@ -48,11 +45,11 @@ def _pm(m, sd):
     return f"{100 * m:+.2f}%" + (f" +- {100 * sd:.2f}%" if sd is not None else "")
 
 
-def _run_lines(runs):
+def _run_lines(runs, h):
     L = ["| run | R/h | snapshots (steps) | phi in A | disks moved (mean) | smallest gap run -> solved [h] | "
          "eta_r error, mean +- std | sxx - syy error | eps_eff error |", "|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
-        L.append(f"| {r['name']} | {r['radius'] / H:.1f} | {r['snapshots']} ({', '.join(map(str, r['steps']))}) | "
+        L.append(f"| {r['name']} | {r['radius'] / h:.1f} | {r['snapshots']} ({', '.join(map(str, r['steps']))}) | "
                  f"{r['phi']:.4f} | {r['moved']:.1f} | {r['min_gap_run_over_h']:+.3f} -> {r['min_gap_over_h']:.3f} | "
                  f"{_pm(r['eta_r_A'], r['eta_r_A_std'])} | {_pm(r['dev_A'], r['dev_A_std'])} | "
                  f"{_pm(r['eps_eff_A'], r['eps_eff_A_std'])} |")
@@ -144,34 +141,34 @@ def _particle_lines(pp):
     return L
 
 
-def p4_lines(cfgs):
+def p4_lines(cfgs, h):
     d = next((d for d in cfgs if "ref_P4" in d), None)
     if d is None:
         return ["P3 against P4: not measured yet."]
     p3, p4 = d["ref_P3"]["region"]["eta_r"], d["ref_P4"]["region"]["eta_r"]
     return [f"The reference's own error at the smallest gaps: {d['name']} step {d['step']} (phi {d['phi_A']:.3f}, "
-            f"smallest gap {d['min_gap_over_h']:.3f} h = {d['min_gap_over_h'] * H / d['radius']:.4f} R): eta_r in A "
+            f"smallest gap {d['min_gap_over_h']:.3f} h = {d['min_gap_over_h'] * h / d['radius']:.4f} R): eta_r in A "
             f"{p3:.6f} at P3, {p4:.6f} at P4, relative difference {abs(p3 / p4 - 1):.1e} "
             f"({d['ref_P3']['ndof']} / {d['ref_P4']['ndof']} dofs, {d['ref_P3']['seconds']:.0f} / {d['ref_P4']['seconds']:.0f} s)."]
 
 
-def write(cfgs, outdir, spec=None):
-    """The report and JSON; `spec` (from `cases.radius_accuracy_table.spec`): the command, the
-    design paragraph, the number of runs and the snapshot steps."""
-    spec = spec or {"command": "(command)", "about": "", "n_runs": 0, "steps": {}}
-    cmd, reread = spec["command"], spec.get("reread", "(command)")
+def write(cfgs, outdir, q):
+    """The report and JSON; ``q``: the study's quoted constants (its element size ``h``, the
+    command, the design paragraph, the number of runs and the snapshot steps)."""
+    h = q["h"]
+    cmd, reread = q["command"], q["reread"]
     runs, fine, pp = by_run(cfgs), fine_rows(cfgs), per_particle(cfgs)
-    write_whole(os.path.join(outdir, "radius_accuracy_table.json"), lambda f: json.dump({"h": H, "model": "table", "snapshot_steps": spec["steps"],
+    write_whole(os.path.join(outdir, "radius_accuracy_table.json"), lambda f: json.dump({"h": h, "model": "table", "snapshot_steps": q["steps"],
                    "configs": [{"name": d["name"], "step": d["step"], "n": d["n"], "radius": d["radius"], "phi": d["phi_A"],
                                 **{k: errors(d)["fdm_h_table"][k] for k in ("eta_r_A", "dev_A", "eps_eff_A")}} for d in cfgs],
                    "runs": runs, "fine": fine, "per_particle": pp}, f, indent=1))
     L = ["# Fixed-grid error of the table-model Fig. 23 runs on their own configurations\n",
          f"Regenerate: `{cmd}` (solves what is not in runs/radius_accuracy_table/; `{reread}` rereads it).\n",
-         spec["about"] + "\n",
-         f"Measured {len(cfgs)} configurations of {len(runs)} of {spec['n_runs']} runs"
-         + (" (PARTIAL: the other runs have not reached their snapshot steps)." if len(runs) < spec["n_runs"] else "."), "",
-         f"## Per run (fdm - reference, eta_r in A; `{reread}`)\n", *_run_lines(runs), "",
-         *p4_lines(cfgs), "", f"## fdm at h/2 with the table model (`{reread}`)\n", *_fine_lines(fine), "",
+         q["about"] + "\n",
+         f"Measured {len(cfgs)} configurations of {len(runs)} of {q['n_runs']} runs"
+         + (" (PARTIAL: the other runs have not reached their snapshot steps)." if len(runs) < q["n_runs"] else "."), "",
+         f"## Per run (fdm - reference, eta_r in A; `{reread}`)\n", *_run_lines(runs, h), "",
+         *p4_lines(cfgs, h), "", f"## fdm at h/2 with the table model (`{reread}`)\n", *_fine_lines(fine), "",
          f"## Where the rest lives: per-particle rigid-velocity error (`{reread}`)\n",
          "du = |U_fdm - U_ref| / max |U_ref| of the configuration; omega error absolute (eps = 0.5); stresslet error: "
          "each disk's traction moment about its centre (fdm: its ring's multipliers plus the gap tractions of its "
@@ -194,4 +191,4 @@ def headline(data):
 
 def render(data, out_dir, made=None):
     """<out_dir>/radius_accuracy_table.md and .json (`write`); returns the paths."""
-    return [write(data["configs"], out_dir, data["spec"]), os.path.join(out_dir, "radius_accuracy_table.json")]
+    return [write(data["configs"], out_dir, data["quoted"]), os.path.join(out_dir, "radius_accuracy_table.json")]

@@ -9,15 +9,57 @@ import numpy as np
 from fdm.production.statistics import spread
 from fdm.outputs import write_whole
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-#: the report's command, quoted on the page
-CMD = ".venv/bin/fdm report retraction_width"
-FROM_STUDY = {"CMD": "CMD"}
+#: the free pair's angles, in the order the page lists them
+ANGLES = (0.0, 90.0, 45.0)
 
 
-def write(results, checks5=(), out_dir=os.path.join(ROOT, "reports")):
+def _worst_velocity(pair, suffix=""):
+    """The free pair's worst |velocity error| over the gaps at each of `ANGLES` (``suffix``
+    "_w3": of the shipped table)."""
+    return [max(abs(p["velocity" + suffix]) for p in pair if p["angle"] == a) for a in ANGLES]
+
+
+def _column(prod, key, prefix=""):
+    """One error of the production configurations (those whose name starts with ``prefix``)."""
+    return np.array([p[key] for p in prod if p["name"].startswith(prefix)])
+
+
+def _pair_cells(pair, suffix):
+    return " / ".join(f"{100 * v:.2f}%" for v in _worst_velocity(pair, suffix)) if pair else " "
+
+
+def _prod_cells(prod, suffix):
+    e, pp, b = (_column(prod, k + suffix) for k in ("eta_r_A", "particle", "bulk"))
+    return (f"{100 * e.mean():+.2f}% +- {100 * spread(e):.2f}% | {100 * np.abs(e).mean():.2f}% | "
+            f"{100 * _column(prod, 'eta_r_A' + suffix, 's150').mean():+.2f}% / "
+            f"{100 * _column(prod, 'eta_r_A' + suffix, 's225').mean():+.2f}% | "
+            f"{100 * pp.mean():+.2f}% +- {100 * spread(pp):.2f}% | {100 * b.mean():+.2f}% +- {100 * spread(b):.2f}%")
+
+
+def headline(data):
+    """eta_r in A with the table model (mean +- spread over the production configurations) and
+    the free pair's worst velocity error, per band width, beside the paper's method."""
+    res = data["results"]
+    if not res:
+        return None
+    r0 = res[0]
+    rows = [("3 (shipped)", r0["pair"], r0["production"], "_w3", "_table")]
+    rows += [(f"{r['w']:g}", r["pair"], r["production"], "", "") for r in res]
+    cells = []
+    for w, pair, prod, pair_suffix, suffix in rows:
+        e = _column(prod, "eta_r_A" + suffix)
+        cells.append(f"w {w}: {100 * e.mean():+.2f}% +- {100 * spread(e):.2f}% "
+                     f"(pair {100 * max(_worst_velocity(pair, pair_suffix)):.2f}%)")
+    off = _column(r0["production"], "eta_r_A_off")
+    return ("eta_r in A with the table model by ring-retraction width at R/h = 3 (worst free-pair velocity "
+            f"error): {', '.join(cells)}; paper's method {100 * off.mean():+.2f}% +- {100 * spread(off):.2f}%")
+
+
+def write(results, checks5, command, out_dir):
+    """<out_dir>/retraction_width.md of the stored widths (``command``: the report's, quoted);
+    returns the path."""
     L = ["# Ring-retraction width of the table model at R/h = 3 (an experiment)\n",
-         f"Produced by: `{CMD} " + " ".join(f"{r['w']:g}" for r in results) + "` "
+         f"Produced by: `{command} " + " ".join(f"{r['w']:g}" for r in results) + "` "
          "(per width: the R/h = 3 row of the near-contact table re-measured with that band, fdm only against "
          "the stored reference forces; the table model built on it against the stored references of the free "
          "pair and of the 12 production configurations). The shipped table has w = 3 (its numbers here come from "
@@ -27,27 +69,12 @@ def write(results, checks5=(), out_dir=os.path.join(ROOT, "reports")):
          "| eta_r in A: mean +- std | mean of abs | phi 0.2 / 0.3 mean | whole-domain particle part (deviatoric) | "
          "whole-domain bulk deviatoric |",
          "|---|---|---|---|---|---|---|"]
-
-    def pair_cells(pair, suffix):
-        if not pair:
-            return " "
-        pv = [max(abs(p["velocity" + suffix]) for p in pair if p["angle"] == a) for a in (0.0, 90.0, 45.0)]
-        return " / ".join(f"{100 * v:.2f}%" for v in pv)
-
-    def prod_cells(prod, suffix):
-        def col(k, prefix=""):
-            return np.array([p[k + suffix] for p in prod if p["name"].startswith(prefix)])
-        e, pp, b = col("eta_r_A"), col("particle"), col("bulk")
-        return (f"{100 * e.mean():+.2f}% +- {100 * spread(e):.2f}% | {100 * np.abs(e).mean():.2f}% | "
-                f"{100 * col('eta_r_A', 's150').mean():+.2f}% / {100 * col('eta_r_A', 's225').mean():+.2f}% | "
-                f"{100 * pp.mean():+.2f}% +- {100 * spread(pp):.2f}% | {100 * b.mean():+.2f}% +- {100 * spread(b):.2f}%")
-
     r0 = results[0]
     # the shipped table and the paper's method from the stored results kept beside each width
-    L.append(f"| 3 (shipped) | {pair_cells(r0['pair'], '_w3')} | {prod_cells(r0['production'], '_table')} |")
+    L.append(f"| 3 (shipped) | {_pair_cells(r0['pair'], '_w3')} | {_prod_cells(r0['production'], '_table')} |")
     for r in results:
-        L.append(f"| {r['w']:g} | {pair_cells(r['pair'], '')} | {prod_cells(r['production'], '')} |")
-    L.append(f"| paper's method (no correction) | {pair_cells([], '')} | {prod_cells(r0['production'], '_off')} |")
+        L.append(f"| {r['w']:g} | {_pair_cells(r['pair'], '')} | {_prod_cells(r['production'], '')} |")
+    L.append(f"| paper's method (no correction) | {_pair_cells([], '')} | {_prod_cells(r0['production'], '_off')} |")
     L += ["", "A narrower band leaves less of the pair resistance for the table to put back, and eta_r in A moves "
           "up with a smaller spread; but between w and 3 h the grid's resistance depends on the alignment again "
           "(the reason for the band), and the node-centred free pair drifts from the table's alignment mean. "
@@ -55,7 +82,7 @@ def write(results, checks5=(), out_dir=os.path.join(ROOT, "reports")):
           "near-contact targets re-checked at every R/h. The particle part is the deviatoric one, with the unheld "
           "bands of the retracted rings counted as fluid (`fdm.stress.interior_integrals`); the free pair's "
           "particle xx, whose isotropic part moves with that split, is not shown.", ""]
-    L += _width_sections(results) + _r5_lines(checks5)
+    L += _width_sections(results) + _r5_lines(checks5, command)
     path = os.path.join(out_dir, "retraction_width.md")
     write_whole(path, "\n".join(L) + "\n")
     return path
@@ -78,17 +105,15 @@ def _width_sections(results):
     return L
 
 
-def _r5_lines(checks5):
+def _r5_lines(checks5, command):
     L = []
     if checks5:
         L += ["## R/h = 5 (R = 0.05 on 100x100): the free pair with the R/h = 5 row re-measured at the same width",
-              "", f"`{CMD} --r-over-h5 " + " ".join(f"{r['w']:g}" for r in checks5) + "`", "",
+              "", f"`{command} --r-over-h5 " + " ".join(f"{r['w']:g}" for r in checks5) + "`", "",
               "| w [h] | worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | shipped table (w = 3) |",
               "|---|---|---|"]
         for r in checks5:
-            p = r["pair"]
-            wv = [max(abs(x["velocity"]) for x in p if x["angle"] == a) for a in (0.0, 90.0, 45.0)]
-            w3 = [max(abs(x["velocity_w3"]) for x in p if x["angle"] == a) for a in (0.0, 90.0, 45.0)]
+            wv, w3 = _worst_velocity(r["pair"]), _worst_velocity(r["pair"], "_w3")
             L.append(f"| {r['w']:g} | " + " / ".join(f"{100 * v:.2f}%" for v in wv) + " | "
                      + " / ".join(f"{100 * v:.2f}%" for v in w3) + " |")
         L.append("")
@@ -97,4 +122,4 @@ def _r5_lines(checks5):
 
 def render(data, out_dir, made=None):
     """<out_dir>/retraction_width.md from `load`'s data; returns the path."""
-    return [write(data["results"], data["checks5"], out_dir)]
+    return [write(data["results"], data["checks5"], data["quoted"]["command"], out_dir)]

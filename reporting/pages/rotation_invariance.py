@@ -8,9 +8,6 @@ import numpy as np
 from . import _common as C
 
 TITLE = "Figs. 5-6: rotation invariance of the bulk stress"
-#: the study's grid and N_c, quoted on the page (tests/test_layering.py compares them)
-GRID, NC = 100, 30
-FROM_STUDY = {"GRID": "GRID", "NC": "NC"}
 
 
 def headline(data):
@@ -23,19 +20,19 @@ def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made
     plt = C.pyplot()
-    rows, ref = data["rows"], data["ref"]
+    rows, ref, grid, nc = data["rows"], data["ref"], data["quoted"]["grid"], data["quoted"]["nc"]
     th = np.degrees([r["theta"] for r in rows])
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].plot(th, [r["bulk_xx"] for r in rows], "ko", label=r"$\sigma_{xx}$ fdm")
     ax[0].plot(th, [-r["bulk_yy"] for r in rows], "o", mfc="none", mec="C0", ms=8, label=r"$|\sigma_{yy}|$ fdm")
     ax[0].axhline(ref["bulk_xx"], color="k", lw=1, label="reference (bfm)")
-    ax[0].set(xlabel=r"$\theta$ [deg]", ylabel="bulk stress", title=f"{GRID}x{GRID}, N_c = {NC}")
+    ax[0].set(xlabel=r"$\theta$ [deg]", ylabel="bulk stress", title=f"{grid}x{grid}, N_c = {nc}")
     ax[0].legend(fontsize=8)
     ax[1].plot(th, [100 * r["err"] for r in rows], "ko-")
     ax[1].axhline(0, color="k", lw=0.8)
     ax[1].set(xlabel=r"$\theta$ [deg]", ylabel="error of particle contribution [%]")
     png = C.save(fig, f"{outdir}/rotation_invariance.png")
-    body = [f"fdm {GRID}x{GRID}, N_c = {NC}, theta in [0, pi/15] ({len(rows)} values, endpoints equivalent). "
+    body = [f"fdm {grid}x{grid}, N_c = {nc}, theta in [0, pi/15] ({len(rows)} values, endpoints equivalent). "
             f"Reference bulk xx {ref['bulk_xx']:.10f}, particle xx {ref['particle_xx']:.10f}.",
             "![rotation](rotation_invariance.png)",
             C.md_table(["quantity", "value"], [

@@ -8,12 +8,6 @@ import numpy as np
 from . import _common as C
 
 TITLE = "Speed versus error: fdm against the boundary-fitted reference"
-#: the study's settings, quoted on the page
-R = 0.05
-MULTI_N, MULTI_SEED, MULTI_GAP, MULTI_WALL = 10, 0, 0.02, 0.15
-TARGETS = (0.01, 0.001)
-FROM_STUDY = {"R": "R", "MULTI_N": "MULTI_N", "MULTI_SEED": "MULTI_SEED", "MULTI_GAP": "MULTI_GAP",
-              "MULTI_WALL": "MULTI_WALL", "TARGETS": "TARGETS"}
 
 
 def cheapest(rows, target, solver, warm=False):
@@ -24,9 +18,10 @@ def cheapest(rows, target, solver, warm=False):
     return min(ok, key=lambda r: r[key])
 
 
-def verdict(rows, label):
+def verdict(rows, label, targets):
+    """Which solver reaches each error of `targets` first, and at what cost."""
     out = []
-    for t in TARGETS:
+    for t in targets:
         f, b = cheapest(rows, t, "fdm"), cheapest(rows, t, "bfm")
         fw = cheapest(rows, t, "fdm", warm=True)
         fs = f"fdm {f['time']:.2f} s ({f['level']}, {f['backend']})" if f else "fdm: no run reached it"
@@ -49,7 +44,7 @@ def _table(rows):
                         "" if r["warm"] is None else f"{r['warm']:.2f}") for r in rows])
 
 
-def _plot(ax, rows, title):
+def _plot(ax, rows, title, targets):
     marks = {"default": "o", "optimal": "D", "P2": "s", "P3": "^", "P4": "v"}
     for r in rows:
         col = ("C0" if r["backend"] == "pardiso" else "C1") if r["solver"] == "fdm" else "C3"
@@ -66,7 +61,7 @@ def _plot(ax, rows, title):
                 best = e
         if front:
             ax.loglog(*zip(*front), "-", color=col, lw=1, alpha=0.7)
-    for t in TARGETS:
+    for t in targets:
         ax.axhline(t, color="0.6", ls=":", lw=0.8)
     ax.set(xlabel="wall time [s]", ylabel="abs error of particle contribution (xx)", title=title)
     from matplotlib.lines import Line2D
@@ -95,18 +90,20 @@ def headline(data):
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made
+    q = data["quoted"]
+    n, targets = q["multi_n"], q["targets"]
     plt = C.pyplot()
     multi_d = data["multi"]
     variants = multi_d["variants"] if multi_d else {}
     fig, axes = plt.subplots(1, 1 + len(variants), figsize=(6 * (1 + len(variants)), 5), squeeze=False)
-    _plot(axes[0, 0], data["single"]["rows"], "one particle (Section 5 test)")
+    _plot(axes[0, 0], data["single"]["rows"], "one particle (Section 5 test)", targets)
     for k, (name, v) in enumerate(variants.items()):
-        _plot(axes[0, 1 + k], v["rows"], f"{MULTI_N} fixed particles {name}")
+        _plot(axes[0, 1 + k], v["rows"], f"{n} fixed particles {name}", targets)
     png = C.save(fig, f"{outdir}/speed_vs_error.png")
     s = data["single"]
-    body = ["## Verdict", verdict(s["rows"], "one particle")]
+    body = ["## Verdict", verdict(s["rows"], "one particle", targets)]
     for name, v in variants.items():
-        body.append(verdict(v["rows"], f"{MULTI_N} fixed particles {name} (fdm first solve)"))
+        body.append(verdict(v["rows"], f"{n} fixed particles {name} (fdm first solve)", targets))
         wf = [r for r in v["rows"] if r["solver"] == "fdm"]
         body.append(f"- {name}: with cached fixed blocks (every later time step on the same mesh) fdm costs "
                     + ", ".join(f"{r['warm']:.2f} s ({r['level'].split(',')[0]})" for r in wf) + ".")
@@ -119,9 +116,10 @@ def render(data, outdir, made):
              "particle part against the converged one. fdm first solve = fresh fixed blocks (cache cleared) + "
              "factorisation; bfm = gmsh meshing + assembly + solve + post.", _table(s["rows"])]
     if multi_d:
-        body += [f"## {MULTI_N} fixed particles",
-                 f"R = {R}, centres `fdm.scenes.random_centres({MULTI_N}, {R}, ({0.5 - MULTI_WALL + R:g}, "
-                 f"{0.5 - MULTI_WALL + R:g}), seed={MULTI_SEED}, min_gap={MULTI_GAP})` (surfaces at least {MULTI_WALL - R:g} "
+        R, wall = q["radius"], q["multi_wall"]
+        body += [f"## {n} fixed particles",
+                 f"R = {R}, centres `fdm.scenes.random_centres({n}, {R}, ({0.5 - wall + R:g}, "
+                 f"{0.5 - wall + R:g}), seed={q['multi_seed']}, min_gap={q['multi_gap']})` (surfaces at least {wall - R:g} "
                  f"from the wall; `multi_scenes` says why): "
                  + ", ".join(f"({x:.3f}, {y:.3f})" for x, y in multi_d["centres"]) + ". fdm grids get the same scene with another Box resolution."]
         for name, v in variants.items():

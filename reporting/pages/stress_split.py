@@ -9,10 +9,6 @@ from . import _common as C
 
 TITLE = "Figs. 7-8: fluid and particle parts of the bulk stress"
 #: the study's settings, quoted on the page
-GRID, NC = 100, 30
-MC_POINTS, MC_SEEDS = 10_000, 10
-CONVERGED_RULE = {"n_outer": 16, "n_inner": 4}
-FROM_STUDY = {"GRID": "GRID", "NC": "NC", "MC_POINTS": "MC_POINTS", "MC_SEEDS": "MC_SEEDS", "CONVERGED_RULE": "CONVERGED_RULE"}
 
 
 def _plot(rows, ref, outdir):
@@ -34,13 +30,13 @@ def _plot(rows, ref, outdir):
     return C.save(fig, f"{outdir}/stress_split.png", axes=ax)
 
 
-def _quadrature_table(q):
+def _quadrature_table(quad, mc_points):
     return C.md_table(["rule", "points", "(1/A) int p", "error p", "(1/A) int D_xx", "error D_xx", "cost [s]"], [
-        ("converged disk_rule", "", C.sci(q["conv_p"], 6), "", C.sci(q["conv_D"], 6), "", ""),
-        ("disk_rule (fdm default, n_outer=6)", q["det_n"], C.sci(q["det_p"], 6), C.sci(q["det_p_err"]),
-         C.sci(q["det_D"], 6), C.sci(q["det_D_err"]), f"{q['det_t']:.4f}"),
-        (f"Monte Carlo {MC_POINTS}", MC_POINTS, "", C.sci(q["mc_p_rms"]), "", C.sci(q["mc_D_rms"]),
-         f"{q['mc_t']:.4f}"),
+        ("converged disk_rule", "", C.sci(quad["conv_p"], 6), "", C.sci(quad["conv_D"], 6), "", ""),
+        ("disk_rule (fdm default, n_outer=6)", quad["det_n"], C.sci(quad["det_p"], 6), C.sci(quad["det_p_err"]),
+         C.sci(quad["det_D"], 6), C.sci(quad["det_D_err"]), f"{quad['det_t']:.4f}"),
+        (f"Monte Carlo {mc_points}", mc_points, "", C.sci(quad["mc_p_rms"]), "", C.sci(quad["mc_D_rms"]),
+         f"{quad['mc_t']:.4f}"),
     ])
 
 
@@ -54,7 +50,7 @@ def headline(data):
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made
-    rows, ref, q, s = data["rows"], data["ref"], data["quad"], data["summary"]
+    rows, ref, quad, s, q = data["rows"], data["ref"], data["quad"], data["summary"], data["quoted"]
     png = _plot(rows, ref, outdir)
 
     def srow(r):
@@ -63,7 +59,7 @@ def render(data, outdir, made):
                 f"{r['wall']:.2f}")
 
     body = [
-        f"fdm {GRID}x{GRID}, N_c = {NC}. Reference (bfm, converged): fluid xx {ref['fluid_xx']:.8f}, particle xx "
+        f"fdm {q['grid']}x{q['grid']}, N_c = {q['nc']}. Reference (bfm, converged): fluid xx {ref['fluid_xx']:.8f}, particle xx "
         f"{ref['particle_xx']:.10f}. fdm's split: particle = (<lambda, x> - int_P p I + 2 eta int_P D) / A "
         "(Eqs. 23-24), fluid = bulk - particle (Eq. 26); the `without D` columns drop the 2 eta int_P D term "
         "(what the paper does after finding it negligible).",
@@ -94,10 +90,10 @@ def render(data, outdir, made):
                      C.pct((r["particle_xx"] - ref["particle_xx"]) / ref["particle_xx"]),
                      C.pct((r["particle_noD"] - ref["particle_xx"]) / ref["particle_xx"])) for r in data["hrows"]]),
         "## Interior quadrature: deterministic rule versus Monte Carlo (theta = 0)",
-        f"Converged value: `disk_rule(n_outer={CONVERGED_RULE['n_outer']}, n_inner={CONVERGED_RULE['n_inner']})`. "
-        f"Monte Carlo: {MC_POINTS} uniform points, RMS error over {MC_SEEDS} seeds. Cost = rule construction + "
+        f"Converged value: `disk_rule(n_outer={q['converged_rule']['n_outer']}, n_inner={q['converged_rule']['n_inner']})`. "
+        f"Monte Carlo: {q['mc_points']} uniform points, RMS error over {q['mc_seeds']} seeds. Cost = rule construction + "
         "field evaluation.",
-        _quadrature_table(q),
+        _quadrature_table(quad, q["mc_points"]),
     ]
     C.write_md(f"{outdir}/stress_split.md", TITLE, cmd, "\n\n".join(body), elapsed)
     return [os.path.join(outdir, "stress_split.md"), png]
