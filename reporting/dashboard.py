@@ -1,9 +1,8 @@
 """reports/README.md, the validation dashboard, and `fdm report --list`, both from the registry
-(`reporting.registry`): every report with its headline numbers (read from its own outputs), its
-inputs, its cost from scratch and the command that regenerates it."""
+(`reporting.registry`): every report with its headline numbers (its page's ``headline`` of its
+data), its inputs, its cost from scratch and the command that regenerates it."""
 from __future__ import annotations
 
-import json
 import os
 import re
 
@@ -11,42 +10,17 @@ from .registry import REPORTS, ROOT, ordered
 from fdm.outputs import write_whole
 
 PAGE = os.path.join("reports", "README.md")
-
-
-def _json(path):
-    p = os.path.join(ROOT, path)
-    if not os.path.exists(p):
-        return None
-    with open(p) as f:
-        return json.load(f)
-
-
-def _production_accuracy():
-    a = _json("reports/production_accuracy.json")
-    if not a:
-        return None
-    return (f"eta_r in A, fdm - reference: {100 * a['eta_r_relative_error']:+.2f}% +- "
-            f"{100 * a['eta_r_relative_error_std']:.2f}% over {a['eta_r_A_configurations']} configurations; by phi band: "
-            + ", ".join(f"{100 * b['mean']:+.2f}% (phi {b['phi_min']:.2f}-{b['phi_max']:.2f})" for b in a["eta_r_by_phi"]))
-
-
-#: readers of a report's own JSON output, for a report whose headline numbers its page computes
-HEADLINES = {"production_accuracy": _production_accuracy}
 _SKIP = re.compile(r"^(Command|Regenerate|Run|Written|Generated|!\[|\||#|`)", re.I)
 
 
 def headline(report):
     """The report's headline numbers: its ``headline(data)`` (`reporting.registry`) of what is
-    stored, or a reader of its outputs here, else the first line of its page that states a number
-    (a percentage or an equality); None if nothing is on disk."""
-    from .registry import data_of, missing, page_headline
+    stored, else (no data yet, or nothing to say of it) the first line of its page that states a
+    number (a percentage or an equality); None if nothing is on disk."""
+    from .registry import data_of, page_headline, readable
 
-    if report.headline is not None and not missing(report):
+    if report.headline is not None and readable(report):
         h = page_headline(report, data_of(report)[0])
-        if h:
-            return h
-    if report.name in HEADLINES:
-        h = HEADLINES[report.name]()
         if h:
             return h
     page = report.page or next((o for o in report.outputs if o.endswith(".md")), None)

@@ -1,6 +1,6 @@
 """Every report of `reports/`, what it reads, what it writes and how to make it.
 
-A report is three functions and a declaration:
+A report is a few functions and a declaration (its `Report` below):
 
     analyse(**params) -> data         the study: plain data (`reporting.store` saves it); it may solve
     load() -> data                    instead of analyse, where the data is read from run folders,
@@ -10,18 +10,23 @@ A report is three functions and a declaration:
                                       ``out_dir``; ``made`` (`reporting.store.Made`) is the
                                       command and wall time that produced ``data``, which pages quote
     headline(data) -> str             the result in one line, with its numbers (the dashboard quotes it)
+    make(out_dir) -> [paths]          instead of analyse and render, for a report that is one
+                                      computation writing its files (the README figure); its
+                                      ``load`` reads back the numbers the headline quotes
 
 The study (``analyse``, ``load``) is a module of `cases`, the page (``render``, ``headline``) the
 module of the same name in `reporting.pages`; this module is the one that names both
-(tests/test_layering.py). The constants of the study that its page quotes (a grid, a radius, a
-command, its docstring's introduction) are declared once, in the study module's ``QUOTED`` dict
-(plain values: numbers, strings, tuples, arrays); the page gets them as ``data["quoted"]``
-(`page_data`, the one place that hands data to a page: `render_page`, `page_headline`), so that a
-page imports no study and keeps no copy of one. ``QUOTED`` is read when the page is made, never
-stored: the stored data stays what the study computed. A `Report` names them as ``"module:function"`` strings, imported when
-the report is made (so that listing the registry imports no solver), with its inputs (run folders, stored solves, other
-reports' JSON: paths or globs under the checkout), its outputs, the reports whose outputs it reads
-(``after``) and the time a from-scratch run takes. `make` alone runs them:
+(tests/test_layering.py). A `Report` names them as ``"module:function"`` strings, imported when
+the report is made (so that listing the registry imports no solver), with its inputs (run
+folders, stored solves, other reports' JSON: paths or globs under the checkout), its outputs, the
+reports whose outputs it reads (``after``) and the time a from-scratch run takes.
+
+The constants of a study that its page quotes (a grid, a radius, a command, its docstring's
+introduction) are declared once, in the study module's ``QUOTED`` dict (plain values: numbers,
+strings, tuples, arrays). The page gets them as ``data["quoted"]`` (`page_data`, the one place
+that hands data to a page: `render_page`, `page_headline`), so that a page imports no study and
+keeps no copy of one; ``QUOTED`` is read when the page is made and never stored, the stored data
+staying what the study computed. `make` alone runs the reports:
 
     fdm report NAME [NAME ...]   render from what is stored (`store.load`, or ``load()``)
     fdm report ... --solve       analyse first (minutes to hours: see --list), store, render
@@ -59,7 +64,7 @@ class Report:
     load: str = None
     #: ``"module:function"`` of ``render(data, out_dir, made) -> [paths]``
     render: str = None
-    #: ``"module:function"`` of ``headline(data) -> str`` (None: the dashboard quotes the page)
+    #: ``"module:function"`` of ``headline(data) -> str``
     headline: str = None
     #: the command a ``load`` report's page quotes as the one that made its data (default: the
     #: report's own ``fdm report NAME``)
@@ -69,8 +74,9 @@ class Report:
     #: markdown file whose headline numbers the dashboard quotes (the first output by default)
     page: str = None
     tags: tuple = field(default_factory=tuple)
-    #: a report that is one computation writing its files (``make(out_dir) -> [paths]``): the
-    #: README figure, whose fields are not stored
+    #: ``"module:function"`` of ``make(out_dir) -> [paths]``, a report that is one computation
+    #: writing its files: the README figure, whose fields are not stored (its ``load`` reads the
+    #: numbers it wrote back, for the headline)
     make: str = None
 
     @property
@@ -91,17 +97,12 @@ class Report:
         return self.analyse is not None
 
 
-#: the cases whose page has a ``headline(data)``
-_CASE_HEADLINES = ("nc_convergence", "rotation_invariance", "stress_split", "local_fields", "exact_strain", "speed_vs_error",
-                   "hard_cases", "periodic_array", "near_contact")
-
-
 def _stored_case(name, about, outputs, cost, **kw):
     """A case of `cases` (``cases.<name>:run(quick)`` analyses) whose page is
     `reporting.pages.<name>` and whose data is kept in runs/reports/<name>.json."""
     return Report(name, about, outputs, inputs=(f"runs/reports/{name}.json",) + kw.pop("inputs", ()), cost=cost,
                   analyse=f"cases.{name}:run", render=f"reporting.pages.{name}:render",
-                  headline=f"reporting.pages.{name}:headline" if name in _CASE_HEADLINES else None, **kw)
+                  headline=f"reporting.pages.{name}:headline", **kw)
 
 
 def _sweep(path):
@@ -129,7 +130,7 @@ REPORTS = (
     _stored_case("hard_cases", f"Near contact, overlap, region borders, too many points. {S5}", ("reports/hard_cases.md",), "~3 min"),
     Report("bfm_convergence", "The boundary-fitted reference against itself: order and mesh convergence on the Section 5 test", ("reports/bfm_reference.md", "reports/bfm_convergence.png"), cost="~10 min", inputs=("runs/reports/bfm_convergence.json",), analyse="cases.bfm_convergence:analyse", render="reporting.pages.bfm_convergence:render", headline="reporting.pages.bfm_convergence:headline"),
     Report("nc_opt_fig23", "N_c,opt of the single-disk scan at the Fig. 23 radii (Section 5.2)", ("reports/nc_opt_fig23.md",), cost="~10 min", inputs=("runs/reports/nc_opt_fig23.json",), analyse="cases.nc_opt_fig23:analyse", render="reporting.pages.nc_opt_fig23:render", headline="reporting.pages.nc_opt_fig23:headline"),
-    Report("paper_single", "The README figure: the Section 5 test on 100x100, N_c = 28 (`fdm demo`; made by its 1-minute solve: the figure needs the fields, which are not stored)", ("reports/paper_single.png", "reports/paper_single.json"), cost="~1 min", make="reporting.registry:demo_figure"),
+    Report("paper_single", "The README figure: the Section 5 test on 100x100, N_c = 28 (`fdm demo`; made by its 1-minute solve: the figure needs the fields, which are not stored)", ("reports/paper_single.png", "reports/paper_single.json"), cost="~1 min", make="cases.paper_single:make", load="cases.paper_single:load", headline="reporting.pages.paper_single:headline"),
     _stored_case("periodic_array", "Drag of a square array of cylinders against Sangani & Acrivos (1982) and the periodic reference", ("reports/periodic_array.md", "reports/periodic_array.png", "reports/periodic_array.json"), "~11 min"),
     Report("particle_description", "The paper's ring against rings with a held interior on every gauge: Section 5, exact strain, rotation, square array, random cell, pairs, the 36 Fig. 23 snapshots, cost", ("reports/particle_description.md", "reports/particle_description.png"), inputs=("runs/particle_description/*.json", "runs/radius_accuracy_table/*.json", "runs/near_contact/rows.json"), cost="~15 min per layout (resumable per gauge)", load="cases.particle_description:load_all", analyse="cases.particle_description:analyse", render="reporting.pages.particle_description:render", headline="reporting.pages.particle_description:headline"),
     # ---- near contact
@@ -139,12 +140,12 @@ REPORTS = (
     Report("near_contact_offsets", "Free pair at R/h = 10: the error against the pair's offset on the grid", ("reports/near_contact_offsets.md", "reports/near_contact_offsets.png"), cost="~3 min", inputs=("runs/reports/near_contact_offsets.json",), analyse="cases.near_contact_offsets:analyse", render="reporting.pages.near_contact_offsets:render", headline="reporting.pages.near_contact_offsets:headline"),
     Report("near_contact_alignments", "Free pair at four grid alignments, R/h = 3", ("reports/near_contact_alignments_r3.md",), cost="~5 min", inputs=("runs/reports/near_contact_alignments_r3.json",), stored_as="near_contact_alignments_r3",
            analyse="cases.near_contact_alignments:analyse", params={"radius": 0.03, "grid": 100, "gaps": (4, 2, 1, 0.5, 0.25, 0.1)}, render="reporting.pages.near_contact_alignments:render", headline="reporting.pages.near_contact_alignments:headline"),
-    Report("retraction_width", "Width of the ring-retraction band at R/h = 3 (the experiment behind the shipped 2.5 h)", ("reports/retraction_width.md",), inputs=("runs/retraction_width/*.json",), after=("near_contact_table",), cost="~5 min per width", load="cases.retraction_width:load", analyse="cases.retraction_width:analyse", params={"widths": (1.5, 2.0, 2.5)}, render="reporting.pages.retraction_width:render"),
+    Report("retraction_width", "Width of the ring-retraction band at R/h = 3 (the experiment behind the shipped 2.5 h)", ("reports/retraction_width.md",), inputs=("runs/retraction_width/*.json",), after=("near_contact_table",), cost="~5 min per width", load="cases.retraction_width:load", analyse="cases.retraction_width:analyse", params={"widths": (1.5, 2.0, 2.5)}, render="reporting.pages.retraction_width:render", headline="reporting.pages.retraction_width:headline"),
     Report("dynamic_crosscheck", "fdm against the remeshing reference along a trajectory (a pair, five disks)", ("reports/dynamic_crosscheck.md", "reports/dynamic_crosscheck.png"), cost="~5 min", inputs=("runs/reports/dynamic_crosscheck.json",), analyse="cases.dynamic_crosscheck:analyse", render="reporting.pages.dynamic_crosscheck:render", headline="reporting.pages.dynamic_crosscheck:headline"),
     Report("concentrated_crosscheck", "30 disks squeezed into near contact, 200 steps: fdm (three settings) against the reference remeshed every step", ("reports/concentrated_crosscheck.md", "reports/concentrated_crosscheck.png", "reports/concentrated_crosscheck.npz"), inputs=("runs/concentrated_crosscheck/*",), cost="~60 min (finished trajectories kept)", load="cases.concentrated_crosscheck:load", analyse="cases.concentrated_crosscheck:analyse", render="reporting.pages.concentrated_crosscheck:render", headline="reporting.pages.concentrated_crosscheck:headline"),
     # ---- production accuracy and the runs (Sections 6-7)
     Report("production_accuracy", "fdm against the reference on 12 production configurations: the systematic error of eta_r in A by phi band", ("reports/production_accuracy.md", "reports/production_accuracy.png", "reports/production_accuracy.json"), inputs=("runs/production_accuracy/*.json", "runs/suspension_150_positions", "runs/suspension_225", "runs/viscosity_curve"), cost="~5 min per configuration",
-           load="cases.production_accuracy:stored", analyse="cases.production_accuracy:run", render="reporting.pages.production_accuracy:render"),
+           load="cases.production_accuracy:stored", analyse="cases.production_accuracy:run", render="reporting.pages.production_accuracy:render", headline="reporting.pages.production_accuracy:headline"),
     Report("radius_accuracy", "The same error at the other Fig. 23 radii, three snapshots per run", ("reports/radius_accuracy.md", "reports/radius_accuracy.json"), inputs=("runs/radius_accuracy/*.json", "runs/viscosity_curve"), after=("production_accuracy",), cost="2-9 min per configuration", load="cases.radius_accuracy:load", analyse="cases.radius_accuracy:analyse", render="reporting.pages.radius_accuracy:render", headline="reporting.pages.radius_accuracy:headline"),
     Report("radius_accuracy_table", "The fixed-grid error of the table-model runs on their own configurations: per run, P3 vs P4, h/2, per-particle errors by gap and neighbours", ("reports/radius_accuracy_table.md", "reports/radius_accuracy_table.json"), inputs=("runs/radius_accuracy_table/*.json", "runs/viscosity_curve_table"), cost="~10 min per configuration (15 with h/2)", load="cases.radius_accuracy_table:load", analyse="cases.radius_accuracy_table:analyse", render="reporting.pages.radius_accuracy_table:render", headline="reporting.pages.radius_accuracy_table:headline"),
     Report("suspension_150", "The 150-disk production run (Figs. 16-22)", ("reports/suspension_150.md", "runs/suspension_150/series.png"), inputs=("runs/suspension_150",), cost="~3 h (the run)", **_run("cases/suspension_150.toml")),
@@ -284,24 +285,8 @@ def missing(report):
     return [p for p in report.inputs if not glob.glob(os.path.join(ROOT, p))]
 
 
-# --------------------------------------------------------------------- calls of the registry
-def demo_figure(out_dir):
-    """`fdm demo` into ``out_dir`` (the README figure: the figure needs the solve's fields, which
-    are not stored). <out_dir>/paper_single.json is kept as it was when only its timings changed
-    (they differ on every solve), so that regenerating the report rewrites nothing whose content
-    did not change. Returns the paths."""
-    import json
-    from types import SimpleNamespace
-
-    from fdm.cli import cmd_demo
-
-    path = os.path.join(out_dir, "paper_single.json")
-    before = open(path, "rb").read() if os.path.exists(path) else None
-    cmd_demo(SimpleNamespace(grid=100, nc=None, backend=None, out=out_dir, no_reference=True))
-    if before is not None:
-        old, new = json.loads(before), json.load(open(path))
-        if {k: v for k, v in old.items() if k != "timings"} == {k: v for k, v in new.items() if k != "timings"}:
-            from fdm.outputs import write_whole
-
-            write_whole(path, before, binary=True)
-    return [os.path.join(out_dir, "paper_single.png"), path]
+def readable(report):
+    """True when `data_of` can read `report`'s data: its inputs are on disk and, for a report
+    made by one computation (``make``), the outputs its ``load`` reads back."""
+    made = report.make is None or all(os.path.exists(os.path.join(ROOT, o)) for o in report.outputs)
+    return made and not missing(report)

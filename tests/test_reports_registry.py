@@ -31,6 +31,16 @@ def test_dependency_order_puts_each_report_after_what_it_reads():
         ["production_accuracy", "radius_accuracy", "viscosity_curve"]
 
 
+def test_every_report_has_a_headline_of_its_data():
+    """Every registered report names a page's ``headline(data)``, so that its dashboard row is a
+    result with its numbers; the README figure's reads the numbers its solve wrote."""
+    for r in registry.REPORTS:
+        assert r.headline is not None and callable(registry.resolve(r.headline)), r.name
+    r = registry.BY_NAME["paper_single"]
+    h = registry.page_headline(r, registry.data_of(r)[0])
+    assert "N_c = 28" in h and "fdm - reference" in h and "%" in h
+
+
 @pytest.mark.parametrize("name, page", [("radius_accuracy", "reports/radius_accuracy.md"),
                                         ("lubrication_effect", "reports/lubrication_effect.md")])
 def test_a_stored_report_regenerates_to_the_committed_bytes(name, page, capsys):

@@ -262,20 +262,38 @@ def _write_json(path, n_cfgs, total, agg, n_region):
     write_whole(path, lambda f: json.dump(data, f, indent=2))
 
 
+def _settings_and_region(cfgs, E):
+    """The fdm settings every configuration has, and the (configuration, errors) pairs whose
+    reference has the region integrals for all of them (the eta_r-in-A set; the others wait for
+    their P3 re-solve with A's sides as mesh edges)."""
+    keys = [k for k in E[0] if k.startswith("fdm_") and all(k in e for e in E)] if E else []
+    return keys, [(d, e) for d, e in zip(cfgs, E) if "region" in e and all("eta_r_A" in e[k] for k in keys)]
+
+
+def headline(data):
+    """The paper's method's error of eta_r in A over the configurations and per phi band."""
+    cfgs = data["configs"]
+    keys, RE = _settings_and_region(cfgs, [errors(d) for d in cfgs])
+    if "fdm_h_off" not in keys or not RE:
+        return None
+    eta = np.array([e["fdm_h_off"]["eta_r_A"] for _, e in RE])
+    bands = by_phi([d for d, _ in RE], [e for _, e in RE])
+    return (f"eta_r in A, fdm - reference: {100 * eta.mean():+.2f}% +- {100 * spread(eta):.2f}% over {len(RE)} "
+            "configurations; by phi band: "
+            + ", ".join(f"{100 * b['mean']:+.2f}% (phi {b['phi_min']:.2f}-{b['phi_max']:.2f})" for b in bands))
+
+
 def write(data, outdir, cmd, elapsed):
     """The report of `cases.production_accuracy` (its data quotes the store of finished
     configurations and the paragraph of its docstring that describes it)."""
     cfgs, q = data["configs"], data["quoted"]
     E = [errors(d) for d in cfgs]
-    keys = [k for k in E[0] if k.startswith("fdm_") and all(k in e for e in E)] if E else []
+    keys, RE = _settings_and_region(cfgs, E)
     png = os.path.join(outdir, "production_accuracy.png")
     _plot_errors(cfgs, E, keys, png)
     total = data.get("total", len(cfgs))
     agg = {}
     L = _intro_lines(cfgs, total, cmd, elapsed, q["store"], q["about"].replace("\n", " "), keys) + _particle_lines(cfgs, E, keys, agg)
-    # eta_r in A: the configurations whose reference has the region integrals (the others wait for
-    # their P3 re-solve with A's sides as mesh edges)
-    RE = [(d, e) for d, e in zip(cfgs, E) if "region" in e and all("eta_r_A" in e[k] for k in keys)]
     rk = keys if RE else []
     if rk:
         cfgs_r, E_r = [d for d, _ in RE], [e for _, e in RE]
