@@ -27,6 +27,17 @@ def write_md(path, title, cmd, body, elapsed, stored=None):
     return path
 
 
+def write_lines(path, lines):
+    """Write the Markdown `lines` to `path` whole, one a line; returns the path."""
+    write_whole(path, "\n".join(lines) + "\n")
+    return path
+
+
+def by_phi(runs, key="eta_r_A"):
+    """'+0.7% (phi 0.09), ...': each run's mean error `key` in percent, the runs in order of phi."""
+    return ", ".join(f"{100 * r[key]:+.1f}% (phi {r['phi']:.2f})" for r in sorted(runs, key=lambda r: r["phi"]))
+
+
 def pyplot():
     import matplotlib
 

@@ -1,8 +1,6 @@
 """The page of the exact cylinder-in-strain solution, error versus h (the study: `cases.exact_strain`)."""
 from __future__ import annotations
 
-import os
-
 from . import _common as C
 
 TITLE = "Exact cylinder-in-strain solution: error versus h"
@@ -47,5 +45,4 @@ def render(data, outdir, made):
             f"S_xx/A = {data['S']:.10f}. Errors as in the module docstring (`bulk err` relative to S_xx/A).",
             "![exact](exact_strain.png)",
             C.md_table(["solver", "level", "h", "u L2", "order", "p L2", "order", "bulk err", "order", "time [s]"], rows)]
-    C.write_md(f"{outdir}/exact_strain.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "exact_strain.md"), png]
+    return [C.write_md(f"{outdir}/exact_strain.md", TITLE, cmd, "\n\n".join(body), elapsed), png]

@@ -1,8 +1,6 @@
 """The page of the hard cases: thin gaps, overlap, N_c at the maximum, corner versus centre (the study: `cases.hard_cases`)."""
 from __future__ import annotations
 
-import os
-
 from . import _common as C
 
 TITLE = "Hard cases: thin gaps, overlap, N_c at the maximum, corner versus centre"
@@ -37,5 +35,4 @@ def render(data, outdir, made):
             "not detect rank deficiency of the collocation rows itself; `fdm.scene.max_nc` (4 points per element) "
             "is the guard, and N_c = max_nc + 1 is refused with a SceneError "
             f"({'checked' if data['max_nc_refused'] else 'NOT refused'})."]
-    C.write_md(f"{outdir}/hard_cases.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "hard_cases.md")]
+    return [C.write_md(f"{outdir}/hard_cases.md", TITLE, cmd, "\n\n".join(body), elapsed)]

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import csv
-import os
 
 from fdm.outputs import write_whole
 
@@ -18,9 +17,8 @@ def headline(data):
 
 
 def render(data, outdir, made):
-    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
-    cmd, elapsed = made
-    q = data["quoted"]
+    """<outdir>/local_fields.md, its figure and the fields on y = 0 as CSV; returns the paths."""
+    q, (cmd, elapsed) = data["quoted"], made
     grid, nc, R, main_tol = q["grid"], q["nc"], q["radius"], q["main_tol"]
     plt = C.pyplot()
     x = data["x"]
@@ -61,5 +59,4 @@ def render(data, outdir, made):
             ("max speed_fdm inside the particle", C.sci(data["speed_inside_max"]), "~0 (fixed particle)"),
         ]),
     ]
-    C.write_md(f"{outdir}/local_fields.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "local_fields.md"), png, path_csv]
+    return [C.write_md(f"{outdir}/local_fields.md", TITLE, cmd, "\n\n".join(body), elapsed), png, path_csv]

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import os
 
 from . import _common as C
 
@@ -74,8 +73,7 @@ def render(data, outdir, made):
                                  _default(d["radius"], d["grid"]), C.pct(d["err_default"]),
                                  _proposed(d), _err_at(d, _proposed(d)))
                                 for d in data["radii"]]))
-    C.write_md(f"{outdir}/nc_convergence.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "nc_convergence.md"), png]
+    return [C.write_md(f"{outdir}/nc_convergence.md", TITLE, cmd, "\n\n".join(body), elapsed), png]
 
 
 def _proposed(d):

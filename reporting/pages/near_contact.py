@@ -2,8 +2,6 @@
 lubrication correction (the study: `cases.near_contact`)."""
 from __future__ import annotations
 
-import os
-
 from . import _common as C
 
 TITLE = "Near contact: a free pair at gaps 4 h to 0.1 h, without and with the lubrication correction"
@@ -167,5 +165,4 @@ def render(data, outdir, made):
     grids = sorted({r["grid"] for r in rows})
     png = _plot(C.pyplot(), rows, radii, angles, grids, outdir)
     body = _settings_lines(data, rows, radii, angles, grids) + _tangential_lines(data) + _row_lines(data, rows, radii, angles)
-    C.write_md(f"{outdir}/near_contact.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "near_contact.md"), png]
+    return [C.write_md(f"{outdir}/near_contact.md", TITLE, cmd, "\n\n".join(body), elapsed), png]

@@ -13,6 +13,8 @@ import numpy as np
 from fdm.production.statistics import spread
 from fdm.outputs import write_whole
 
+from . import _common as C
+
 
 def errors(d):
     ref, f = d["ref_P3"]["region"], d["fdm_h_off"]["region"]
@@ -88,15 +90,12 @@ def write(cfgs, outdir, q, bands=()):
           "std / sqrt(snapshots) if they are independent). A run with one snapshot takes the R = 0.03 spread at its phi "
           "in the sweep report. Earlier snapshots come from the positions log (stored in single precision, "
           "3e-8 from the checkpoint's centres)."]
-    path = os.path.join(outdir, "radius_accuracy.md")
-    write_whole(path, "\n".join(L) + "\n")
-    return path
+    return C.write_lines(os.path.join(outdir, "radius_accuracy.md"), L)
 
 
 def headline(data):
     """The eta_r-in-A error of each run (mean over its snapshots), by phi."""
-    runs = sorted(by_run(data["configs"]), key=lambda r: r["phi"])
-    return "eta_r in A error per run: " + ", ".join(f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})" for r in runs)
+    return "eta_r in A error per run: " + C.by_phi(by_run(data["configs"]))
 
 
 def render(data, out_dir, made=None):

@@ -11,6 +11,7 @@ import numpy as np
 
 from fdm.production.statistics import spread
 
+from . import _common as C
 from .production_accuracy import BINS, errors
 from fdm.outputs import write_whole
 
@@ -177,16 +178,12 @@ def write(cfgs, outdir, q):
          *_particle_lines(pp), "",
          "## Per configuration\n", *_config_lines(cfgs), "",
          "The std is the spread of one configuration's error over the run's snapshots (ddof 1)."]
-    path = os.path.join(outdir, "radius_accuracy_table.md")
-    write_whole(path, "\n".join(L) + "\n")
-    return path
+    return C.write_lines(os.path.join(outdir, "radius_accuracy_table.md"), L)
 
 
 def headline(data):
     """The eta_r-in-A error of each table-model run (mean over its snapshots), by phi."""
-    runs = sorted(by_run(data["configs"]), key=lambda r: r["phi"])
-    return "table model, eta_r in A error per run: " + ", ".join(f"{100 * r['eta_r_A']:+.1f}% (phi {r['phi']:.2f})"
-                                                                 for r in runs)
+    return "table model, eta_r in A error per run: " + C.by_phi(by_run(data["configs"]))
 
 
 def render(data, out_dir, made=None):

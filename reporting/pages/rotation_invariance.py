@@ -2,7 +2,6 @@
 `cases.rotation_invariance`)."""
 from __future__ import annotations
 
-import os
 import numpy as np
 
 from . import _common as C
@@ -17,10 +16,11 @@ def headline(data):
 
 
 def render(data, outdir, made):
-    """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
+    """<outdir>/rotation_invariance.md and its figure (bulk stress and error against the ring's
+    phase); returns the paths."""
+    rows, ref, grid, nc = data["rows"], data["ref"], data["quoted"]["grid"], data["quoted"]["nc"]
     cmd, elapsed = made
     plt = C.pyplot()
-    rows, ref, grid, nc = data["rows"], data["ref"], data["quoted"]["grid"], data["quoted"]["nc"]
     th = np.degrees([r["theta"] for r in rows])
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].plot(th, [r["bulk_xx"] for r in rows], "ko", label=r"$\sigma_{xx}$ fdm")
@@ -47,5 +47,4 @@ def render(data, outdir, made):
                          f"{r['bulk_yy']:.8f}", C.sci(r["bulk_xy"]), C.pct(r["err"]), C.sci(r["residual"]),
                          f"{r['wall']:.2f}")
                         for r in rows])]
-    C.write_md(f"{outdir}/rotation_invariance.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "rotation_invariance.md"), png]
+    return [C.write_md(f"{outdir}/rotation_invariance.md", TITLE, cmd, "\n\n".join(body), elapsed), png]

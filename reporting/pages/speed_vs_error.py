@@ -1,8 +1,6 @@
 """The page of speed versus error, fdm against the boundary-fitted reference (the study: `cases.speed_vs_error`)."""
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from . import _common as C
@@ -127,5 +125,4 @@ def render(data, outdir, made):
                      f"Reference: bfm {v['ref_level']} (bulk xx {v['ref_bulk']:.8f}, fluid xx {v['ref_fluid']:.8f}, "
                      f"particle xx {v['ref_particle']:.8f}, {v['ref_time']:.2f} s); its own error is at most the "
                      f"difference to P3 R/8 / P4 R/4: {C.sci(v['ref_err_est'] or float('nan'))}.", _table(v["rows"])]
-    C.write_md(f"{outdir}/speed_vs_error.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "speed_vs_error.md"), png]
+    return [C.write_md(f"{outdir}/speed_vs_error.md", TITLE, cmd, "\n\n".join(body), elapsed), png]

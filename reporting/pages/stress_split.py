@@ -1,8 +1,6 @@
 """The page of Figs. 7-8, fluid and particle parts of the bulk stress (the study: `cases.stress_split`)."""
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from . import _common as C
@@ -95,5 +93,4 @@ def render(data, outdir, made):
         "field evaluation.",
         _quadrature_table(quad, q["mc_points"]),
     ]
-    C.write_md(f"{outdir}/stress_split.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "stress_split.md"), png]
+    return [C.write_md(f"{outdir}/stress_split.md", TITLE, cmd, "\n\n".join(body), elapsed), png]
