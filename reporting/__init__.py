@@ -1,8 +1,8 @@
 """The report layer: every report of `reports/` is registered in
 `reporting.registry` (inputs, outputs, cost, its study in `cases` and its page in
 `reporting.pages`), `reporting.dashboard` writes reports/README.md from the registry, and the
-other modules here are the reports read from run folders, sweeps and benchmarks and the sweep's
-analysis. `add_commands` registers ``fdm report`` (entry point ``fdm.commands``; ``fdm case`` is
+other modules here are the sweep's analysis and the loaders of the reports read from run folders,
+sweeps and stored files (plain data, which their pages render). `add_commands` registers ``fdm report`` (entry point ``fdm.commands``; ``fdm case`` is
 `reporting.case_command`)."""
 from __future__ import annotations
 

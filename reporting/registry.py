@@ -107,14 +107,14 @@ def _stored_case(name, about, outputs, cost, **kw):
 
 def _sweep(path):
     """The page of a viscosity sweep from its run folders (what ``fdm sweep PATH --report-only`` writes)."""
-    return {"load": "reporting.sweep_page:load", "params": {"sweep_file": path}, "render": "reporting.sweep_page:render",
-            "headline": "reporting.sweep_page:headline"}
+    return {"load": "reporting.sweep_data:load", "params": {"sweep_file": path},
+            "render": "reporting.pages.viscosity_sweep:render", "headline": "reporting.pages.viscosity_sweep:headline"}
 
 
 def _run(case):
     """The report of a finished `fdm run` from its run folder."""
     return {"load": "reporting.suspension_report:load", "params": {"case_file": case},
-            "render": "reporting.suspension_report:render", "headline": "reporting.suspension_report:headline"}
+            "render": "reporting.pages.suspension_run:render", "headline": "reporting.pages.suspension_run:headline"}
 
 
 S5 = "Section 5 validation case, both solvers side by side"

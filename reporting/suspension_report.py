@@ -1,72 +1,22 @@
-"""Plots (like Figs. 16-22) and the summary report of a dynamics run (`fdm run`)."""
+"""The data of a dynamics run's report (`fdm run`; its page: `reporting.pages.suspension_run`):
+the run's settings, its series, its state and, at the end of the run itself, the nodal fields of
+its last configuration, as plain data.
+
+    finish(case, cols, res, state)   the entry point ``fdm.run_report`` (pyproject.toml): at the end
+                                     of `fdm run`, the plots into the run folder and the report
+    load(case_file) -> dict          a finished run from its run folder (no solve)
+"""
 from __future__ import annotations
 
 import os
 
 import numpy as np
 
-from fdm.production.region import half_A
-from fdm.production.statistics import summarize
 
-from fdm import paper
-from fdm.outputs import write_whole
-
-from .pages._common import save
-
-PAPER = {"sxx": paper.SIGMA_XX, "syy": paper.SIGMA_YY, "sxy": f"~{paper.SIGMA_XY:g} (+-{paper.SIGMA_XY_FLUCTUATION:g})",
-         "d_h": paper.D_H, "d_v": paper.D_V, "eps_eff": f"{paper.EPS_EFF:g} (phi {paper.PHI:g})"}
-KEYS = ["phi", "sxx", "syy", "sxy", "eps_eff", "eta_r", "d_h", "d_v", "p_mean", "half_trace", "half_diff"]
-LABEL = {"phi": "phi (Eq. 27)", "sxx": "sigma_xx (Eq. 28)", "syy": "sigma_yy", "sxy": "sigma_xy",
-         "eps_eff": "eps_eff", "eta_r": "eta_r (Eq. 29)", "d_h": "horizontal distance", "d_v": "vertical distance",
-         "p_mean": "<p> over A", "half_trace": "(sigma_xx + sigma_yy)/2", "half_diff": "(sigma_xx - sigma_yy)/2"}
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def plot_series(cols, path, discard=0):
-    """phi(t) (Fig. 19), stresses (Fig. 20), distances (Fig. 21), eta_r and eps_eff (Fig. 22)."""
-    plt = _plt()
-    s = cols["strain"]
-    fig, ax = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
-    ax[0, 0].plot(s, cols["phi"])
-    ax[0, 0].set_ylabel("phi in A")
-    for k in ("sxx", "syy", "sxy"):
-        ax[0, 1].plot(s, cols[k], label=k)
-    ax[0, 1].legend()
-    ax[0, 1].set_ylabel("bulk stress in A")
-    ax[1, 0].plot(s, cols["d_h"], label="horizontal")
-    ax[1, 0].plot(s, cols["d_v"], label="vertical")
-    ax[1, 0].legend()
-    ax[1, 0].set_ylabel("closest-neighbour distance")
-    ax[1, 1].plot(s, cols["eta_r"], label="eta_r")
-    ax[1, 1].plot(s, cols["eps_eff"] / np.abs(cols["eps_eff"]).max() * np.nanmean(cols["eta_r"]), ":",
-                  label="eps_eff (scaled)")
-    ax[1, 1].legend()
-    ax[1, 1].set_ylabel("relative viscosity")
-    for a in ax.ravel():
-        if discard:
-            a.axvline(s[min(discard, len(s) - 1)], color="k", lw=0.8, ls="--")
-    for a in ax[1]:
-        a.set_xlabel("strain eps t")
-    fig.tight_layout()
-    try:
-        write_whole(path, lambda f: fig.savefig(f, format="png", dpi=100), binary=True)
-    finally:
-        plt.close(fig)
-
-
-def plot_fields(res, path):
-    """Velocity magnitude, pressure and sigma_xx in A for one configuration (Figs. 16-18)."""
-    plt = _plt()
-    import matplotlib.tri as mtri
-
+def fields_of(res):
+    """The nodal values in region A of a solved configuration that the fields figure draws:
+    {"x", "y", "speed", "p", "sxx", "centres", "radii", "half": A's half sides}."""
+    from fdm.production.region import half_A
     from fdm.quadrature import evaluate
 
     fs = res.fields["fixed"]
@@ -76,135 +26,40 @@ def plot_fields(res, path):
     x, y = m.p[0, inA], m.p[1, inA]
     u = res.fields["u"][fs.basis_u.nodal_dofs[:, inA]]
     pv, g = evaluate(fs, res.fields["u"], res.fields["p"], np.column_stack([x, y]))
-    sxx = -pv + 2.0 * fs.eta * g[0, 0]
-    tri = mtri.Triangulation(x, y)
-    fig, axs = plt.subplots(1, 3, figsize=(16, 5))
-    th = np.linspace(0, 2 * np.pi, 60)
-    for a, f, title in zip(axs, (np.hypot(*u), pv, sxx), ("|u|", "pressure", "sigma_xx")):
-        lo, hi = np.percentile(f, [1, 99])
-        cs = a.tricontourf(tri, np.clip(f, lo, hi), 30, cmap="viridis" if title == "|u|" else "RdBu_r")
-        for c, r in zip(res.scene.centres, res.scene.radii):
-            a.plot(c[0] + r * np.cos(th), c[1] + r * np.sin(th), "k-", lw=0.5)
-        a.set(xlim=(-ax_, ax_), ylim=(-ay_, ay_), aspect="equal", title=title)
-        fig.colorbar(cs, ax=a, shrink=0.8)
-    save(fig, path, dpi=100)
+    return {"x": x, "y": y, "speed": np.hypot(*u), "p": pv, "sxx": -pv + 2.0 * fs.eta * g[0, 0],
+            "centres": np.asarray(res.scene.centres), "radii": np.asarray(res.scene.radii), "half": (ax_, ay_)}
 
 
-def _cell(v):
-    return f"{v:.4g}" if isinstance(v, float) else str(v)
-
-
-def report_text(case, cols, state, stats, discard, figs):
-    """Markdown summary of a run (statistics with blocking SEs, paper values, timings)."""
-    o = case.run
-    n = len(cols["step"])
-    partial = state.step < int(o["n_steps"])
-    sc = case.scene
+def run_data(case, cols, state, res=None):
+    """{"run": the run's settings (name, case file, steps, dt, disks, radius, eps, eta, domain,
+    output folder, plots, report, whether a fields figure is there), "state": {"step",
+    "relocations", "clamps"}, "series": the columns, "fields": `fields_of` ``res`` (None without)}."""
+    o, sc = case.run, case.scene
     d = sc.domain
-    L = [f"# Suspension run `{o['name']}`" + (" (PARTIAL)" if partial else ""), ""]
-    if partial:
-        L += [f"**Partial run: {state.step} of {o['n_steps']} steps.** Statistics below are from these steps only "
-              f"and are not converged; continue with `fdm run {case.path} --resume`.", ""]
-    L += [f"Case `{case.path}`: {len(sc.particles)} free disks R = {sc.radii[0]:g}, eps = {sc.eps:g}, "
-          f"eta = {sc.eta:g}, dt = {o['dt']:g}; domain {type(d).__name__} {d}.", "",
-          f"Steps {n} (strain {cols['strain'][-1] if n else 0:.3f}), relocations {state.relocations}, "
-          f"inflow clamps {state.clamps}, steps with overlaps {int((cols['n_overlap'] > 0).sum())} "
-          f"(max {int(cols['n_overlap'].max()) if n else 0} pairs, smallest gap {cols['min_gap'].min():.3g}).", ""]
-    from fdm.production.memory import line
-
-    mem = line(cols)
-    L += [mem, ""] if mem else []
-    L += ["## Time averages", "",
-          f"Start-up transient detected by MSER-5 (on every series, largest kept): **{discard} steps** discarded. "
-          "Standard errors by blocking (Flyvbjerg-Petersen, largest estimate over levels with >= 16 blocks); "
-          "n_eff = (std / SE)^2.", "",
-          "| quantity | mean | SE | std | n_eff | block | paper |", "|---|---|---|---|---|---|---|"]
-    for k in KEYS:
-        s = stats[k]
-        L.append(f"| {LABEL[k]} | {s.mean:.4f} | {s.se:.4f} | {s.std:.4f} | {s.n_eff:.1f} | {s.block} | "
-                 f"{_cell(PAPER.get(k, ''))} |")
-    ht, pm = stats["half_trace"].mean, stats["p_mean"].mean
-    L += ["", "## Pressure gauge", "",
-          "The pressure is pinned to zero at an outer corner, so sigma_xx + sigma_yy carries the pressure level in A "
-          "while sigma_xx - sigma_yy does not. Here (sigma_xx + sigma_yy)/2 = "
-          f"{ht:.4f} +- {stats['half_trace'].se:.4f} and -<p>_A = {-pm:.4f} +- {stats['p_mean'].se:.4f}; "
-          f"(sigma_xx + sigma_yy)/2 + <p>_A = {ht + pm:.4f}. A non-zero half-trace that follows -<p>_A is gauge, "
-          "not anisotropy: only sigma_xx - sigma_yy (and eta_r) is physical for an incompressible suspension.", ""]
-    tcols = ["t_ring", "t_system", "t_factor", "t_solve", "t_bulk", "t_measure", "t_step"]
-    med = {k: float(np.median(cols[k])) for k in tcols}
-    other = med["t_step"] - med["t_factor"]
-    L += ["## Speed (median per step)", "", "| stage | s |", "|---|---|"]
-    L += [f"| {k[2:]} | {med[k]:.3f} |" for k in tcols]
-    L += ["", f"Everything except the factorization: {other:.3f} s = {100 * other / max(med['t_factor'], 1e-12):.0f}% "
-          f"of the factorization.", ""]
-    L += ["## Figures", ""] + [f"![{os.path.basename(f)}]({f})" for f in figs]
-    return "\n".join(L) + "\n"
-
-
-def add_derived(cols):
-    """Gauge-dependent / independent combinations of the stress columns."""
-    cols = dict(cols)
-    cols["half_trace"] = 0.5 * (cols["sxx"] + cols["syy"])
-    cols["half_diff"] = 0.5 * (cols["sxx"] - cols["syy"])
-    return cols
+    fields_png = os.path.join(o["output"], "fields.png")
+    run = {"name": o["name"], "case": case.path, "n_steps": int(o["n_steps"]), "dt": o["dt"],
+           "n_particles": len(sc.particles), "radius": sc.radii[0], "eps": sc.eps, "eta": sc.eta,
+           "domain": f"{type(d).__name__} {d}", "output": o["output"], "plots": o["plots"], "report": o["report"],
+           "has_fields_figure": os.path.exists(fields_png)}
+    return {"run": run, "state": {"step": state.step, "relocations": state.relocations, "clamps": state.clamps},
+            "series": dict(cols), "fields": None if res is None else fields_of(res)}
 
 
 def finish(case, cols, res, state):
-    """Write the plots into the run's output folder and the report (``[run] report``)."""
-    o = case.run
-    cols = add_derived(cols)
-    if len(cols["step"]) == 0:
-        return None
-    stats, discard = summarize(cols, KEYS)
-    figs = []
-    if o["plots"]:
-        p = os.path.join(o["output"], "series.png")
-        plot_series(cols, p, discard)
-        figs.append(p)
-        p = os.path.join(o["output"], "fields.png")
-        if res is not None:
-            plot_fields(res, p)
-            figs.append(p)
-        elif os.path.exists(p):        # a report remade from the run folder keeps the run's last fields
-            figs.append(p)
-    if o["report"]:
-        rep = o["report"]
-        rel = [os.path.relpath(f, os.path.dirname(os.path.abspath(rep))) for f in figs]
-        os.makedirs(os.path.dirname(os.path.abspath(rep)), exist_ok=True)
-        write_whole(rep, report_text(case, cols, state, stats, discard, rel))
-    return stats
+    """Write the plots into the run's output folder and the report (``[run] report``); returns the
+    statistics (None for a run without steps)."""
+    from .pages.suspension_run import write
+
+    return write(run_data(case, cols, state, res), case.run["report"])
 
 
 def load(case_file):
-    """A finished `fdm run` from its run folder: {"case", "series", "state"} (the case file as read,
-    series.csv with the derived columns left to `finish`, the last checkpoint's state; no solve)."""
+    """A finished `fdm run` from its run folder: `run_data` of the case file as read, its
+    series.csv and the last checkpoint's state (no solve)."""
     from fdm.production import checkpoint
     from fdm.production.run import read_case, read_series
 
     case = read_case(case_file)
     out = case.run["output"]
     state, _ = checkpoint.load(os.path.join(out, "checkpoint.npz"))
-    return {"case": case, "series": read_series(os.path.join(out, "series.csv")), "state": state}
-
-
-def headline(data):
-    """The run's length and its means of phi in A, eta_r and eps_eff after the transient."""
-    cols = add_derived(data["series"])
-    n = len(cols["step"])
-    if n == 0:
-        return None
-    stats, discard = summarize(cols, KEYS)
-    return (f"{n} steps (first {discard} discarded): phi in A {stats['phi'].mean:.4f}, eta_r {stats['eta_r'].mean:.4f} "
-            f"+- {stats['eta_r'].se:.4f}, eps_eff {stats['eps_eff'].mean:.4f} +- {stats['eps_eff'].se:.4f}")
-
-
-def render(data, out_dir, made=None):
-    """The report of a run into <out_dir>/<its report's name>, and its series figure into the run
-    folder (where the run keeps its figures; the fields figure needs the last configuration's
-    solution and is left as it is). Returns the paths."""
-    import copy
-
-    case = copy.copy(data["case"])
-    case.run = {**case.run, "report": os.path.join(out_dir, os.path.basename(case.run["report"]))}
-    finish(case, data["series"], None, data["state"])
-    return [case.run["report"], os.path.join(case.run["output"], "series.png")]
+    return run_data(case, read_series(os.path.join(out, "series.csv")), state)

@@ -2,7 +2,7 @@
 measured by the production-accuracy cases (`reports/production_accuracy.json`, per run
 `reports/radius_accuracy*.json`), Krieger-Dougherty and exponential fits with blocking standard
 errors (`fdm.production.statistics`), the 225-against-150 comparisons, the eps_eff trends, and
-`analyse`, which computes all of it once for the page (`reporting.sweep_page`)."""
+`analyse`, which computes all of it once for the page (`reporting.pages.viscosity_sweep`)."""
 from __future__ import annotations
 
 import json

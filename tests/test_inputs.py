@@ -465,16 +465,16 @@ def test_report_plots_on_a_full_disk_keep_the_old_png(tmp_path, full_disk):
     truncated plot. Now the old plot is kept and the error is one line naming it."""
     from types import SimpleNamespace
 
-    from reporting import suspension_report, sweep_page
+    from reporting.pages import _common, suspension_run, viscosity_sweep
 
     n = 20
     cols = {k: np.linspace(1.0, 2.0, n) for k in ["strain", "phi", "sxx", "syy", "sxy", "d_h", "d_v", "eta_r",
                                                   "eps_eff"]}
     line = SimpleNamespace(curve=lambda x: 0.5 + 0 * np.asarray(x), chi2_dof=1.0)
     plots = {
-        "series.png": lambda p: suspension_report.plot_series(cols, p),
-        "eps.png": lambda p: sweep_page.plot_eps_eff(suspension_report._plt(), p, {}, {}, [],
-                                                     np.linspace(0.1, 0.5, 5), line, None, 0.5),
+        "series.png": lambda p: suspension_run.plot_series(cols, p),
+        "eps.png": lambda p: viscosity_sweep.plot_eps_eff(_common.pyplot(), p, {}, {}, [],
+                                                          np.linspace(0.1, 0.5, 5), line, None, 0.5),
     }
     for name, plot in plots.items():
         png = tmp_path / name

@@ -416,7 +416,8 @@ def test_memory_plot_draws_runs_with_an_rss_column(tmp_path):
     import matplotlib.pyplot as plt
     from types import SimpleNamespace
 
-    from reporting.sweep_page import memory_series, plot_memory
+    from reporting.pages.viscosity_sweep import plot_memory
+    from reporting.sweep_data import memory_series
 
     (tmp_path / "a").mkdir()
     steps = np.arange(200)

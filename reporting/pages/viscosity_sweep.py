@@ -1,8 +1,8 @@
 """The page of a viscosity sweep (Fig. 23): eta_r against the mean area fraction in A for the
 150- and 225-particle systems (different markers) and the dilute ones, the 2D Einstein line
 1 + 2 phi, the fits and the fixed grid's systematic error of `reporting.viscosity_fits`, the
-eps_eff trend and each run's memory. ``load(sweep_file)`` reads the run folders (no solve),
-``render(data, out_dir, made)`` writes the page and its figures from that alone."""
+eps_eff trend and each run's memory; ``render(data, out_dir, made)`` writes the page and its
+figures from the data of `reporting.sweep_data` alone."""
 from __future__ import annotations
 
 import os
@@ -12,9 +12,9 @@ import numpy as np
 from fdm import paper
 from fdm.outputs import write_whole
 
-from .pages._common import save
-from .viscosity_fits import (EXPO, SYSTEMATIC, analyse, corrected, fit, fit_kd_free, fit_text, kd, run_systematic,
-                             error_scale, systematic_cell, systematic_sources, verdict, versus_fit, versus_local)
+from ._common import save
+from ..viscosity_fits import (EXPO, SYSTEMATIC, corrected, error_scale, fit, fit_kd_free, fit_text, kd, run_systematic,
+                              systematic_cell, systematic_sources, verdict, versus_fit, versus_local)
 
 STYLE = {150: ("o", "C0", "150 disks"), 225: ("s", "C1", "225 disks"), "dilute": ("^", "C2", "dilute (20-60 disks)")}
 
@@ -102,22 +102,8 @@ def _memory_section(results):
     return L
 
 
-def memory_series(output, results):
-    """{run: (steps, rss_mb)} of every run of `results` with a memory reference whose series.csv
-    is in the sweep folder ``output`` (the data of `plot_memory`)."""
-    from fdm.production.run import read_series
-
-    out = {}
-    for r in results:
-        csv = os.path.join(output or "", r["run"], "series.csv")
-        if np.isfinite(r.get("rss_ref_mb", float("nan"))) and os.path.exists(csv):
-            s = read_series(csv)
-            out[r["run"]] = (np.asarray(s["step"]), np.asarray(s["rss_mb"], float))
-    return out
-
-
 def plot_memory(plt, path, series, results):
-    """rss_mb against step for every run with the column (`memory_series`: the peak per step, a
+    """rss_mb against step for every run with the column (`reporting.sweep_data.memory_series`: the peak per step, a
     10-step running maximum), each with its ceiling (1 + `MAX_GROWTH` times the peak around step 50).
     False if none has it."""
     from fdm.production.memory import MAX_GROWTH
@@ -263,16 +249,16 @@ def _versus_lines(a):
     L.append(f"The 150-disk points alone, Krieger-Dougherty: {fit_text(f150, 'phi_m')}. Residuals of the "
              "150-disk points against it, in their SEs: " + ", ".join(
                  f"{(r['eta_r'] - kd(r['phi'], f150.value)) / r['eta_r_se']:+.1f} (phi {r['phi']:.3f})"
-                 for r in sorted(p150, key=lambda q: q["phi"])) + ".")
+                 for r in sorted(p150, key=lambda run: run["phi"])) + ".")
     L.append("")
     fb = a.fits[EXPO][1]
     L += ["| 225-disk run | phi | eta_r | 150 KD fit | difference / combined SE | 150 points, ln eta_r "
           "interpolated | difference / combined SE | the same, fixed-grid systematic removed from all |",
           "|---|---|---|---|---|---|---|---|"]
-    c150 = [] if a.sysm is None else [corrected(q, a.sysm, a.measured) for q in p150]
-    fc = fit(np.array([q["phi"] for q in c150]), np.array([q["eta_r"] for q in c150]),
-             np.array([q["eta_r_se"] for q in c150]), kd) if c150 else None
-    L += [_versus_row(a, r, f150, fb, c150, fc, p150) for r in sorted(p225, key=lambda q: q["phi"])]
+    c150 = [] if a.sysm is None else [corrected(run, a.sysm, a.measured) for run in p150]
+    fc = fit(np.array([run["phi"] for run in c150]), np.array([run["eta_r"] for run in c150]),
+             np.array([run["eta_r_se"] for run in c150]), kd) if c150 else None
+    L += [_versus_row(a, r, f150, fb, c150, fc, p150) for r in sorted(p225, key=lambda run: run["phi"])]
     return L + ["", "Combined SE: the run's SE, its phi SE through the curve's slope and the curve's own SE (the fit's, "
                 "inflated by its Birge ratio; or the two bracketing points'); 'consistent' below 2 SE. The interpolation "
                 "column is model-free; its chord bound is the most a chord of ln eta = 2 phi + b phi^2 (fitted b) "
@@ -316,25 +302,8 @@ def _eps_lines(a):
     return L
 
 
-def data_of(sweep, results, command=None):
-    """What the page shows, from a sweep and its run summaries (reads the systematic-error JSON
-    and the runs' memory series; no solve): {"analysis": `viscosity_fits.analyse`, "memory":
-    `memory_series`, "command", "page": the report's file name}."""
-    return {"analysis": analyse(sweep, results), "memory": memory_series(getattr(sweep, "output", ""), results),
-            "command": command, "page": os.path.basename(sweep.report)}
-
-
-def load(sweep_file):
-    """`data_of` a sweep file's run folders, as ``fdm sweep SWEEP --report-only`` reads them."""
-    from fdm.production.sweep import merge_results, read_sweep
-
-    sw = read_sweep(sweep_file)
-    sw.target_steps = sw.n_steps
-    return data_of(sw, merge_results(list(sw.runs), []), f".venv/bin/fdm sweep {sweep_file} --report-only")
-
-
 def headline(data):
-    """The finished runs and the eta_r range over phi of `load`'s data."""
+    """The finished runs and the eta_r range over phi."""
     a = data["analysis"]
     if not a.results:
         return None
@@ -345,7 +314,7 @@ def headline(data):
 
 def render(data, out_dir, made=None):
     """<out_dir>/<page>.md, its curve PNG beside it, the eps_eff PNG once three runs are finished and
-    the memory PNG where runs have it, from `data_of`'s data alone; returns the paths."""
+    the memory PNG where runs have it, from `reporting.sweep_data.data_of`'s data alone; returns the paths."""
     import matplotlib
 
     matplotlib.use("Agg")
