@@ -32,9 +32,9 @@ def test_rendering_the_report_leaves_the_solver_data_alone(tmp_path, monkeypatch
     monkeypatch.setattr(nct, "TABLE", str(copy))
     out = tmp_path / "report"
     out.mkdir()
-    from reporting.pages.near_contact_table import render
+    from reporting.registry import BY_NAME, render_page
     from reporting.store import Made
 
-    render(nct.load(), str(out), Made("cmd", 1.0))
+    render_page(BY_NAME["near_contact_table"], nct.load(), str(out), Made("cmd", 1.0))
     assert copy.read_bytes() == before
     assert "the shipped table differs from these rows" in (out / "near_contact_table.md").read_text()
