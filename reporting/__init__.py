@@ -2,8 +2,8 @@
 `reporting.registry` (inputs, outputs, cost, its study in `cases` and its page in
 `reporting.pages`), `reporting.dashboard` writes reports/README.md from the registry, and the
 other modules here are the sweep's analysis and the loaders of the reports read from run folders,
-sweeps and stored files (plain data, which their pages render). `add_commands` registers ``fdm report`` (entry point ``fdm.commands``; ``fdm case`` is
-`reporting.case_command`)."""
+sweeps and stored files (plain data, which their pages render). `add_commands` registers
+``fdm report`` (entry point ``fdm.commands``; ``fdm case`` is `reporting.case_command`)."""
 from __future__ import annotations
 
 import os

@@ -234,8 +234,10 @@ def study_module(report):
     """The module of `report`'s study (of its ``load``, else of its ``analyse``); None for a
     report without one."""
     ref = report.load or report.analyse
-    if ref is None or callable(ref):
-        return None if ref is None else sys.modules.get(ref.__module__)
+    if ref is None:
+        return None
+    if callable(ref):
+        return sys.modules.get(ref.__module__)
     return _module(ref.partition(":")[0])
 
 

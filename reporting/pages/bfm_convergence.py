@@ -160,7 +160,8 @@ def render(data, out_dir, made):
     cmd, elapsed = made
     rows, ex = data["paper"], data["exact"]
     top, tops, lower_row, fin, ref, est = _reference(rows)
-    L = _converged_lines(cmd, data["quoted"], top, tops, lower_row, fin, ref, est) + _level_lines(rows, fin, ref) + _exact_lines(ex)
+    L = (_converged_lines(cmd, data["quoted"], top, tops, lower_row, fin, ref, est) + _level_lines(rows, fin, ref)
+         + _exact_lines(ex))
     L.append(f"Total script time {elapsed:.1f} s (2-core machine).\n")
     md, png = os.path.join(out_dir, "bfm_reference.md"), os.path.join(out_dir, "bfm_convergence.png")
     with open(md, "w") as f:

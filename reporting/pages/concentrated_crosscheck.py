@@ -13,7 +13,8 @@ from fdm.outputs import write_whole
 
 def render(data, out_dir, made=None):
     """<out_dir>/concentrated_crosscheck.md, .png and .npz from the trajectories; returns the paths."""
-    md = report(data["trajectories"], data["n_steps"], data["quoted"], os.path.join(out_dir, "concentrated_crosscheck.md"))
+    md = report(data["trajectories"], data["n_steps"], data["quoted"],
+                os.path.join(out_dir, "concentrated_crosscheck.md"))
     base = os.path.splitext(md)[0]
     return [md, base + ".png", base + ".npz"]
 

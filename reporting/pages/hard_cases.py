@@ -20,7 +20,8 @@ def render(data, outdir, made):
     def f(v, fmt):
         return "" if v is None else format(v, fmt)
 
-    body = [f"{q['grid']}x{q['grid']} (h = {q['h']}), R = {q['radius']}, eps = 0.5, eta = 1, fixed particles. Reference: bfm {data['ref_level']} "
+    body = [f"{q['grid']}x{q['grid']} (h = {q['h']}), R = {q['radius']}, eps = 0.5, eta = 1, fixed particles. "
+            f"Reference: bfm {data['ref_level']} "
             "(the single-particle rows: converged_paper_reference); `ref err est` = |P3 - P4| at h_surface = R/8 "
             "relative to the particle contribution. err = (bulk_xx[fdm] - bulk_xx[ref]) / particle_xx[ref]. "
             "fdm reports no condition number; the relative residual after its iterative refinement and the "

@@ -293,7 +293,8 @@ def write(data, outdir, cmd, elapsed):
     _plot_errors(cfgs, E, keys, png)
     total = data.get("total", len(cfgs))
     agg = {}
-    L = _intro_lines(cfgs, total, cmd, elapsed, q["store"], q["about"].replace("\n", " "), keys) + _particle_lines(cfgs, E, keys, agg)
+    L = (_intro_lines(cfgs, total, cmd, elapsed, q["store"], q["about"].replace("\n", " "), keys)
+         + _particle_lines(cfgs, E, keys, agg))
     rk = keys if RE else []
     if rk:
         cfgs_r, E_r = [d for d, _ in RE], [e for _, e in RE]

@@ -6,7 +6,6 @@ import numpy as np
 from . import _common as C
 
 TITLE = "Figs. 7-8: fluid and particle parts of the bulk stress"
-#: the study's settings, quoted on the page
 
 
 def _plot(rows, ref, outdir):
