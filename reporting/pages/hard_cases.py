@@ -1,15 +1,9 @@
 """The page of the hard cases: thin gaps, overlap, N_c at the maximum, corner versus centre (the study: `cases.hard_cases`)."""
 from __future__ import annotations
 
-import os
-
 from . import _common as C
 
 TITLE = "Hard cases: thin gaps, overlap, N_c at the maximum, corner versus centre"
-#: the study's settings, quoted on the page
-R, GRID = 0.05, 100
-H = 1.0 / GRID
-FROM_STUDY = {"R": "R", "GRID": "GRID", "H": "H"}
 
 
 def headline(data):
@@ -21,10 +15,13 @@ def headline(data):
 def render(data, outdir, made):
     """The page of ``data`` into ``outdir`` (`reporting.registry`); returns the paths written."""
     cmd, elapsed = made
+    q = data["quoted"]
+
     def f(v, fmt):
         return "" if v is None else format(v, fmt)
 
-    body = [f"100x100 (h = {H}), R = {R}, eps = 0.5, eta = 1, fixed particles. Reference: bfm {data['ref_level']} "
+    body = [f"{q['grid']}x{q['grid']} (h = {q['h']}), R = {q['radius']}, eps = 0.5, eta = 1, fixed particles. "
+            f"Reference: bfm {data['ref_level']} "
             "(the single-particle rows: converged_paper_reference); `ref err est` = |P3 - P4| at h_surface = R/8 "
             "relative to the particle contribution. err = (bulk_xx[fdm] - bulk_xx[ref]) / particle_xx[ref]. "
             "fdm reports no condition number; the relative residual after its iterative refinement and the "
@@ -39,5 +36,4 @@ def render(data, outdir, made):
             "not detect rank deficiency of the collocation rows itself; `fdm.scene.max_nc` (4 points per element) "
             "is the guard, and N_c = max_nc + 1 is refused with a SceneError "
             f"({'checked' if data['max_nc_refused'] else 'NOT refused'})."]
-    C.write_md(f"{outdir}/hard_cases.md", TITLE, cmd, "\n\n".join(body), elapsed)
-    return [os.path.join(outdir, "hard_cases.md")]
+    return [C.write_md(f"{outdir}/hard_cases.md", TITLE, cmd, "\n\n".join(body), elapsed)]
