@@ -463,6 +463,11 @@ def _stored_cost():
         return json.load(f)
 
 
+#: what the page quotes (`reporting.registry.quoted`)
+QUOTED = {"intro": __doc__.split("\n\n")[0], "bie_phis": tuple(BIE), "config_studies": tuple(s for s, _ in CONFIGS),
+          "command": COMMAND, "pool_phi": POOL_PHI}
+
+
 def load_all():
     """{"layouts": `stored`, "run_disks": `_stored_run_disks`, "cost":
     the stored cost measurement or None} (no solve)."""

@@ -156,35 +156,6 @@ def test_the_quoted_reads_are_found():
     assert _quoted_reads(mods["reporting.pages.lubrication_effect"]) == {"command", "runs"}
 
 
-def _body(fn):
-    """The statements of function `fn` without its docstring, as `ast.dump` text."""
-    import inspect
-    import textwrap
-
-    node = ast.parse(textwrap.dedent(inspect.getsource(fn))).body[0]
-    body = node.body[1:] if ast.get_docstring(node) is not None else node.body
-    return [ast.dump(b) for b in body]
-
-
-def test_a_page_copy_of_study_constants_equals_them():
-    """A page that still keeps copies of its study's constants in a ``FROM_STUDY`` (the page's
-    name -> the expression in the study module of the same name) has them equal to the study's."""
-    import importlib
-
-    for name in _modules():
-        if not name.startswith("reporting.pages.") or name.rsplit(".", 1)[1].startswith("_"):
-            continue
-        page = importlib.import_module(name)
-        if not getattr(page, "FROM_STUDY", None):
-            continue
-        study = importlib.import_module("cases." + name.rsplit(".", 1)[1])
-        for const, expr in page.FROM_STUDY.items():
-            mine, theirs = getattr(page, const), eval(expr, vars(study))
-            if callable(mine):          # a formula: the same code (docstrings aside)
-                mine, theirs = (_body(f) for f in (mine, theirs))
-            assert mine == theirs, (name, const)
-
-
 def test_no_import_cycle():
     g = _graph()
     state, cycles = {}, []

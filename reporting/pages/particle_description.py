@@ -14,17 +14,6 @@ import numpy as np
 
 from . import _common as C
 
-#: the study's introduction, phis of the array's boundary-integral values, stored configuration
-#: studies, command and per-disk pool, quoted on the page
-INTRO = ("Particle descriptions side by side: the paper's ring (Eq. 18) against rings with a held\n"
-         "interior (`fdm.description`), fdm only, on every gauge whose reference is known or stored.")
-BIE_PHIS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
-CONFIG_STUDIES = ("production_accuracy", "radius_accuracy")
-COMMAND = ".venv/bin/python -m cases.particle_description"
-FROM_STUDY = {"INTRO": "__doc__.split('\\n\\n')[0]", "BIE_PHIS": "tuple(BIE)",
-              "CONFIG_STUDIES": "tuple(s for s, _ in CONFIGS)", "COMMAND": "COMMAND", "POOL_PHI": "POOL_PHI"}
-
-
 #: accuracy targets of a particle description: (label, gauge reader, bound)
 TARGETS = (
     ("array R/h 6, phi <= 0.3: 1%", lambda d: _arr_max(d, "6", (0.05, 0.1, 0.2, 0.3)), 0.01),
@@ -141,8 +130,7 @@ def _section5_lines(data):
     return L
 
 
-def _array_lines(data, rh):
-    phis = list(BIE_PHIS)
+def _array_lines(data, rh, phis):
     L = [f"| layout | " + " | ".join(f"phi {p:g}" for p in phis) + " |", "|---|" + "---|" * len(phis)]
     for d in data:
         if "array" not in d:
@@ -152,8 +140,7 @@ def _array_lines(data, rh):
     return L
 
 
-def _grid_lines(data):
-    phis = list(BIE_PHIS)
+def _grid_lines(data, phis):
     L = ["| layout | grid | " + " | ".join(f"phi {p:g}" for p in phis) + " |", "|---|---|" + "---|" * len(phis)]
     for d in data:
         if "array" not in d:
@@ -225,7 +212,7 @@ def _dynamic_lines(data):
     return L
 
 
-def _config_lines(data):
+def _config_lines(data, studies):
     """eta_r in A of the 12 + 21 stored production / radius-accuracy configurations, per layout
     and study: mean +- std and the worst configuration; the paper's method as stored beside."""
     rows = [(d["layout"]["name"] + " (no model)", d["configs"], "err") for d in data if "configs" in d]
@@ -235,7 +222,6 @@ def _config_lines(data):
     ring = next((d["configs"] for d in data if d["layout"]["name"] == "ring" and "configs" in d), None)
     if ring is not None:
         rows.insert(0, ("paper's method as stored (its own N_c)", ring, "err_stored_paper"))
-    studies = list(CONFIG_STUDIES)
     L = ["| layout | " + " | ".join(f"{s} (mean +- std, worst)" for s in studies) + " |",
          "|---|" + "---|" * len(studies)]
     for label, cfgs, key in rows:
@@ -248,18 +234,17 @@ def _config_lines(data):
     return L
 
 
-#: per-disk attribution: configurations at phi in A >= POOL_PHI, bins of the smallest gap / h and
-#: of the number of neighbours closer than 0.5 h
-POOL_PHI, GAP_BINS, NEAR_BINS = 0.3, ((0.0, 0.25), (0.25, 1.0), (1.0, 1e9)), ((0, 0), (1, 1), (2, 2), (3, 99))
+#: per-disk attribution: bins of the smallest gap / h and of the number of neighbours closer than 0.5 h
+GAP_BINS, NEAR_BINS = ((0.0, 0.25), (0.25, 1.0), (1.0, 1e9)), ((0, 0), (1, 1), (2, 2), (3, 99))
 
 
-def _disk_lines(data, runs):
-    """Per-disk stresslet errors of the layouts' snapshots and of the runs' own solves (``runs``:
-    `_stored_run_disks`)."""
+def _disk_lines(data, runs, pool_phi):
+    """Per-disk stresslet errors of the layouts' snapshots at phi in A >= `pool_phi` and of the
+    runs' own solves (``runs``: `_stored_run_disks`)."""
     rows = []
     for d in data:
         for key, label, err in (("snapshots", "no model", "stresslet_err"), ("snapshots_table", "table model", "stresslet_err")):
-            snaps = [s for s in d.get(key, []) if err in s and s["phi_A"] >= POOL_PHI]
+            snaps = [s for s in d.get(key, []) if err in s and s["phi_A"] >= pool_phi]
             if snaps:
                 rows.append((f"{d['layout']['name']} ({label})", snaps, err))
     if runs:
@@ -269,7 +254,7 @@ def _disk_lines(data, runs):
     heads = [f"gap {lo:g}-{hi:g} h" if hi < 1e8 else f"gap >= {lo:g} h" for lo, hi in GAP_BINS] + \
             [f"{lo} neighbours" if lo == hi else f">= {lo} neighbours" for lo, hi in NEAR_BINS]
     L = [f"Mean signed error of each disk's stresslet deviator along the reference's, over the mean |reference| "
-         f"(disks of the snapshots at phi in A >= {POOL_PHI}; neighbours: surface gap below 0.5 h); the number of disks in brackets.\n",
+         f"(disks of the snapshots at phi in A >= {pool_phi}; neighbours: surface gap below 0.5 h); the number of disks in brackets.\n",
          "| setting | " + " | ".join(heads) + " |", "|---|" + "---|" * len(heads)]
     for label, snaps, err in rows:
         e = np.concatenate([s[err] for s in snaps])
@@ -281,11 +266,11 @@ def _disk_lines(data, runs):
     return L
 
 
-def _cost_lines(c):
+def _cost_lines(c, command):
     if c is None:
-        return ["(not measured yet: `" + COMMAND + " --cost --layouts ...`)"]
+        return ["(not measured yet: `" + command + " --cost --layouts ...`)"]
     L = [f"Best of {c['repeat']} solves per setting, all timed in one process, interleaved "
-         f"(`{COMMAND} --cost --layouts NAME,...`; 2-core machine, wall seconds of the step's solve).\n",
+         f"(`{command} --cost --layouts NAME,...`; 2-core machine, wall seconds of the step's solve).\n",
          "| configuration | setting | multipliers | unknowns | interior points | seconds | x ring + table |",
          "|---|---|---|---|---|---|---|"]
     for r in c["rows"]:
@@ -294,10 +279,10 @@ def _cost_lines(c):
     return L
 
 
-def _plot(data, path):
+def _plot(data, path, phis):
     plt = C.pyplot()
     fig, ax = plt.subplots(1, 4, figsize=(17, 4.2))
-    phis = np.array(list(BIE_PHIS))
+    phis = np.array(phis)
     for i, d in enumerate(data):
         name, col = d["layout"]["name"], f"C{i % 10}"        # one colour per layout in every panel
         if "array" in d:
@@ -406,31 +391,32 @@ def _inset_lines(data):
 
 def render(all_data, out_dir, made=None):
     """<out_dir>/particle_description.md and .png from `load`'s data; returns the paths."""
-    data = all_data["layouts"]
+    data, q = all_data["layouts"], all_data["quoted"]
+    phis = list(q["bie_phis"])
     md, png = (os.path.join(out_dir, "particle_description" + e) for e in (".md", ".png"))
-    _plot(data, png)
-    cmd, solve = ".venv/bin/fdm report particle_description", f"{COMMAND} [--layouts NAME,...] [--gauges G,...]"
+    _plot(data, png, phis)
+    cmd, solve = ".venv/bin/fdm report particle_description", f"{q['command']} [--layouts NAME,...] [--gauges G,...]"
     L = ["# Particle descriptions: the paper's ring against a held interior\n",
          f"Rendered by `{cmd}` from runs/particle_description/*.json; measured by `{solve}`.\n",
-         " ".join(INTRO.split()) + "\n",
+         " ".join(q["intro"].split()) + "\n",
          f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), *_inset_lines(data), "",
          "## Layouts\n",
          *_layout_lines(data),
          "\n## The acceptance targets (absolute errors; yes = met)\n", *_target_lines(data),
          "\n## Single disk: the Section 5 test, the exact strain solution, rotation\n", *_section5_lines(data),
-         "\n## Square array: drag against the boundary-integral values, at R/h 3\n", *_array_lines(data, "3"),
-         "\n## ... at R/h 6\n", *_array_lines(data, "6"), "\n## ... at R/h 10\n", *_array_lines(data, "10"),
-         "\n## ... on fixed grids (R/h = grid sqrt(phi / pi))\n", *_grid_lines(data),
+         "\n## Square array: drag against the boundary-integral values, at R/h 3\n", *_array_lines(data, "3", phis),
+         "\n## ... at R/h 6\n", *_array_lines(data, "6", phis), "\n## ... at R/h 10\n", *_array_lines(data, "10", phis),
+         "\n## ... on fixed grids (R/h = grid sqrt(phi / pi))\n", *_grid_lines(data, phis),
          "\n## Random periodic cell (30 disks, phi 0.2): per-disk force error over the mean force\n", *_random_lines(data),
          "\n## Free pair near contact (no near-contact model): separation-velocity error, gaps 4 h to 0.1 h\n",
          *_pair_lines(data),
          "\n## Fig. 23 snapshots: eta_r in A against P3, per run (mean +- std over its snapshots)\n",
          *_snapshot_lines(data), "\n## Fig. 23 snapshots per disk: stresslet errors by gap and by close neighbours\n",
-         *_disk_lines(data, all_data["run_disks"]),
+         *_disk_lines(data, all_data["run_disks"], q["pool_phi"]),
          "\n## Stored production and radius-accuracy configurations: eta_r in A against P3 (fdm only)\n",
-         *_config_lines(data),
+         *_config_lines(data, list(q["config_studies"])),
          "\n## Dynamic cross-check: fdm's trajectories against the reference remeshed every step\n",
-         *_dynamic_lines(data), "\n## Cost of a production solve\n", *_cost_lines(all_data["cost"]), ""]
+         *_dynamic_lines(data), "\n## Cost of a production solve\n", *_cost_lines(all_data["cost"], q["command"]), ""]
     from fdm.outputs import write_whole
 
     write_whole(md, "\n".join(L) + "\n")
