@@ -9,7 +9,8 @@ model built on it is evaluated where R/h = 3 matters:
 - eta_r in A (Eqs. 28-29), the whole-domain particle part and bulk deviatoric stress on the 12
   production configurations of `runs/production_accuracy/` against their reference P3.
 
-The shipped table (w = 3) is shown beside it from the stored results of those two cases.
+The table measured with w = 3 h before this experiment is shown beside it from the stored results
+of those two cases (the shipped table is now measured with max(2.5 h, R/2)).
 `--r-over-h5 W ...` checks the same widths at R/h = 5 (its row re-measured, the free pair R = 0.05
 on 100x100 against its stored references).
 
@@ -29,6 +30,7 @@ import time
 
 import numpy as np
 
+from fdm.description import RETRACT, RETRACT_R
 from fdm.outputs import write_whole
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -37,7 +39,7 @@ STORE = os.path.join(ROOT, "runs", "retraction_width")
 R_H, RADIUS, GRID = 3.0, 0.03, 100
 CMD = ".venv/bin/fdm report retraction_width"
 #: what the page quotes (`reporting.registry`)
-QUOTED = {"command": CMD}
+QUOTED = {"command": CMD, "shipped_band": (RETRACT, RETRACT_R)}
 
 
 def measure_row(w, r_h=R_H):

@@ -15,7 +15,7 @@ ANGLES = (0.0, 90.0, 45.0)
 
 def _worst_velocity(pair, suffix=""):
     """The free pair's worst |velocity error| over the gaps at each of `ANGLES` (``suffix``
-    "_w3": of the shipped table)."""
+    "_w3": of the table measured with w = 3 h before the experiment)."""
     return [max(abs(p["velocity" + suffix]) for p in pair if p["angle"] == a) for a in ANGLES]
 
 
@@ -43,7 +43,7 @@ def headline(data):
     if not res:
         return None
     r0 = res[0]
-    rows = [("3 (shipped)", r0["pair"], r0["production"], "_w3", "_table")]
+    rows = [("3 (table before)", r0["pair"], r0["production"], "_w3", "_table")]
     rows += [(f"{r['w']:g}", r["pair"], r["production"], "", "") for r in res]
     cells = []
     for w, pair, prod, pair_suffix, suffix in rows:
@@ -55,23 +55,25 @@ def headline(data):
             f"error): {', '.join(cells)}; paper's method {100 * off.mean():+.2f}% +- {100 * spread(off):.2f}%")
 
 
-def write(results, checks5, command, out_dir):
-    """<out_dir>/retraction_width.md of the stored widths (``command``: the report's, quoted);
-    returns the path."""
+def write(results, checks5, command, band, out_dir):
+    """<out_dir>/retraction_width.md of the stored widths (``command``: the report's, quoted;
+    ``band``: (h part, R part) of the band the shipped table is measured with); returns the path."""
     L = ["# Ring-retraction width of the table model at R/h = 3 (an experiment)\n",
-         f"Produced by: `{command} " + " ".join(f"{r['w']:g}" for r in results) + "` "
+         f"Produced by: `{command} --solve`, widths " + ", ".join(f"{r['w']:g}" for r in results) + " h "
          "(per width: the R/h = 3 row of the near-contact table re-measured with that band, fdm only against "
          "the stored reference forces; the table model built on it against the stored references of the free "
-         "pair and of the 12 production configurations). The shipped table has w = 3 (its numbers here come from "
-         "the stored results of `fdm case near_contact` and `fdm case production_accuracy`).\n",
+         "pair and of the 12 production configurations). The row w = 3 is the table measured with a 3 h band before "
+         "this experiment (its numbers come from the stored results of `fdm case near_contact` and "
+         f"`fdm case production_accuracy`); the shipped table is now measured with max({band[0]:g} h, {band[1]:g} R), "
+         f"{max(band[0], 3 * band[1]):g} h at R/h = 3.\n",
          "## Summary\n",
          "| w [h] | free pair R/h 3: worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) "
          "| eta_r in A: mean +- std | mean of abs | phi 0.2 / 0.3 mean | whole-domain particle part (deviatoric) | "
          "whole-domain bulk deviatoric |",
          "|---|---|---|---|---|---|---|"]
     r0 = results[0]
-    # the shipped table and the paper's method from the stored results kept beside each width
-    L.append(f"| 3 (shipped) | {_pair_cells(r0['pair'], '_w3')} | {_prod_cells(r0['production'], '_table')} |")
+    # the 3 h table and the paper's method from the stored results kept beside each width
+    L.append(f"| 3 (table before) | {_pair_cells(r0['pair'], '_w3')} | {_prod_cells(r0['production'], '_table')} |")
     for r in results:
         L.append(f"| {r['w']:g} | {_pair_cells(r['pair'], '')} | {_prod_cells(r['production'], '')} |")
     L.append(f"| paper's method (no correction) | {_pair_cells([], '')} | {_prod_cells(r0['production'], '_off')} |")
@@ -92,10 +94,10 @@ def _width_sections(results):
     L = []
     for r in results:
         L += [f"## w = {r['w']:g} h ({r['seconds']:.0f} s)", "",
-              "| angle | gap / h | velocity error | shipped table (w = 3) |", "|---|---|---|---|"]
+              "| angle | gap / h | velocity error | table before (w = 3) |", "|---|---|---|---|"]
         L += [f"| {p['angle']:g} | {p['gap_h']:g} | {100 * p['velocity']:+.2f}% | {100 * p['velocity_w3']:+.2f}% |"
               for p in r["pair"]]
-        L += ["", "| configuration | eta_r in A | shipped table | paper's method | particle part | bulk deviatoric |",
+        L += ["", "| configuration | eta_r in A | table before (w = 3) | paper's method | particle part | bulk deviatoric |",
               "|---|---|---|---|---|---|"]
         L += [f"| {p['name']} | {100 * p['eta_r_A']:+.2f}% | {100 * p['eta_r_A_table']:+.2f}% | "
               f"{100 * p['eta_r_A_off']:+.2f}% | {100 * p['particle']:+.2f}% | {100 * p['bulk']:+.2f}% |"
@@ -110,7 +112,7 @@ def _r5_lines(checks5, command):
     if checks5:
         L += ["## R/h = 5 (R = 0.05 on 100x100): the free pair with the R/h = 5 row re-measured at the same width",
               "", f"`{command} --r-over-h5 " + " ".join(f"{r['w']:g}" for r in checks5) + "`", "",
-              "| w [h] | worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | shipped table (w = 3) |",
+              "| w [h] | worst velocity error 4 h - 0.1 h (0 / 90 / 45 deg) | table before (w = 3) |",
               "|---|---|---|"]
         for r in checks5:
             wv, w3 = _worst_velocity(r["pair"]), _worst_velocity(r["pair"], "_w3")
@@ -122,4 +124,5 @@ def _r5_lines(checks5, command):
 
 def render(data, out_dir, made=None):
     """<out_dir>/retraction_width.md from `load`'s data; returns the path."""
-    return [write(data["results"], data["checks5"], data["quoted"]["command"], out_dir)]
+    q = data["quoted"]
+    return [write(data["results"], data["checks5"], q["command"], q["shipped_band"], out_dir)]
