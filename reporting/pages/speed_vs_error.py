@@ -107,7 +107,7 @@ def render(data, outdir, made):
                     + ", ".join(f"{r['warm']:.2f} s ({r['level'].split(',')[0]})" for r in wf) + ".")
     body.append("fdm's `optimal` N_c is a-posteriori (picked from the nc_convergence scan against the reference); "
                 "its error sits on a sign change of an N_c-sawtooth and is luck more than convergence; the "
-                "`default` rows (N_c = round(2 pi R/h)) are what a user gets.")
+                "`default` rows (N_c = 2 ceil(pi R/h), `fdm.scene.default_nc`) are what a user gets.")
     body += ["![speed vs error](speed_vs_error.png)", "## One particle (Section 5 test)",
              f"Reference: bfm_reference.converged_paper_reference (particle xx {s['ref']['particle_xx']:.10f}). "
              "fdm error: (bulk_xx - bulk_xx[ref]) / particle_xx[ref] (fdm's bulk from Eq. 25); bfm error: its "
