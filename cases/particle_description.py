@@ -416,8 +416,11 @@ def measure(desc, gauges=GAUGES, solvers=None):
         if g in data:
             continue
         t0 = time.perf_counter()
-        data[g] = FUNCTIONS[g](desc, solvers)
-        data.setdefault("wall", {})[g] = time.perf_counter() - t0
+        value = FUNCTIONS[g](desc, solvers)
+        # merged into what is stored now: another process may have stored other gauges meanwhile
+        data = {**(load(desc.name) or {}), **{k: v for k, v in data.items() if k != "wall"}}
+        data[g] = value
+        data["wall"] = {**data.get("wall", {}), g: time.perf_counter() - t0}
         _write(path_of(desc.name), data)
         print(f"particle_description: {desc.name} {g} in {time.perf_counter() - t0:.0f} s", flush=True)
     return data
