@@ -14,6 +14,9 @@ import numpy as np
 
 from . import _common as C
 
+#: the densest Fig. 23 run (225 disks, R 0.035)
+DENSE = "n_particles225_radius0.035"
+
 #: accuracy targets of a particle description: (label, gauge reader, bound)
 TARGETS = (
     ("array R/h 6, phi <= 0.3: 1%", lambda d: _arr_max(d, "6", (0.05, 0.1, 0.2, 0.3)), 0.01),
@@ -325,15 +328,14 @@ def headline(data):
     if not full:
         return None
     parts = [f"{d['layout']['name']} {targets_met(d)[0]}/{len(TARGETS)}" for d in full]
-    dense = "n_particles225_radius0.035"
     out = "targets met: " + ", ".join(parts)
     for d in full:
         snaps = d.get("snapshots_table")
         if snaps:
-            out += f"; densest run ({dense}) with the table model: {d['layout']['name']} {100 * by_run(snaps)[dense][0]:+.2f}%"
+            out += f"; densest run ({DENSE}) with the table model: {d['layout']['name']} {100 * by_run(snaps)[DENSE][0]:+.2f}%"
     ring = next((d for d in data if d["layout"]["name"] == "ring" and "snapshots" in d), None)
     if ring:
-        out += f", ring {100 * by_run(ring['snapshots'], 'err_table')[dense][0]:+.2f}%"
+        out += f", ring {100 * by_run(ring['snapshots'], 'err_table')[DENSE][0]:+.2f}%"
     return out
 
 
@@ -364,29 +366,54 @@ def _verdict_lines(data):
                  f"{DEFAULT} on {len(worse)} of {len(runs)} Fig. 23 runs (its systematic is {span(runs)} on the runs below "
                  f"phi 0.3 where {DEFAULT}'s is {span(base)}), better at the two densest; the table's retraction band "
                  f"(max({_desc(best['layout']).band.h:g} h, {_desc(best['layout']).band.radius:g} R)) unholds the part of a disk next to its close neighbours and so re-opens the leak the "
-                 f"denser ring closed (without the model the densest run is {100 * by_run(best['snapshots'])['n_particles225_radius0.035'][0]:+.2f}%, "
-                 f"with it {100 * runs['n_particles225_radius0.035'][0]:+.2f}%). The numbers do not favour a change of the default.")
+                 f"denser ring closed (without the model the densest run is {100 * by_run(best['snapshots'])[DENSE][0]:+.2f}%, "
+                 f"with it {100 * runs[DENSE][0]:+.2f}%). The numbers do not favour a change of the default.")
+    return L
+
+
+def _variant_lines(data, reset, describe, gauges):
+    """One line per layout that differs from a stored one only in the fields of ``reset``
+    (field -> the base's value): ``describe(layout, base)`` and each of ``gauges`` ((label,
+    reader of a layout's data)) of the base -> of the layout, where both are measured."""
+    def key(lay):
+        return _desc({**lay, "name": "x", **reset})
+
+    base = {key(d["layout"]): d for d in data if all(d["layout"].get(k) == v for k, v in reset.items())}
+    L = []
+    for d in data:
+        b = base.get(key(d["layout"]))
+        if b is None or b is d:
+            continue
+        try:
+            cells = [f"{label} {100 * get(b):+.2f}% -> {100 * get(d):+.2f}%" for label, get in gauges]
+        except (KeyError, TypeError):        # a gauge not measured on one of the two
+            continue
+        L.append(f"  - {describe(d['layout'], b['layout'])}: " + ", ".join(cells) + ".")
     return L
 
 
 def _inset_lines(data):
-    """What an inset ring (R - inset h) changes against the same layout on the circle: the
-    Section 5 test on 50x50, the array at R/h 6 and phi 0.3, the densest Fig. 23 run (no model)."""
-    base = {_desc({**d["layout"], "name": "x", "inset": 0.0}): d for d in data if not d["layout"]["inset"]}
-    dense = "n_particles225_radius0.035"
-    L = []
-    for d in data:
-        b = base.get(_desc({**d["layout"], "name": "x", "inset": 0.0})) if d["layout"]["inset"] else None
-        if b is None or not all(k in d and k in b for k in ("section5", "array", "snapshots")):
-            continue
-        pair = [(f"{100 * x['section5']['50']['err']:+.2f}%", f"{100 * x['array']['by_r_over_h']['0.3']['6']['err']:+.2f}%",
-                 f"{100 * by_run(x['snapshots'])[dense][0]:+.2f}%") for x in (b, d)]
-        L.append(f"  - {d['layout']['name']} (the ring of {b['layout']['name']} at R - {d['layout']['inset']:g} h): "
-                 f"Section 5 on 50x50 {pair[0][0]} -> {pair[1][0]}, array R/h 6 phi 0.3 {pair[0][1]} -> {pair[1][1]}, "
-                 f"densest Fig. 23 run {pair[0][2]} -> {pair[1][2]}.")
-    if L:
-        L.insert(0, "- An inset ring removes the single disk's excess and takes more from every dense gauge:")
-    return L
+    """What an inset ring (R - inset h) changes against the same layout on the circle."""
+    L = _variant_lines(data, {"inset": 0.0}, lambda lay, base: f"{lay['name']} (the ring of {base['name']} at R - {lay['inset']:g} h)",
+                       (("Section 5 on 50x50", lambda d: d["section5"]["50"]["err"]),
+                        ("array R/h 6 phi 0.3", lambda d: d["array"]["by_r_over_h"]["0.3"]["6"]["err"]),
+                        ("densest Fig. 23 run (no model)", lambda d: by_run(d["snapshots"])[DENSE][0])))
+    return ["- An inset ring removes the single disk's excess and takes more from every dense gauge:", *L] if L else []
+
+
+def _band_lines(data):
+    """What a narrower retraction band (with the table measured for it) changes."""
+    def band(lay):
+        b = _desc(lay).band
+        return f"max({b.h:g} h, {b.radius:g} R)"
+
+    L = _variant_lines(data, {"retract": None, "retract_radius": None},
+                       lambda lay, base: f"{lay['name']} (band {band(lay)} instead of {band(base)}, each with its table)",
+                       (("densest Fig. 23 run", lambda d: by_run(d["snapshots_table"])[DENSE][0]),
+                        ("worst snapshot", lambda d: max(abs(s["err"]) for s in d["snapshots_table"])),
+                        ("free pair's worst error", lambda d: _pair_max(d))))
+    return ["- A narrower retraction band holds more of a disk beside its close neighbours and lets the grid's "
+            "near-contact resistance depend on the alignment again:", *L] if L else []
 
 
 def render(all_data, out_dir, made=None):
@@ -399,7 +426,7 @@ def render(all_data, out_dir, made=None):
     L = ["# Particle descriptions: the paper's ring against a held interior\n",
          f"Rendered by `{cmd}` from runs/particle_description/*.json; measured by `{solve}`.\n",
          " ".join(q["intro"].split()) + "\n",
-         f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), *_inset_lines(data), "",
+         f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), *_inset_lines(data), *_band_lines(data), "",
          "## Layouts\n",
          *_layout_lines(data),
          "\n## The acceptance targets (absolute errors; yes = met)\n", *_target_lines(data),
