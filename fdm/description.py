@@ -195,6 +195,9 @@ DESCRIPTIONS = {
     "inner_half": Description("inner_half", depths=(0.5,)),
     "two_inner": Description("two_inner", depths=(1.0, 2.0)),
     "ring1.25": Description("ring1.25", ring_density=1.25),
+    "ring1.25_b1.5": Description("ring1.25_b1.5", ring_density=1.25, retract=1.5, retract_radius=0.25),
+    "ring1.25_i0.05_b1.5": Description("ring1.25_i0.05_b1.5", ring_density=1.25, inset=0.05, retract=1.5,
+                                       retract_radius=0.25),
 }
 DEFAULT = "ring"
 

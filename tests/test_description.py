@@ -306,11 +306,15 @@ def test_dense_ring_holds_the_square_array_at_r_over_h_6(phi, ring_err):
 
 
 @pytest.mark.slow
-def test_dense_ring_with_its_table_on_two_stored_dense_snapshots():
+@pytest.mark.parametrize("description, measured, bound", [
+    ("ring1.25", {"n_particles225_radius0.035": -0.0138, "n_particles150_radius0.04": 0.0056}, 0.02),
+    ("ring1.25_i0.05_b1.5", {"n_particles225_radius0.035": -0.0063, "n_particles150_radius0.04": -0.0041}, 0.01)])
+def test_dense_ring_with_its_table_on_two_stored_dense_snapshots(description, measured, bound):
     """Two stored Fig. 23 configurations (runs/radius_accuracy_table: 225 disks R 0.035 and 150
     disks R 0.04, step 1000, phi in A 0.39 and 0.37), eta_r in A (Eq. 28) against their stored P3
-    reference: "ring1.25" with its own near-contact table within 2% (measured -1.38% and +0.56%;
-    the runs' ring with its table: -2.68% and -0.47%)."""
+    reference, each description with its own near-contact table: "ring1.25" within 2%,
+    "ring1.25_i0.05_b1.5" within 1% (``measured``: runs/particle_description; the runs' ring with
+    its table: -2.68% and -0.47%)."""
     import json
 
     from cases.production_accuracy import scene
@@ -318,10 +322,10 @@ def test_dense_ring_with_its_table_on_two_stored_dense_snapshots():
     from fdm.production.region import region_stress
 
     solver = None
-    for name, measured in (("n_particles225_radius0.035", -0.0138), ("n_particles150_radius0.04", 0.0056)):
+    for name, want in measured.items():
         with open(os.path.join(ROOT, "runs", "radius_accuracy_table", f"{name}_step1000.json")) as f:
             d = json.load(f)
-        sc = scene(d["centres"], radius=d["radius"], lubrication=Lubrication(model="table")).replace(description="ring1.25")
+        sc = scene(d["centres"], radius=d["radius"], lubrication=Lubrication(model="table")).replace(description=description)
         solver = solver or fdm.Solver(sc)
         err = region_stress(solver.solve(sc)).eta_r / d["ref_P3"]["region"]["eta_r"] - 1
-        assert abs(err) < 0.02 and abs(err - measured) < 0.002, (name, err)
+        assert abs(err) < bound and abs(err - want) < 0.002, (name, err)

@@ -350,7 +350,7 @@ def _verdict_lines(data):
     missed = [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(best) if v is not None and v > bound]
     L = [f"- Measured on every gauge: {', '.join(d['layout']['name'] + f' {targets_met(d)[0]}/{len(TARGETS)}' for d in full)} "
          f"targets met. Most: **{best['layout']['name']}**; it misses {'; '.join(missed) or 'none'}.",
-         f"- The library's default description is **{DEFAULT}** (`fdm.description.DEFAULT`)."]
+         *_production_lines(full, DEFAULT)]
     ring = next((d for d in full if d["layout"]["name"] == DEFAULT), None)
     if ring is not None and best is not ring and "snapshots_table" in best:
         runs, base = by_run(best["snapshots_table"]), by_run(ring["snapshots"], "err_table")
@@ -367,7 +367,51 @@ def _verdict_lines(data):
                  f"phi 0.3 where {DEFAULT}'s is {span(base)}), better at the two densest; the table's retraction band "
                  f"(max({_desc(best['layout']).band.h:g} h, {_desc(best['layout']).band.radius:g} R)) unholds the part of a disk next to its close neighbours and so re-opens the leak the "
                  f"denser ring closed (without the model the densest run is {100 * by_run(best['snapshots'])[DENSE][0]:+.2f}%, "
-                 f"with it {100 * runs[DENSE][0]:+.2f}%). The numbers do not favour a change of the default.")
+                 f"with it {100 * runs[DENSE][0]:+.2f}%).")
+    return L
+
+
+def _production_summary(d, ring=False):
+    """(worst run mean, worst snapshot, {study: (mean, std, worst)}) of eta_r in A with the table
+    model: the layout's own table gauges, or (``ring``) the runs' stored ring + table solves."""
+    snaps, key = (d["snapshots"], "err_table") if ring else (d["snapshots_table"], "err")
+    cfgs = d["configs_table"]
+    runs = by_run(snaps, key)
+    studies = {}
+    for st in sorted({c["study"] for c in cfgs}):
+        e = np.array([c["err"] for c in cfgs if c["study"] == st])
+        studies[st] = (e.mean(), e.std(ddof=1), np.abs(e).max())
+    return max(abs(r[0]) for r in runs.values()), max(abs(s[key]) for s in snaps), studies
+
+
+def _production_lines(full, default):
+    """The most accurate layout in the production setting (the table model; by its worst Fig. 23
+    run mean) against the default, with the targets it misses, and why the default is what it is."""
+    cands = [d for d in full if "snapshots_table" in d and "configs_table" in d]
+    ring = next((d for d in full if d["layout"]["name"] == default and "configs_table" in d), None)
+    if not cands or ring is None:
+        return [f"- The library's default description is **{default}** (`fdm.description.DEFAULT`)."]
+    best = min(cands, key=lambda d: _production_summary(d)[0])
+
+    def text(summary):
+        run, snap, st = summary
+        return (f"worst run mean {100 * run:.2f}%, worst snapshot {100 * snap:.2f}%; "
+                + "; ".join(f"{k} {100 * m:+.2f}% +- {100 * sd:.2f} (worst {100 * w:.2f}%)" for k, (m, sd, w) in st.items()))
+
+    missed = [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(best) if v is not None and v > bound]
+    L = [f"- In the production setting (each layout with its own near-contact table), eta_r in A is closest to the "
+         f"reference with **{best['layout']['name']}**: {text(_production_summary(best))}. The default {default} with its "
+         f"table (the runs): {text(_production_summary(ring, ring=True))}."]
+    if best is not ring:
+        ring_missed = [label for label, v, bound in target_values(ring) if v is not None and v > bound]
+        L.append(f"- The library's default description stays **{default}** (`fdm.description.DEFAULT`): "
+                 f"{best['layout']['name']} misses {len(missed)} of the {len(TARGETS)} targets ({default}: "
+                 f"{len(ring_missed)}), measured without a near-contact model on the static gauges, where its inset "
+                 f"takes from the dense array and the random cell; its free pair with the table model errs by "
+                 f"{100 * _pair_max(best):.2f}% against {default}'s {100 * _pair_max(ring):.2f}% (the runs' near-contact "
+                 f"dynamics). Missed: {'; '.join(missed) or 'none'}.")
+    else:
+        L.append(f"- The library's default description is **{default}** (`fdm.description.DEFAULT`).")
     return L
 
 
