@@ -79,6 +79,7 @@ LAYOUTS = (
     Description("ring1.5_i0.2", ring_density=1.5, inset=0.2),
     Description("ring1.25_b1.5", ring_density=1.25, retract=1.5, retract_radius=0.25),
     Description("ring1.25_i0.05_b1.5", ring_density=1.25, inset=0.05, retract=1.5, retract_radius=0.25),
+    Description("ring1.25_i0.05_b2", ring_density=1.25, inset=0.05, retract=2.0, retract_radius=0.35),
 )
 BY_NAME = {d.name: d for d in LAYOUTS}
 DESCRIPTIONS_RING = DESCRIPTIONS["ring"]

@@ -415,24 +415,27 @@ def _production_lines(full, default):
     return L
 
 
-def _variant_lines(data, reset, describe, gauges):
-    """One line per layout that differs from a stored one only in the fields of ``reset``
-    (field -> the base's value): ``describe(layout, base)`` and each of ``gauges`` ((label,
-    reader of a layout's data)) of the base -> of the layout, where both are measured."""
-    def key(lay):
-        return _desc({**lay, "name": "x", **reset})
-
-    base = {key(d["layout"]): d for d in data if all(d["layout"].get(k) == v for k, v in reset.items())}
-    L = []
-    for d in data:
-        b = base.get(key(d["layout"]))
-        if b is None or b is d:
-            continue
+def _variant_lines(data, reset, describe, gauges, order):
+    """Layouts that differ only in the fields of ``reset`` (field -> a common value), compared
+    within each such group: the first member by ``order(layout)`` that has every gauge measured
+    is the base, and each other measured member gets one line, ``describe(layout, base)`` and
+    each of ``gauges`` ((label, reader of a layout's data)) of the base -> of the member."""
+    def values(d):
         try:
-            cells = [f"{label} {100 * get(b):+.2f}% -> {100 * get(d):+.2f}%" for label, get in gauges]
-        except (KeyError, TypeError):        # a gauge not measured on one of the two
-            continue
-        L.append(f"  - {describe(d['layout'], b['layout'])}: " + ", ".join(cells) + ".")
+            return [get(d) for _, get in gauges]
+        except (KeyError, TypeError):        # a gauge not measured
+            return None
+
+    groups = {}
+    for d in data:
+        groups.setdefault(_desc({**d["layout"], "name": "x", **reset}), []).append(d)
+    L = []
+    for members in groups.values():
+        measured = [d for d in sorted(members, key=lambda d: order(d["layout"])) if values(d) is not None]
+        for d in measured[1:]:
+            b = measured[0]
+            cells = [f"{label} {100 * x:+.2f}% -> {100 * y:+.2f}%" for (label, _), x, y in zip(gauges, values(b), values(d))]
+            L.append(f"  - {describe(d['layout'], b['layout'])}: " + ", ".join(cells) + ".")
     return L
 
 
@@ -441,7 +444,8 @@ def _inset_lines(data):
     L = _variant_lines(data, {"inset": 0.0}, lambda lay, base: f"{lay['name']} (the ring of {base['name']} at R - {lay['inset']:g} h)",
                        (("Section 5 on 50x50", lambda d: d["section5"]["50"]["err"]),
                         ("array R/h 6 phi 0.3", lambda d: d["array"]["by_r_over_h"]["0.3"]["6"]["err"]),
-                        ("densest Fig. 23 run (no model)", lambda d: by_run(d["snapshots"])[DENSE][0])))
+                        ("densest Fig. 23 run (no model)", lambda d: by_run(d["snapshots"])[DENSE][0])),
+                       order=lambda lay: lay["inset"])
     return ["- An inset ring removes the single disk's excess and takes more from every dense gauge:", *L] if L else []
 
 
@@ -455,7 +459,8 @@ def _band_lines(data):
                        lambda lay, base: f"{lay['name']} (band {band(lay)} instead of {band(base)}, each with its table)",
                        (("densest Fig. 23 run", lambda d: by_run(d["snapshots_table"])[DENSE][0]),
                         ("worst snapshot", lambda d: max(abs(s["err"]) for s in d["snapshots_table"])),
-                        ("free pair's worst error", lambda d: _pair_max(d))))
+                        ("free pair's worst error", lambda d: _pair_max(d))),
+                       order=lambda lay: -_desc(lay).band.h)
     return ["- A narrower retraction band holds more of a disk beside its close neighbours and lets the grid's "
             "near-contact resistance depend on the alignment again:", *L] if L else []
 
