@@ -37,7 +37,7 @@ import time
 
 import numpy as np
 
-from fdm.lubrication import RETRACT, RETRACT_R
+from fdm.description import description_of
 
 from . import _common as C
 from fdm.outputs import write_whole
@@ -59,18 +59,11 @@ REF = {"order": 3, "divisor": 10}
 
 
 def band_of(r_h, description=None):
-    """The retraction band (in h) the row R/h is measured with: max(RETRACT, RETRACT_R R/h) for
-    the ring, the description's own band (`fdm.description.Description.band`) where it sets one."""
-    w, wr = _band_constants(description)
-    return float(max(w, wr * r_h))
+    """The retraction band (in h) the row R/h is measured with: the band of `description`
+    (`fdm.description.Description.band`; None: the ring's, max(RETRACT h, RETRACT_R R))."""
+    return float(description_of(description).band.width(r_h))
 
 
-def _band_constants(description):
-    """(h part, R part) of the band of `description` (this module's RETRACT, RETRACT_R unless
-    the description sets its own)."""
-    if description is None or (description.retract is None and description.retract_radius is None):
-        return RETRACT, RETRACT_R
-    return description.band.h, description.band.radius
 STORE = os.path.join("runs", "near_contact_table")
 TABLE = os.path.join(C.REPO, "fdm", "data", "near_contact_table.json")
 
@@ -313,7 +306,8 @@ QUOTED = {"alignments": ALIGNMENTS, "modes": MODES, "ref": REF, "store": STORE, 
 def table(data, description=None):
     """The package table: mean and spread over the alignments of each mode's measure on the
     (R/h, gap/h) grid (rows measured with the band of `description`, `band_of`)."""
-    w, wr = _band_constants(description)
+    band = description_of(description).band
+    w, wr = band.h, band.radius
     nr, ng = len(data["r_over_h"]), len(data["gaps"])
     out = {}
     for mode, key in KEYS.items():

@@ -58,16 +58,17 @@ GAUGES = ("section5", "exact", "rotation", "array", "random", "pairs", "snapshot
 #: gauges with the table near-contact model (need the description's table, `cases.near_contact_table`)
 TABLE_GAUGES = ("pairs_table", "snapshots_table")
 
-#: the layouts measured: the paper's ring and rings with a held interior (`fdm.description`)
+#: the layouts measured: the paper's ring and rings with a held interior (`fdm.description`; the
+#: presets of `fdm.description.DESCRIPTIONS` as they are)
 LAYOUTS = (
-    Description("ring"),
-    Description("inner", depths=(1.0,)),
+    DESCRIPTIONS["ring"],
+    DESCRIPTIONS["inner"],
     Description("inner_d1.5", depths=(1.5,)),
     Description("inner_d2", depths=(2.0,)),
     Description("inner_d1_n0.5", depths=(1.0,), density=0.5),
-    Description("two_inner", depths=(1.0, 2.0)),
+    DESCRIPTIONS["two_inner"],
     Description("half", fractions=(0.5,)),
-    Description("ring1.25", ring_density=1.25),
+    DESCRIPTIONS["ring1.25"],
     Description("ring1.5", ring_density=1.5),
     Description("ring1.25_d1_n0.5", depths=(1.0,), density=0.5, ring_density=1.25),
     Description("ring1.25_d1.5_n0.5", depths=(1.5,), density=0.5, ring_density=1.25),
@@ -77,12 +78,11 @@ LAYOUTS = (
     Description("ring1.25_i0.1", ring_density=1.25, inset=0.1),
     Description("ring1.5_i0.1", ring_density=1.5, inset=0.1),
     Description("ring1.5_i0.2", ring_density=1.5, inset=0.2),
-    Description("ring1.25_b1.5", ring_density=1.25, retract=1.5, retract_radius=0.25),
-    Description("ring1.25_i0.05_b1.5", ring_density=1.25, inset=0.05, retract=1.5, retract_radius=0.25),
+    DESCRIPTIONS["ring1.25_b1.5"],
+    DESCRIPTIONS["ring1.25_i0.05_b1.5"],
     Description("ring1.25_i0.05_b2", ring_density=1.25, inset=0.05, retract=2.0, retract_radius=0.35),
 )
 BY_NAME = {d.name: d for d in LAYOUTS}
-DESCRIPTIONS_RING = DESCRIPTIONS["ring"]
 
 
 # ----------------------------------------------------------------------------------- gauges
@@ -357,7 +357,7 @@ def cost(layouts, repeat=3):
     from .production_accuracy import scene
 
     solvers = _Solvers()
-    settings = [("ring + table", DESCRIPTIONS_RING, Lubrication(model="table"))] + [(d.name, d, None) for d in layouts]
+    settings = [("ring + table", DESCRIPTIONS["ring"], Lubrication(model="table"))] + [(d.name, d, None) for d in layouts]
     out = {"repeat": repeat, "rows": []}
     for snap in COST_SNAPSHOTS:
         with open(os.path.join(SNAPSHOTS, snap + ".json")) as f:

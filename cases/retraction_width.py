@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-from fdm.description import RETRACT, RETRACT_R
+from fdm.description import RETRACT, RETRACT_R, Description
 from fdm.outputs import write_whole
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -49,14 +49,11 @@ def measure_row(w, r_h=R_H):
     from . import near_contact_table as T
 
     stored = json.load(open(os.path.join(ROOT, "runs", "near_contact_table", f"r_over_h{r_h:g}.json")))
-    keep, T.RETRACT = T.RETRACT, w
-    try:
-        rows = [T.row(r_h, r["gap_h"], [(a["angle"], tuple(a["offset"])) for a in r["squeeze"]],
-                      refs=T.stored_refs(r)) for r in stored]
-    finally:
-        T.RETRACT = keep
+    ring = Description("ring", retract=w)              # the paper's ring, the band's h part set to w
+    rows = [T.row(r_h, r["gap_h"], [(a["angle"], tuple(a["offset"])) for a in r["squeeze"]],
+                  refs=T.stored_refs(r), description=ring) for r in stored]
     gaps = [r["gap_h"] for r in rows]
-    tab = T.table({"rows": rows, "r_over_h": [r_h], "gaps": gaps})
+    tab = T.table({"rows": rows, "r_over_h": [r_h], "gaps": gaps}, ring)
     return gaps, {k: tab[k][0] for base in T.KEYS.values() for k in (base, base + "_spread")}
 
 

@@ -103,8 +103,6 @@ SERIES_RANGE = 8.0
 TABLE_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "near_contact_table.json")
 #: the near-contact models, from the one list of options (`fdm.options.LUBRICATION_MODELS`)
 MODELS = LUBRICATION_MODELS
-#: default band of the ring retraction of models 'table' and 'grid' (`fdm.description.RETRACT`)
-from .description import RETRACT, RETRACT_R  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -263,11 +261,12 @@ class GridTable:
             if not np.array_equal(tab.gap_over_h, ring.gap_over_h):
                 # the largest gap is the model's (`cutoff_gap`), read without the scene
                 raise SceneError(f"{path}: measured on another gap grid than {TABLE_PATH}")
+            from .description import Description
+
+            tab.layout = None if tab.description is None else Description(**tab.description)
             cls._described[name] = tab
         tab = cls._described[name]
-        from .description import Description
-
-        if tab.description is None or Description(**tab.description) != description:
+        if tab.layout != description:
             raise SceneError(f"the near-contact table {os.path.basename(table_path(description))} was measured for the "
                              f"layout {tab.description}, not {description.as_dict()}; measure it again for this layout")
         if tab.band != description.band:

@@ -140,7 +140,7 @@ GATES = {(0.03, 1.0): 0.02, (0.03, 0.25): 0.02, (0.05, 1.0): 0.05, (0.05, 0.25):
 
 def test_a_row_measured_for_another_band_is_measured_again_with_its_stored_references(tmp_path, monkeypatch):
     """`cases.near_contact_table.run` re-measures a stored row whose retraction band differs from
-    RETRACT (rows stored before the band was recorded count as 3 h) with fdm only: the reference
+    the ring's (`fdm.description.RETRACT`; rows stored before the band was recorded count as 3 h) with fdm only: the reference
     forces are kept, and the fdm forces are those of the new band (checked against a direct
     solve of the same pair)."""
     import cases.near_contact_table as T
@@ -150,9 +150,10 @@ def test_a_row_measured_for_another_band_is_measured_again_with_its_stored_refer
             **{m: [{"angle": 0.0, "offset": [0.0, 0.0], "f_fdm": 0.0, "f_ref": 10.0 + k, "value": 0.0,
                     "fdm_s": 0.0}] for k, m in enumerate(T.MODES)}}
     store.write_text(json.dumps([fake]))
-    for name, value in (("STORE", str(tmp_path)), ("RETRACT", 2.0), ("R_OVER_H", (3.0,)), ("GAPS", (1.0,)),
+    for name, value in (("STORE", str(tmp_path)), ("R_OVER_H", (3.0,)), ("GAPS", (1.0,)),
                         ("ALIGNMENTS", T.ALIGNMENTS[:1])):
         monkeypatch.setattr(T, name, value)
+    monkeypatch.setattr("fdm.description.RETRACT", 2.0)          # the ring's band changed
     (r,) = T.run()["rows"]
     assert r["retract"] == 2.0 and json.loads(store.read_text())[0]["retract"] == 2.0
     for k, m in enumerate(T.MODES):

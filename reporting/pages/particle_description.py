@@ -228,13 +228,20 @@ def _config_lines(data, studies):
     L = ["| layout | " + " | ".join(f"{s} (mean +- std, worst)" for s in studies) + " |",
          "|---|" + "---|" * len(studies)]
     for label, cfgs, key in rows:
-        cells = []
-        for st in studies:
-            e = np.array([c[key] for c in cfgs if c["study"] == st])
-            cells.append(f"{100 * e.mean():+.2f}% +- {100 * e.std(ddof=1):.2f}, {100 * np.abs(e).max():.2f}% "
-                         f"({e.size})" if e.size else "-")
+        stats = _study_stats(cfgs, key)
+        cells = [f"{100 * stats[st][0]:+.2f}% +- {100 * stats[st][1]:.2f}, {100 * stats[st][2]:.2f}% ({stats[st][3]})"
+                 if st in stats else "-" for st in studies]
         L.append(f"| {label} | " + " | ".join(cells) + " |")
     return L
+
+
+def _study_stats(cfgs, key="err"):
+    """{study: (mean, std, worst |error|, count)} of the stored configurations' errors ``key``."""
+    out = {}
+    for st in dict.fromkeys(c["study"] for c in cfgs):
+        e = np.array([c[key] for c in cfgs if c["study"] == st])
+        out[st] = (e.mean(), e.std(ddof=1), np.abs(e).max(), e.size)
+    return out
 
 
 #: per-disk attribution: bins of the smallest gap / h and of the number of neighbours closer than 0.5 h
@@ -375,13 +382,9 @@ def _production_summary(d, ring=False):
     """(worst run mean, worst snapshot, {study: (mean, std, worst)}) of eta_r in A with the table
     model: the layout's own table gauges, or (``ring``) the runs' stored ring + table solves."""
     snaps, key = (d["snapshots"], "err_table") if ring else (d["snapshots_table"], "err")
-    cfgs = d["configs_table"]
+    stats = _study_stats(d["configs_table"])
     runs = by_run(snaps, key)
-    studies = {}
-    for st in sorted({c["study"] for c in cfgs}):
-        e = np.array([c["err"] for c in cfgs if c["study"] == st])
-        studies[st] = (e.mean(), e.std(ddof=1), np.abs(e).max())
-    return max(abs(r[0]) for r in runs.values()), max(abs(s[key]) for s in snaps), studies
+    return max(abs(r[0]) for r in runs.values()), max(abs(s[key]) for s in snaps), {k: stats[k] for k in sorted(stats)}
 
 
 def _production_lines(full, default):
@@ -396,7 +399,7 @@ def _production_lines(full, default):
     def text(summary):
         run, snap, st = summary
         return (f"worst run mean {100 * run:.2f}%, worst snapshot {100 * snap:.2f}%; "
-                + "; ".join(f"{k} {100 * m:+.2f}% +- {100 * sd:.2f} (worst {100 * w:.2f}%)" for k, (m, sd, w) in st.items()))
+                + "; ".join(f"{k} {100 * m:+.2f}% +- {100 * sd:.2f} (worst {100 * w:.2f}%)" for k, (m, sd, w, _) in st.items()))
 
     missed = [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(best) if v is not None and v > bound]
     L = [f"- In the production setting (each layout with its own near-contact table), eta_r in A is closest to the "
