@@ -212,6 +212,12 @@ def measure_description(desc, r_over_h=None, write_table=True, reverse=False):
     re-reads the stored gaps before measuring one and merges before writing)."""
     from fdm.lubrication import table_path
 
+    if desc.band.crowded is not None:
+        from fdm.errors import SceneError
+
+        raise SceneError(f"description {desc.name!r} has a crowded band: it blends the tables of "
+                         f"{desc.sibling(desc.band.alone).name!r} and {desc.sibling(desc.band.crowded).name!r}; "
+                         "measure those")
     store = os.path.join(STORE, desc.name)
     os.makedirs(store, exist_ok=True)
     rows = []
@@ -281,7 +287,8 @@ def main(argv=None):
     what = ap.add_mutually_exclusive_group(required=True)
     what.add_argument("--write-table", action="store_true", help="write fdm/data/near_contact_table.json from the "
                       "stored rows of the ring (no solve)")
-    what.add_argument("--description", choices=sorted(n for n in known if n != "ring"),
+    # a description with a crowded band has no table of its own: it blends those of its siblings
+    what.add_argument("--description", choices=sorted(n for n, d in known.items() if n != "ring" and d.band.crowded is None),
                       help="measure the table of this particle description (fdm only) and write it")
     ap.add_argument("--r-over-h", help="comma-separated R/h rows to measure (default: all)")
     ap.add_argument("--reverse", action="store_true", help="measure each row's gaps from the widest (a second process)")

@@ -80,7 +80,9 @@ LAYOUTS = (
     Description("ring1.5_i0.2", ring_density=1.5, inset=0.2),
     DESCRIPTIONS["ring1.25_b1.5"],
     DESCRIPTIONS["ring1.25_i0.05_b1.5"],
-    Description("ring1.25_i0.05_b2", ring_density=1.25, inset=0.05, retract=2.0, retract_radius=0.35),
+    DESCRIPTIONS["ring1.25_i0.05_b2"],
+    DESCRIPTIONS["ring1.25_c1.5"],
+    DESCRIPTIONS["ring1.25_i0.05_b2_c1.5"],
 )
 BY_NAME = {d.name: d for d in LAYOUTS}
 

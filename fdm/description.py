@@ -44,19 +44,46 @@ RETRACT_R = 0.5
 @dataclass(frozen=True)
 class Band:
     """Width of the retraction band of a close pair: max(`h` element sizes, `radius` times the
-    pair's 2 a* = 2 R_i R_j / (R_i + R_j), i.e. R for equal disks). A float means Band(h=float)."""
+    pair's 2 a* = 2 R_i R_j / (R_i + R_j), i.e. R for equal disks). A float means Band(h=float).
+
+    `crowded`, where set, is the band of a crowded pair: one of whose disks has a second
+    neighbour inside its band (`crowding`). A disk retracted from two or more neighbours loses
+    most of what holds it, and a narrower band keeps more of it; an isolated pair keeps the wide
+    band, whose near-contact resistance depends least on how the grid falls. Between the two the
+    width moves linearly with the crowding, so the points move continuously."""
 
     h: float
     radius: float = 0.0
+    crowded: Optional["Band"] = None
 
     @classmethod
     def of(cls, x):
         return x if isinstance(x, cls) else cls(h=float(x))
 
-    def width(self, r_over_h):
-        """The band in element sizes h for a pair whose 2 a* / h is `r_over_h`."""
-        return np.maximum(self.h, self.radius * np.asarray(r_over_h, float))
+    @property
+    def alone(self):
+        """This band without its crowded band (the band of an isolated pair)."""
+        return Band(self.h, self.radius)
 
+    def width(self, r_over_h, crowding=0.0):
+        """The band in element sizes h for a pair whose 2 a* / h is `r_over_h`, at `crowding`
+        (0: isolated, 1: crowded; `crowding`), linear between the two bands."""
+        r_over_h = np.asarray(r_over_h, float)
+        wide = np.maximum(self.h, self.radius * r_over_h)
+        if self.crowded is None:
+            return wide
+        s = np.asarray(crowding, float)
+        return (1.0 - s) * wide + s * self.crowded.width(r_over_h)
+
+    def reach(self, scene):
+        """An upper bound of every pair's band in length units (candidate pairs)."""
+        bands = (self,) if self.crowded is None else (self.alone, self.crowded)
+        h, r = scene.domain.h_max, float(np.max(scene.radii))
+        return max(max(b.h * h, b.radius * r) for b in bands)
+
+
+#: the fields of a `Description` that set its retraction band (`Description.band`)
+BAND_KEYS = ("retract", "retract_radius", "crowded_retract", "crowded_retract_radius")
 
 #: inner rings closer to the centre than this many h hold nothing useful (a single point's
 #: neighbourhood) and are left out
@@ -116,6 +143,8 @@ class Description:
     fractions: Tuple[float, ...] = ()
     retract: Optional[float] = None
     retract_radius: Optional[float] = None
+    crowded_retract: Optional[float] = None
+    crowded_retract_radius: Optional[float] = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -145,13 +174,16 @@ class Description:
         finite("description inset", self.inset)
         if not 0 <= self.inset < 1:
             raise SceneError(f"description {self.name!r}: inset must be in [0, 1) h, got {show(self.inset)}")
-        for key in ("retract", "retract_radius"):
+        for key in BAND_KEYS:
             v = getattr(self, key)
             if v is not None:
                 finite(f"description {key}", v)
-                if v < 0 or (key == "retract" and v <= 0):
-                    raise SceneError(f"description {self.name!r}: {key} must be {'> 0' if key == 'retract' else '>= 0'}, "
-                                     f"got {show(v)}")
+                if v < 0 or (key.endswith("retract") and v <= 0):
+                    raise SceneError(f"description {self.name!r}: {key} must be "
+                                     f"{'>= 0' if key.endswith('radius') else '> 0'}, got {show(v)}")
+        if (self.crowded_retract is None) != (self.crowded_retract_radius is None):
+            raise SceneError(f"description {self.name!r}: give crowded_retract and crowded_retract_radius together, "
+                             f"got {show(self.crowded_retract)} and {show(self.crowded_retract_radius)}")
         if self.min_r_over_h < 0:
             raise SceneError(f"description {self.name!r}: min_r_over_h must be >= 0, got {show(self.min_r_over_h)}")
         if not (depths or fractions) and (self.density != 1.0 or self.min_r_over_h != 0.0):
@@ -163,13 +195,27 @@ class Description:
     def is_ring(self):
         """True for the paper's description (no interior points) with the default retraction band."""
         return (not self.depths and not self.fractions and not self.inset and self.ring_density == 1.0
-                and self.retract is None and self.retract_radius is None)
+                and all(getattr(self, k) is None for k in BAND_KEYS))
 
     @property
     def band(self):
-        """The near-contact retraction band (`Band`) of this description."""
+        """The near-contact retraction band (`Band`) of this description, with its crowded band."""
+        crowded = None if self.crowded_retract is None else Band(float(self.crowded_retract),
+                                                                  float(self.crowded_retract_radius))
         return Band(h=RETRACT if self.retract is None else float(self.retract),
-                    radius=RETRACT_R if self.retract_radius is None else float(self.retract_radius))
+                    radius=RETRACT_R if self.retract_radius is None else float(self.retract_radius), crowded=crowded)
+
+    def sibling(self, band):
+        """The named description (`DESCRIPTIONS`) with this one's points and `band` alone (no crowded
+        band): whose near-contact table serves this description at that band."""
+        points = {k: v for k, v in self.as_dict().items() if k != "name" and k not in BAND_KEYS}
+        for d in DESCRIPTIONS.values():
+            mine = {k: v for k, v in d.as_dict().items() if k != "name" and k not in BAND_KEYS}
+            if mine == points and d.band == Band.of(band).alone:
+                return d
+        raise SceneError(f"description {self.name!r}: no named description holds its points with the band "
+                         f"max({band.h:g} h, {band.radius:g} R) alone, whose near-contact table it needs; name one in "
+                         "fdm.description.DESCRIPTIONS and measure its table (python -m cases.near_contact_table)")
 
     def inner_counts(self, radius, h):
         """(radii, counts) of the inner rings of a disk of `radius` on elements of size `h`."""
@@ -184,7 +230,7 @@ class Description:
         out = {"name": self.name, "depths": list(self.depths), "density": self.density,
                "min_r_over_h": self.min_r_over_h, "inset": self.inset,
                "ring_density": self.ring_density, "fractions": list(self.fractions)}
-        out.update({k: getattr(self, k) for k in ("retract", "retract_radius") if getattr(self, k) is not None})
+        out.update({k: getattr(self, k) for k in BAND_KEYS if getattr(self, k) is not None})
         return out
 
 
@@ -198,6 +244,13 @@ DESCRIPTIONS = {
     "ring1.25_b1.5": Description("ring1.25_b1.5", ring_density=1.25, retract=1.5, retract_radius=0.25),
     "ring1.25_i0.05_b1.5": Description("ring1.25_i0.05_b1.5", ring_density=1.25, inset=0.05, retract=1.5,
                                        retract_radius=0.25),
+    "ring1.25_i0.05_b2": Description("ring1.25_i0.05_b2", ring_density=1.25, inset=0.05, retract=2.0,
+                                     retract_radius=0.35),
+    # the wide band for isolated pairs, the narrow one where a disk has a second close neighbour
+    "ring1.25_c1.5": Description("ring1.25_c1.5", ring_density=1.25, crowded_retract=1.5,
+                                 crowded_retract_radius=0.25),
+    "ring1.25_i0.05_b2_c1.5": Description("ring1.25_i0.05_b2_c1.5", ring_density=1.25, inset=0.05, retract=2.0,
+                                          retract_radius=0.35, crowded_retract=1.5, crowded_retract_radius=0.25),
 }
 DEFAULT = "ring"
 
@@ -328,14 +381,39 @@ def retraction_pairs(scene, width):
     band = Band.of(width)
     c, r = scene.centres, scene.radii
     g = pair_gaps(c, r)
-    i, j = np.nonzero(g < np.maximum(band.h * scene.domain.h_max, band.radius * np.maximum.outer(r, r)))
+    i, j = np.nonzero(g < band.reach(scene))
     if not i.size:                                            # ordered pairs, both directions
         return i, j, np.zeros(0)
     mid = 0.5 * (c[i] + c[j])
     h = np.array([scene.domain.h_at(*m) for m in mid])
-    w = band.width(2 * r[i] * r[j] / (r[i] + r[j]) / h) * h
+    s = crowding(scene, band, i, j, gaps=g)
+    w = band.width(2 * r[i] * r[j] / (r[i] + r[j]) / h, s) * h
     near = g[i, j] < w
     return i[near], j[near], w[near]
+
+
+#: a disk is crowded (`crowding` 1) when its second-nearest neighbour is inside the wide band, and
+#: not at all (0) beyond CROWDED_REACH times that band; linear between
+CROWDED_REACH = 2.0
+
+
+def crowding(scene, band, i, j, gaps=None):
+    """The crowding in [0, 1] of the pairs (i, j), (m,) each, for `band` (`Band`): the larger of
+    its two disks' clip((CROWDED_REACH - q2) / (CROWDED_REACH - 1), 0, 1), q2 the disk's
+    second-smallest gap to a neighbour in units of that pair's wide band (h at the disk's
+    centre). Zero everywhere for a band without a crowded one. Continuous in the positions."""
+    i, j = np.asarray(i, np.int64), np.asarray(j, np.int64)
+    n = len(scene.particles)
+    if Band.of(band).crowded is None or n < 3 or not i.size:
+        return np.zeros(i.size)
+    c, r = scene.centres, scene.radii
+    g = pair_gaps(c, r) if gaps is None else gaps
+    h = np.array([scene.domain.h_at(*x) for x in c])
+    two_a = 2.0 * np.multiply.outer(r, r) / np.add.outer(r, r)
+    q = g / (band.alone.width(two_a / h[:, None]) * h[:, None])
+    q2 = np.partition(q, 1, axis=1)[:, 1]                     # the diagonal is +inf
+    s_disk = np.clip((CROWDED_REACH - q2) / (CROWDED_REACH - 1.0), 0.0, 1.0)
+    return np.maximum(s_disk[i], s_disk[j])
 
 
 def retract_points(scene, rg, width, r_min=R_MIN):

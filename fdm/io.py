@@ -41,6 +41,8 @@ A scene file reads like a figure caption::
     min_r_over_h = 0.0
     retract = 2.5       #   its near-contact retraction band max(retract h, retract_radius R)
     retract_radius = 0.5
+    crowded_retract = 1.5       # and the band of a crowded pair (a disk with a second close
+    crowded_retract_radius = 0.25   #   neighbour), both or neither
 
 Every key is listed, with its kind, default and meaning, in `fdm.options.SCENE`, and
 type-checked against it (`fdm.validate`): booleans must be TOML booleans, integers integers,

@@ -92,6 +92,7 @@ import numpy as np
 
 from .errors import SceneError
 from .options import LUBRICATION_MODELS
+from .description import crowding
 from .geometry import pair_gaps
 
 
@@ -204,7 +205,9 @@ def retraction_band(scene):
         return None
     if lub.retract is not None:
         return Band(h=float(lub.retract))
-    return GridTable.load(scene.description).band if lub.model == "table" else scene.description.band
+    if lub.model == "table":
+        GridTable.load(scene.description)         # refuses a table measured with another band
+    return scene.description.band
 
 
 def table_path(description=None):
@@ -250,6 +253,8 @@ class GridTable:
             if cls._loaded is None:
                 cls._loaded = cls()
             return cls._loaded
+        if description.band.crowded is not None:               # the wide band's table (`blend`)
+            return cls.load(description.sibling(description.band.alone))
         name = description.name
         if name not in cls._described:
             path = table_path(description)
@@ -274,6 +279,19 @@ class GridTable:
                              f"retraction band max({tab.band.h:g} h, {tab.band.radius:g} R), not the description's "
                              f"max({description.band.h:g} h, {description.band.radius:g} R); measure it again")
         return tab
+
+    @classmethod
+    def blend(cls, description, r_over_h, gap_over_h, crowding):
+        """The table entries (`__call__`) of a description at pairs of `crowding` (`fdm.description.crowding`):
+        with a crowded band, linear between the tables of its wide and its crowded band, as the band
+        itself (`fdm.description.Band.width`); else its one table."""
+        out = cls.load(description)(r_over_h, gap_over_h)
+        band = description.band if description is not None else None
+        if band is None or band.crowded is None:
+            return out
+        tight = cls.load(description.sibling(band.crowded))(r_over_h, gap_over_h)
+        s = np.asarray(crowding, float)
+        return {k: (1.0 - s) * v + s * tight[k] for k, v in out.items()}
 
     @property
     def max_gap(self):
@@ -409,7 +427,8 @@ def pairs(scene):
     if lub.model == "table":
         # analytic minus what this grid resolves, as measured (GridTable); r_eff = R for equal disks
         r_eff = 2.0 * a_star
-        tab = GridTable.load(scene.description)(r_eff / h, g_eff / h)
+        s = crowding(scene, scene.description.band, iu, ju, gaps=gap)
+        tab = GridTable.blend(scene.description, r_eff / h, g_eff / h, s)
         w = tab["w"]
         cn = np.maximum(c_normal(g_eff, a_star, eta) - tab["G"] * eta * r_eff / h, 0.0) * w
         ct = c_tangential(g_eff, a_star, eta)

@@ -95,6 +95,9 @@ SCENE = {
         "retract": Option("float>0", None, "near-contact retraction band max(retract h, retract_radius R), in h "
                           "(default: fdm.description.RETRACT)"),
         "retract_radius": Option("float>=0", None, "the band's part in R (default: fdm.description.RETRACT_R)"),
+        "crowded_retract": Option("float>0", None, "the band of a crowded pair (a disk with a second close "
+                                  "neighbour), in h; with crowded_retract_radius"),
+        "crowded_retract_radius": Option("float>=0", None, "the crowded band's part in R"),
     },
 }
 
