@@ -75,6 +75,7 @@ LAYOUTS = (
     Description("ring1.25_d2_n0.5", depths=(2.0,), density=0.5, ring_density=1.25),
     Description("ring1.25_half", fractions=(0.5,), ring_density=1.25),
     Description("ring1.25_i0.05", ring_density=1.25, inset=0.05),
+    Description("ring1.25_i0.025", ring_density=1.25, inset=0.025),
     Description("ring1.25_i0.1", ring_density=1.25, inset=0.1),
     Description("ring1.5_i0.1", ring_density=1.5, inset=0.1),
     Description("ring1.5_i0.2", ring_density=1.5, inset=0.2),
@@ -83,6 +84,7 @@ LAYOUTS = (
     DESCRIPTIONS["ring1.25_i0.05_b2"],
     DESCRIPTIONS["ring1.25_c1.5"],
     DESCRIPTIONS["ring1.25_i0.05_b2_c1.5"],
+    DESCRIPTIONS["ring1.25_i0.025_b2_c1.5"],
 )
 BY_NAME = {d.name: d for d in LAYOUTS}
 

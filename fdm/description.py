@@ -246,11 +246,17 @@ DESCRIPTIONS = {
                                        retract_radius=0.25),
     "ring1.25_i0.05_b2": Description("ring1.25_i0.05_b2", ring_density=1.25, inset=0.05, retract=2.0,
                                      retract_radius=0.35),
+    "ring1.25_i0.025_b2": Description("ring1.25_i0.025_b2", ring_density=1.25, inset=0.025, retract=2.0,
+                                      retract_radius=0.35),
+    "ring1.25_i0.025_b1.5": Description("ring1.25_i0.025_b1.5", ring_density=1.25, inset=0.025, retract=1.5,
+                                        retract_radius=0.25),
     # the wide band for isolated pairs, the narrow one where a disk has a second close neighbour
     "ring1.25_c1.5": Description("ring1.25_c1.5", ring_density=1.25, crowded_retract=1.5,
                                  crowded_retract_radius=0.25),
     "ring1.25_i0.05_b2_c1.5": Description("ring1.25_i0.05_b2_c1.5", ring_density=1.25, inset=0.05, retract=2.0,
                                           retract_radius=0.35, crowded_retract=1.5, crowded_retract_radius=0.25),
+    "ring1.25_i0.025_b2_c1.5": Description("ring1.25_i0.025_b2_c1.5", ring_density=1.25, inset=0.025, retract=2.0,
+                                           retract_radius=0.35, crowded_retract=1.5, crowded_retract_radius=0.25),
 }
 DEFAULT = "ring"
 

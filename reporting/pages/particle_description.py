@@ -80,9 +80,15 @@ def _layout_lines(data):
         lay, band = d["layout"], _desc(d["layout"]).band
         n_in = _interior_at(lay, 3.0)
         L.append(f"| {lay['name']} | {', '.join(f'{x:g}' for x in lay['depths']) or '-'} | {lay['density']:g} | "
-                 f"{lay['ring_density']:g} | {lay['inset']:g} | max({band.h:g} h, {band.radius:g} R) | "
+                 f"{lay['ring_density']:g} | {lay['inset']:g} | {band_text(band)} | "
                  f"{lay['min_r_over_h']:g} | {_ring_at(lay, 3.0)} + {n_in} |")
     return L
+
+
+def band_text(band):
+    """max(a h, b R), and the crowded band after it where the band has one."""
+    out = f"max({band.h:g} h, {band.radius:g} R)"
+    return out if band.crowded is None else out + f"; crowded {band_text(band.crowded)}"
 
 
 def _desc(lay):
@@ -372,7 +378,7 @@ def _verdict_lines(data):
         L.append(f"- With the table near-contact model (the production setting), {best['layout']['name']} is worse than "
                  f"{DEFAULT} on {len(worse)} of {len(runs)} Fig. 23 runs (its systematic is {span(runs)} on the runs below "
                  f"phi 0.3 where {DEFAULT}'s is {span(base)}), better at the two densest; the table's retraction band "
-                 f"(max({_desc(best['layout']).band.h:g} h, {_desc(best['layout']).band.radius:g} R)) unholds the part of a disk next to its close neighbours and so re-opens the leak the "
+                 f"({band_text(_desc(best['layout']).band)}) unholds the part of a disk next to its close neighbours and so re-opens the leak the "
                  f"denser ring closed (without the model the densest run is {100 * by_run(best['snapshots'])[DENSE][0]:+.2f}%, "
                  f"with it {100 * runs[DENSE][0]:+.2f}%).")
     return L
@@ -468,6 +474,34 @@ def _band_lines(data):
             "near-contact resistance depend on the alignment again:", *L] if L else []
 
 
+def _crowded_lines(data):
+    """What a crowded band changes against the layouts of its two bands alone (`fdm.description.Band.crowded`):
+    the free pair of the wide one, the dense configurations of the narrow one."""
+    by_name = {d["layout"]["name"]: d for d in data}
+    gauges = (("densest Fig. 23 run", lambda d: by_run(d["snapshots_table"])[DENSE][0]),
+              ("worst run mean", lambda d: _snap(d)[0]), ("worst snapshot", lambda d: _snap(d)[1]),
+              ("free pair's worst error", _pair_max),
+              ("production_accuracy worst", lambda d: _study_stats(d["configs_table"])["production_accuracy"][2]),
+              ("radius_accuracy worst", lambda d: _study_stats(d["configs_table"])["radius_accuracy"][2]))
+    L = []
+    for d in data:
+        desc = _desc(d["layout"])
+        if desc.band.crowded is None:
+            continue
+        try:
+            mine = [get(d) for _, get in gauges]
+            sib = [(s.name, [get(by_name[s.name]) for _, get in gauges])
+                   for s in (desc.sibling(desc.band.alone), desc.sibling(desc.band.crowded))]
+        except (KeyError, TypeError):          # a gauge or a sibling not measured
+            continue
+        cells = [f"{label} {100 * v:+.2f}% ({sib[0][0]} {100 * sib[0][1][k]:+.2f}%, {sib[1][0]} {100 * sib[1][1][k]:+.2f}%)"
+                 for k, ((label, _), v) in enumerate(zip(gauges, mine))]
+        L.append(f"  - {desc.name} (band {band_text(desc.band)}): " + ", ".join(cells) + ".")
+    return ["- A crowded band keeps the wide band for an isolated pair and the narrow one where a disk has a second "
+            "close neighbour (each band's table, blended with the crowding), against the two layouts of its bands alone:",
+            *L] if L else []
+
+
 def render(all_data, out_dir, made=None):
     """<out_dir>/particle_description.md and .png from `load`'s data; returns the paths."""
     data, q = all_data["layouts"], all_data["quoted"]
@@ -478,7 +512,8 @@ def render(all_data, out_dir, made=None):
     L = ["# Particle descriptions: the paper's ring against a held interior\n",
          f"Rendered by `{cmd}` from runs/particle_description/*.json; measured by `{solve}`.\n",
          " ".join(q["intro"].split()) + "\n",
-         f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), *_inset_lines(data), *_band_lines(data), "",
+         f"![errors]({os.path.basename(png)})\n", "## Verdict\n", *_verdict_lines(data), *_inset_lines(data), *_band_lines(data),
+         *_crowded_lines(data), "",
          "## Layouts\n",
          *_layout_lines(data),
          "\n## The acceptance targets (absolute errors; yes = met)\n", *_target_lines(data),
