@@ -27,6 +27,9 @@ QUICK_OUT = os.path.join("out", "cases")
 
 #: the paper's Section 5 test (caption of Figs. 3-8)
 PAPER = {"L": 1.0, "radius": 0.05, "eps": 0.5, "eta": 1.0}
+#: the validation studies measure the paper's method: their scenes hold each disk by the paper's
+#: ring (Eq. 18), pinned, whatever the library's default description (`fdm.description.DEFAULT`)
+RING = "ring"
 
 
 def command(name, quick=False):

@@ -23,6 +23,8 @@ import fdm.exact as exact  # noqa: E402
 from fdm.scene import Box, Particle, Scene  # noqa: E402
 from fdm.scenes import paper_single  # noqa: E402
 
+from . import _common as C  # noqa: E402
+
 NAME = "bfm_convergence"
 R = 0.05
 FAR_OVER_SURFACE = 10.0  # h_far = 10 h_surface (the default pair R/10, L/20 is level d = 10)
@@ -59,7 +61,7 @@ def run_paper(levels):
 
 def run_exact(levels):
     scene = Scene(domain=Box(), particles=(Particle(centre=(0.0, 0.0), radius=R),), eps=0.5,
-                  boundary_velocity=exact.ExactStrainBC(eps=0.5, a=R))
+                  boundary_velocity=exact.ExactStrainBC(eps=0.5, a=R), description=C.RING)
     S = exact.stresslet(0.5, R, 1.0)
     rows = []
     for order, divs in levels.items():

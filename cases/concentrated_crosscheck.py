@@ -35,6 +35,8 @@ from fdm.rheology import relative_viscosity
 from fdm.lubrication import Lubrication
 from fdm.scene import Box, Particle, Scene
 
+from . import _common as C
+
 EPS, ETA, DT, R, N, SEED = 0.5, 1.0, 0.01, 0.03, 30, 2
 HALF0 = (0.12, 0.45)
 GRID, REF_DIV, REF_ORDER = 100, 10, 2
@@ -54,7 +56,7 @@ def scene_of(state, lubrication=False):
     parts = tuple(Particle(centre=tuple(c), radius=R, theta=float(th), free=True)
                   for c, th in zip(state.centres, state.theta))
     return Scene(domain=Box(nx=GRID, ny=GRID), particles=parts, eta=ETA, eps=EPS, allow_overlap=True,
-                 lubrication=lubrication)
+                 lubrication=lubrication, description=C.RING)
 
 
 def run(name, solve, n_steps, lubrication=False):

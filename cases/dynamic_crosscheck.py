@@ -25,6 +25,8 @@ import fdm
 from fdm.production.dynamics import State, advance
 from fdm.scene import Box, Particle, Scene
 
+from . import _common as C
+
 NAME = "dynamic_crosscheck"
 
 # Parameters
@@ -41,7 +43,8 @@ def five_centres(seed=4):
 def scene_of(state, grid):
     parts = tuple(Particle(centre=tuple(c), radius=R, theta=float(th), free=True)
                   for c, th in zip(state.centres, state.theta))
-    return Scene(domain=Box(lx=L, ly=L, nx=grid, ny=grid), particles=parts, eta=ETA, eps=EPS, allow_overlap=True)
+    return Scene(domain=Box(lx=L, ly=L, nx=grid, ny=grid), particles=parts, eta=ETA, eps=EPS, allow_overlap=True,
+                 description=C.RING)
 
 
 def trajectory(solver, centres, n_steps, grid=100, **kw):
@@ -75,7 +78,7 @@ def compare(centres, n_steps, grid=100, h_surface=R / 10, order=2):
 def step_cost(n, grid=100):
     """Seconds for one step of each solver with n particles (n = 150: Table 1 domain, R = 0.03)."""
     if n == 150:
-        sc = fdm.scenes.three_layer(n_particles=150, radius=0.03, seed=0)
+        sc = fdm.scenes.three_layer(n_particles=150, radius=0.03, seed=0, description=C.RING)
         hs = 0.003
     else:
         c = fdm.scenes.random_centres(n, R, Box(nx=grid, ny=grid).particle_half, seed=n, min_gap=0.02)

@@ -102,7 +102,8 @@ def corner_centre(quick):
 
     rows = []
     for label, c in (("centre on a grid vertex", (0.0, 0.0)), ("centre in an element", (0.5 * H, 0.5 * H))):
-        sc = Scene(domain=Box(nx=GRID, ny=GRID), particles=(Particle(centre=c, radius=R, nc=CORNER_NC),))
+        sc = Scene(domain=Box(nx=GRID, ny=GRID), particles=(Particle(centre=c, radius=R, nc=CORNER_NC),),
+                   description=C.RING)
         res, wall = _fdm(sc)
         ref = C.reference() if c == (0.0, 0.0) else _bfm(sc, QUICK_REF if quick else REF_LEVEL)[0]
         rows.append(_row(f"{label} {c}", res, wall, ref, note=f"N_c = {CORNER_NC}"))

@@ -129,7 +129,7 @@ def _moving_pair(radius, grid, g, velocity, omega):
     return Scene(domain=Box(nx=grid, ny=grid), eps=0.0,
                  particles=(Particle(centre=(-d, 0.0), radius=radius, velocity=velocity, omega=omega),
                             Particle(centre=(d, 0.0), radius=radius, velocity=(-velocity[0], -velocity[1]),
-                                     omega=omega)))
+                                     omega=omega)), description=C.RING)
 
 
 def squeeze(radius, grid, g):

@@ -14,6 +14,7 @@ runs/reports/near_contact_alignments_r<R/h>.json and renders it again without so
 
 import numpy as np
 
+from . import _common as C
 
 NAME = "near_contact_alignments"
 #: (angle of the line of centres in degrees, offset of the pair's midpoint in h)
@@ -42,7 +43,8 @@ def one(R, grid, gap_h, angle, offset):
     def scene(lub):
         return Scene(domain=Box(nx=grid, ny=grid), eps=0.5, lubrication=lub,
                      particles=(Particle(centre=tuple(m - d * n), radius=R, free=True),
-                                Particle(centre=tuple(m + d * n), radius=R, free=True)))
+                                Particle(centre=tuple(m + d * n), radius=R, free=True)),
+                     description=C.RING)
 
     def v(r):
         return float((r.rigid[1, :2] - r.rigid[0, :2]) @ n)

@@ -46,7 +46,8 @@ def scene(offset, lubrication=None):
     d = np.array([R + 0.5 * GAP * h, 0.0])
     return Scene(domain=Box(nx=GRID, ny=GRID), eps=C.PAPER["eps"], eta=C.PAPER["eta"], lubrication=lubrication,
                  particles=(Particle(centre=tuple(m - d), radius=R, free=True),
-                            Particle(centre=tuple(m + d), radius=R, free=True)))
+                            Particle(centre=tuple(m + d), radius=R, free=True)),
+                 description=C.RING)
 
 
 def separation(res):

@@ -61,7 +61,7 @@ REF = {"order": 3, "divisor": 10}
 def band_of(r_h, description=None):
     """The retraction band (in h) the row R/h is measured with: the band of `description`
     (`fdm.description.Description.band`; None: the ring's, max(RETRACT h, RETRACT_R R))."""
-    return float(description_of(description).band.width(r_h))
+    return float(description_of(description or "ring").band.width(r_h))
 
 
 STORE = os.path.join("runs", "near_contact_table")
@@ -88,7 +88,7 @@ def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID, description
     m = np.asarray(offset, float) * h
     v, w1, w2, eps = {"squeeze": (0.5 * n, 0.0, 0.0, 0.0), "drive": (0.0 * n, 0.0, 0.0, C.PAPER["eps"]),
                       "shear": (0.5 * t, 0.0, 0.0, 0.0), "roll": (0.0 * n, 1.0, -1.0, 0.0)}[mode]
-    sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"], description=description,
+    sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"], description=description or C.RING,
                lubrication=Lubrication(model="grid", retract=band_of(round(radius * grid, 9), description))
                if grid_rings else None,
                particles=(Particle(centre=tuple(m - d * n), radius=radius, velocity=tuple(v), omega=w1),
@@ -313,7 +313,7 @@ QUOTED = {"alignments": ALIGNMENTS, "modes": MODES, "ref": REF, "store": STORE, 
 def table(data, description=None):
     """The package table: mean and spread over the alignments of each mode's measure on the
     (R/h, gap/h) grid (rows measured with the band of `description`, `band_of`)."""
-    band = description_of(description).band
+    band = description_of(description or "ring").band
     w, wr = band.h, band.radius
     nr, ng = len(data["r_over_h"]), len(data["gaps"])
     out = {}

@@ -351,17 +351,31 @@ def dynamic_table(desc, solvers):
 COST_SNAPSHOTS = ("n_particles150_radius0.035_step1000", "n_particles225_radius0.035_step1000")
 
 
+def _has_table(desc):
+    """True if the table near-contact model has a table for `desc` (its own or its bands')."""
+    from fdm.errors import SceneError
+    from fdm.lubrication import GridTable
+
+    try:
+        GridTable.blend(desc, 3.0, 1.0, 1.0 if desc.band.crowded is not None else 0.0)
+        return True
+    except SceneError:
+        return False
+
+
 def cost(layouts, repeat=3):
     """Wall seconds of one production solve (Table 1 mesh, fixed ordering, the step's solve
     without the Eq. 28 post-processing) of a 150- and a 225-disk configuration for every layout,
-    timed in this one process, interleaved, best of `repeat`; the ring with the table model as the
-    runs solve it beside them. Multipliers and unknowns per layout."""
+    timed in this one process, interleaved, best of `repeat`, each layout with its near-contact
+    table where it has one (the production setting); the ring with the table model as the runs
+    solve it first. Multipliers and unknowns per layout."""
     from fdm.lubrication import Lubrication
 
     from .production_accuracy import scene
 
     solvers = _Solvers()
-    settings = [("ring + table", DESCRIPTIONS["ring"], Lubrication(model="table"))] + [(d.name, d, None) for d in layouts]
+    settings = [("ring + table", DESCRIPTIONS["ring"], Lubrication(model="table"))] + [
+        (d.name + " + table", d, Lubrication(model="table")) if _has_table(d) else (d.name, d, None) for d in layouts]
     out = {"repeat": repeat, "rows": []}
     for snap in COST_SNAPSHOTS:
         with open(os.path.join(SNAPSHOTS, snap + ".json")) as f:

@@ -22,6 +22,7 @@ import time
 
 import numpy as np
 
+from . import _common as C
 
 # Parameters
 #: Sangani & Acrivos (1982), Int. J. Multiphase Flow 8, 193-206, Table 1 (square array):
@@ -87,7 +88,7 @@ def fdm_drag(phi, grid, nc=None):
     import fdm
     from fdm.scenes import periodic_array
 
-    scene = periodic_array(phi, grid=grid, nc=nc)
+    scene = periodic_array(phi, grid=grid, nc=nc, description=C.RING)
     t0 = time.perf_counter()
     s = fdm.Solver(scene)
     t1 = time.perf_counter()
@@ -101,7 +102,7 @@ def ref_drag(phi, order=REF_ORDER, scale=1.0):
     from bfm_reference import periodic as bp
     from fdm.scenes import periodic_array
 
-    scene = periodic_array(phi, grid=50)
+    scene = periodic_array(phi, grid=50, description=C.RING)
     hs, hf = bp.resolve_sizes(scene)
     res = bp.solve(scene, order=order, h_surface=hs / scale, h_far=hf / scale)
     return float(res.force[0, 0]), float(res.timings["total"]), int(res.info["ndof"])
@@ -151,7 +152,7 @@ def random_scene(grid, n=N_RANDOM, phi=PHI_RANDOM, seed=SEED, min_gap=MIN_GAP):
     if len(c) < n:
         raise SceneError(f"random_scene: placed only {len(c)} of {n} disks (phi {phi}, gaps >= {min_gap} R)")
     parts = tuple(Particle(centre=tuple(p), radius=radius, free=False) for p in c)
-    return Scene(domain=dom, particles=parts, compute=("bulk",))
+    return Scene(domain=dom, particles=parts, compute=("bulk",), description=C.RING)
 
 
 def run_random(grids):

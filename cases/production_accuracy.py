@@ -38,6 +38,8 @@ import numpy as np
 
 from fdm.geometry import pair_gaps
 
+from . import _common as C
+
 R, H = 0.03, 0.01
 MIN_GAP = 0.1 * H
 STORE = os.path.join("runs", "production_accuracy")
@@ -127,7 +129,7 @@ def scene(centres, nc=None, fine=False, lubrication=False, split=True, radius=R)
     dom = ThreeLayer(**FINE) if fine else ThreeLayer()
     return Scene(domain=dom, particles=tuple(Particle(centre=tuple(x), radius=radius, nc=nc, free=True) for x in centres),
                  eps=0.5, eta=1.0, compute=("bulk", "split") if split else ("bulk",), allow_overlap=True,
-                 lubrication=lubrication)
+                 lubrication=lubrication, description=C.RING)
 
 
 def deviator(s):
@@ -217,7 +219,7 @@ def _band(lub):
     from fdm.lubrication import Lubrication, retraction_band
     from fdm.scene import Scene
 
-    b = retraction_band(Scene(lubrication=lub)) if isinstance(lub, Lubrication) else None
+    b = retraction_band(Scene(lubrication=lub, description=C.RING)) if isinstance(lub, Lubrication) else None
     return None if b is None else [b.h, b.radius]
 
 

@@ -102,7 +102,7 @@ def multi_scenes():
 
     half = 0.5 - MULTI_WALL + R
     centres = random_centres(MULTI_N, R, (half, half), seed=MULTI_SEED, min_gap=MULTI_GAP)
-    rest = box(centres, radius=R, free=False, compute=("bulk",))
+    rest = box(centres, radius=R, free=False, compute=("bulk",), description=C.RING)
     parts = tuple(Particle(centre=tuple(c), radius=R, free=False, velocity=(rest.eps * c[0], -rest.eps * c[1]))
                   for c in centres)
     return centres, {"at rest": rest, "moving with the imposed flow": rest.with_particles(parts)}

@@ -128,7 +128,7 @@ class Description:
 
     >>> from fdm.description import Description, n_points
     >>> disk = (fdm.Particle((0.0, 0.0), 0.05),)
-    >>> ring = fdm.Scene(particles=disk)
+    >>> ring = fdm.Scene(particles=disk, description="ring")
     >>> inner = fdm.Scene(particles=disk, description=Description(name="inner", depths=(1.0,)))
     >>> int(n_points(ring)[0]), int(n_points(inner)[0])
     (32, 58)
@@ -258,7 +258,7 @@ DESCRIPTIONS = {
     "ring1.25_i0.025_b2_c1.5": Description("ring1.25_i0.025_b2_c1.5", ring_density=1.25, inset=0.025, retract=2.0,
                                            retract_radius=0.35, crowded_retract=1.5, crowded_retract_radius=0.25),
 }
-DEFAULT = "ring"
+DEFAULT = "ring1.25_i0.05_b2_c1.5"
 
 
 def description_of(value):

@@ -158,8 +158,8 @@ class Lubrication:
     --------
     >>> from fdm.lubrication import Lubrication, retraction_band
     >>> disk = (fdm.Particle((0, 0), 0.05),)
-    >>> Lubrication().model, retraction_band(fdm.Scene(particles=disk, lubrication=Lubrication()))
-    ('table', Band(h=2.5, radius=0.5))
+    >>> Lubrication().model, retraction_band(fdm.Scene(particles=disk, lubrication=Lubrication(), description="ring"))
+    ('table', Band(h=2.5, radius=0.5, crowded=None))
     >>> Lubrication(model="table", cutoff=2.0)
     Traceback (most recent call last):
     ...

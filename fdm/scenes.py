@@ -7,6 +7,10 @@
   (Fig. 15).
 - `periodic_array`: one fixed disk per periodic unit cell, mean flow (1, 0) (not in the
   paper; the square array of Sangani & Acrivos 1982).
+
+Each takes `description` (`fdm.description`): None is the library's default description;
+`paper_single` holds its disk by the paper's ring (Eq. 18) unless told otherwise, as the
+Section 5 test it reproduces.
 """
 from __future__ import annotations
 
@@ -64,7 +68,7 @@ def _compute(where, compute):
 def paper_single(grid: int = PAPER_GRID, nc: Optional[int] = PAPER_NC, radius: float = 0.05, theta: float = 0.0,
                  free: bool = False, L: float = 1.0, eps: float = 0.5, eta: float = 1.0,
                  compute: Tuple[str, ...] = ("bulk", "split"), backend: Optional[str] = None,
-                 boundary_velocity: Optional[Callable] = None) -> Scene:
+                 boundary_velocity: Optional[Callable] = None, description="ring") -> Scene:
     """The Section 5 validation test: one disk at the centre of an L x L box on a grid x grid mesh
     (``nc=None``: the default rule of `fdm.default_nc`).
 
@@ -77,13 +81,14 @@ def paper_single(grid: int = PAPER_GRID, nc: Optional[int] = PAPER_NC, radius: f
         domain=Box(lx=L, ly=L, nx=grid, ny=grid),
         particles=(Particle(centre=(0.0, 0.0), radius=radius, nc=nc, theta=theta, free=free),),
         eta=eta, eps=eps, compute=compute, backend=backend, boundary_velocity=boundary_velocity,
+        description=description,
     )
 
 
 def box(centres, radius: Union[float, Sequence[float]] = 0.05, grid: int = 100, free: bool = True,
         nc: Optional[int] = None, theta: float = 0.0, L: float = 1.0, eps: float = 0.5, eta: float = 1.0,
         compute: Tuple[str, ...] = ("bulk", "split"), backend: Optional[str] = None, allow_overlap: bool = False,
-        lubrication=False) -> Scene:
+        lubrication=False, description=None) -> Scene:
     """The paper's box with particles at `centres` (all the same radius, all free or all fixed).
 
     `lubrication`: False (the paper's method), True (`fdm.lubrication.Lubrication()` defaults: the table model) or
@@ -99,7 +104,8 @@ def box(centres, radius: Union[float, Sequence[float]] = 0.05, grid: int = 100, 
     parts = tuple(Particle(centre=tuple(c), radius=float(r), nc=nc, theta=theta, free=free)
                   for c, r in zip(centres, radii))
     return Scene(domain=Box(lx=L, ly=L, nx=grid, ny=grid), particles=parts, eta=eta, eps=eps,
-                 compute=compute, backend=backend, allow_overlap=allow_overlap, lubrication=lubrication)
+                 compute=compute, backend=backend, allow_overlap=allow_overlap, lubrication=lubrication,
+                 description=description)
 
 
 def random_centres(n: int, radius: float, half: Tuple[float, float], seed: int = 0, min_gap: float = 0.0,
@@ -135,14 +141,14 @@ def random_centres(n: int, radius: float, half: Tuple[float, float], seed: int =
 
 def three_layer(n_particles: int = 150, radius: float = 0.03, seed: int = 0, nc: Optional[int] = None,
                 free: bool = True, eps: float = 0.5, eta: float = 1.0, compute: Tuple[str, ...] = ("bulk",),
-                backend: Optional[str] = None, **table1) -> Scene:
+                backend: Optional[str] = None, description=None, **table1) -> Scene:
     """The Table 1 three-layer domain with seeded random non-overlapping particles in A+B.
 
     Keyword arguments in `table1` override the Table 1 mesh parameters (lxA, nxA, ...).
 
     >>> scene = fdm.scenes.three_layer(n_particles=150, radius=0.03)
-    >>> len(scene.particles), scene.domain.nxA, scene.nc_of(0)
-    (150, 100, 20)
+    >>> len(scene.particles), scene.domain.nxA, scene.nc_of(0), fdm.scenes.three_layer(description="ring").nc_of(0)
+    (150, 100, 24, 20)
     """
     n_particles = check_value("three_layer: n_particles", n_particles, "int>=0")
     radius = check_value("three_layer: radius", radius, "float>0")
@@ -151,12 +157,13 @@ def three_layer(n_particles: int = 150, radius: float = 0.03, seed: int = 0, nc:
     dom = ThreeLayer(**table1)
     centres = random_centres(n_particles, radius, dom.particle_half, seed=seed)
     parts = tuple(Particle(centre=tuple(c), radius=radius, nc=nc, free=free) for c in centres)
-    return Scene(domain=dom, particles=parts, eta=eta, eps=eps, compute=compute, backend=backend)
+    return Scene(domain=dom, particles=parts, eta=eta, eps=eps, compute=compute, backend=backend,
+                 description=description)
 
 
 def periodic_array(phi: float, grid: int = 100, nc: Optional[int] = None, lubrication: bool = False,
                    centre: Tuple[float, float] = (0.0, 0.0), L: float = 1.0, eta: float = 1.0,
-                   backend: Optional[str] = None) -> Scene:
+                   backend: Optional[str] = None, description=None) -> Scene:
     """One fixed disk in an L x L periodic cell at area fraction `phi` (R = L sqrt(phi / pi)),
     imposed mean velocity (1, 0), on a grid x grid mesh: the square array of cylinders.
 
@@ -179,4 +186,4 @@ def periodic_array(phi: float, grid: int = 100, nc: Optional[int] = None, lubric
     radius = L * math.sqrt(phi / math.pi)
     return Scene(domain=Periodic(lx=L, ly=L, nx=grid, ny=grid, mean_velocity=(1.0, 0.0)),
                  particles=(Particle(centre=tuple(centre), radius=radius, nc=nc, free=False),),
-                 eta=eta, compute=("bulk",), backend=backend, lubrication=lub)
+                 eta=eta, compute=("bulk",), backend=backend, lubrication=lub, description=description)

@@ -48,7 +48,10 @@ def test_inner_rings_sit_at_their_depths_with_even_counts_and_mirror_symmetry():
 
 
 def test_the_ring_description_is_the_papers_ring():
-    sc = _disk(None)
+    from fdm.description import DEFAULT
+
+    assert _disk(None).description is DESCRIPTIONS[DEFAULT]
+    sc = _disk("ring")
     assert sc.description is DESCRIPTIONS["ring"] and sc.description.is_ring
     rg = held_points(sc)
     assert rg.inner is None and rg.points.shape[0] == sc.nc_of(0) == 16
@@ -173,7 +176,7 @@ def test_held_interior_in_the_periodic_cell_wraps_and_beats_the_ring_on_the_arra
     phi = 0.2
     g = round(3 / math.sqrt(phi / math.pi))
     drag = {}
-    for name, d in (("ring", None), ("inner", INNER)):
+    for name, d in (("ring", "ring"), ("inner", INNER)):
         drag[name] = fdm.solve(periodic_array(phi, grid=g).replace(description=d)).force[0, 0]
     h = 1.0 / g
     assert g % 2 == 0                                  # the centre and the cell's corner are nodes
@@ -261,7 +264,8 @@ def test_a_table_measured_with_another_band_is_refused(tmp_path, monkeypatch):
     monkeypatch.setattr(L, "table_path", lambda desc=None: str(tmp_path / "t.json") if desc is not None and not desc.is_ring else L.TABLE_PATH)
     (tmp_path / "t.json").write_text(json.dumps({**tab, "description": narrow.as_dict()}))   # band still 2.5 h
     monkeypatch.setattr(L.GridTable, "_described", {})
-    pair = dict(centres=[(-0.052, 0.0), (0.052, 0.0)], radius=0.05, grid=100, lubrication=L.Lubrication(model="table"))
+    pair = dict(centres=[(-0.052, 0.0), (0.052, 0.0)], radius=0.05, grid=100, lubrication=L.Lubrication(model="table"),
+                description="ring")
     with pytest.raises(SceneError, match=r"retraction band max\(2.5 h, 0.5 R\), not the description's max\(1.5 h, 0 R\)"):
         fdm.scenes.box(**pair).replace(description=narrow)
     (tmp_path / "t.json").write_text(json.dumps({**tab, "description": narrow.as_dict(), "retract": 1.5, "retract_radius": 0.0}))

@@ -28,7 +28,7 @@ A_STAR = R / 2
 def _moving_pair(gap, v1, w1):
     """Particle 1 moves with (v1, w1), particle 2 with (-v1, w1), quiescent box (eps = 0)."""
     d = R + gap / 2
-    return Scene(domain=Box(nx=10, ny=10), eps=0.0,
+    return Scene(description="ring", domain=Box(nx=10, ny=10), eps=0.0,
                  particles=(Particle(centre=(-d, 0.0), radius=R, velocity=v1, omega=w1),
                             Particle(centre=(d, 0.0), radius=R, velocity=(-v1[0], -v1[1]), omega=w1)))
 
@@ -89,7 +89,7 @@ def _random_pair_blocks(seed=0):
         gap = rng.uniform(0.001, 0.01)
         c1 = rng.uniform(-0.2, 0.2, 2)
         c2 = c1 + (r1 + r2 + gap) * n
-        sc = Scene(domain=Box(nx=100, ny=100), lubrication=Lubrication(model="cutoff", tangential=True),
+        sc = Scene(description="ring", domain=Box(nx=100, ny=100), lubrication=Lubrication(model="cutoff", tangential=True),
                    particles=(Particle(centre=tuple(c1), radius=r1, free=True),
                               Particle(centre=tuple(c2), radius=r2, free=True)))
         out.append((sc, pairs(sc)))
@@ -145,7 +145,7 @@ def test_correction_vanishes_continuously_at_the_cutoff_and_is_capped_in_overlap
 
     def block(gap, **kw):
         d = R + gap / 2
-        sc = box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, allow_overlap=gap <= 0,
+        sc = box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100, allow_overlap=gap <= 0,
                  lubrication=Lubrication(model="cutoff", **kw))
         pc = pairs(sc)
         return pc.blocks[0] if pc.n_pairs else np.zeros((6, 6))
@@ -173,7 +173,7 @@ def test_series_model_limits_and_continuity():
 
     def entry(gap):
         d = R + gap / 2
-        pc = pairs(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, lubrication=Lubrication(model="series")))
+        pc = pairs(box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100, lubrication=Lubrication(model="series")))
         return pc.blocks[0][0, 0] if pc.n_pairs else 0.0
 
     assert entry(0.003) == pytest.approx(297.24732609733, rel=1e-9)
@@ -193,8 +193,8 @@ def test_far_apart_pairs_are_unchanged():
     from fdm.description import held_points as ring
 
     d = R + 0.02                                           # gap 0.04 = 2 h on 50x50 > cut-off
-    sc_off = box([(-d, 0.0), (d, 0.0)], radius=R, grid=50, compute=("bulk",))
-    sc_on = box([(-d, 0.0), (d, 0.0)], radius=R, grid=50, compute=("bulk",), lubrication=CUTOFF)
+    sc_off = box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=50, compute=("bulk",))
+    sc_on = box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=50, compute=("bulk",), lubrication=CUTOFF)
     systems = [build_system(fixed_system(sc), sc, ring(sc), lubrication.rigid_block(sc, lubrication.pairs(sc)))
                for sc in (sc_off, sc_on)]
     assert (systems[0].U != systems[1].U).nnz == 0 and np.array_equal(systems[0].b, systems[1].b)
@@ -209,9 +209,9 @@ def test_far_apart_pairs_are_unchanged():
 def gate():
     """Free pair R = 0.05 at gap = h on 100x100 (the cut-off model's gate)."""
     d = R + 0.005
-    ref = bfm_reference.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100), h_surface=R / 10, order=3, estimate=False)
-    off = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",)), keep_fields=False)
-    on = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",), lubrication=CUTOFF))
+    ref = bfm_reference.solve(box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100), h_surface=R / 10, order=3, estimate=False)
+    off = fdm.solve(box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100, compute=("bulk",)), keep_fields=False)
+    on = fdm.solve(box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100, compute=("bulk",), lubrication=CUTOFF))
     vsep = [r.rigid[1, 0] - r.rigid[0, 0] for r in (ref, off, on)]
     return ref, off, on, vsep
 
@@ -243,7 +243,7 @@ def test_lubrication_stress_is_the_pair_stresslet_carried_by_the_multipliers(gat
 
 def test_overlapping_pair_with_correction_solves():
     d = R - 0.00125
-    res = fdm.solve(box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, compute=("bulk",), allow_overlap=True,
+    res = fdm.solve(box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100, compute=("bulk",), allow_overlap=True,
                         lubrication=CUTOFF), keep_fields=False)
     assert res.residual < 1e-8 and np.all(np.isfinite(res.rigid)) and np.all(np.isfinite(res.bulk_stress))
     assert res.info["n_lubrication_pairs"] == 1
@@ -251,9 +251,9 @@ def test_overlapping_pair_with_correction_solves():
 
 def test_tangential_modes_are_off_by_default_and_can_be_switched_on():
     d = R + 0.002
-    sc = box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, lubrication=CUTOFF)
+    sc = box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100, lubrication=CUTOFF)
     assert np.linalg.matrix_rank(pairs(sc).blocks[0]) == 1                  # squeeze only
-    sc = box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, lubrication=Lubrication(model="cutoff", tangential=True))
+    sc = box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100, lubrication=Lubrication(model="cutoff", tangential=True))
     assert np.linalg.matrix_rank(pairs(sc).blocks[0]) == 3
 
 
@@ -279,7 +279,7 @@ def test_default_model_is_the_table_and_the_cutoff_needs_its_model_named():
     range, is refused with the alternatives named."""
     assert Lubrication().model == "table"
     d = R + 0.002
-    assert box([(-d, 0.0), (d, 0.0)], radius=R, grid=100, lubrication=True).lubrication == Lubrication(model="table")
+    assert box([(-d, 0.0), (d, 0.0)], description="ring", radius=R, grid=100, lubrication=True).lubrication == Lubrication(model="table")
     base = {"domain": {"kind": "box", "n": 100},
             "particles": [{"centre": [-d, 0.0], "radius": R, "free": True},
                           {"centre": [d, 0.0], "radius": R, "free": True}]}

@@ -24,7 +24,7 @@ def _pair(radius, gap_h, lub, grid=100):
     h = 1.0 / grid
     n = np.array([np.cos(np.radians(ANGLE)), np.sin(np.radians(ANGLE))])
     m, d = np.array(OFFSET) * h, radius + 0.5 * gap_h * h
-    return Scene(domain=Box(nx=grid, ny=grid), eps=0.5, compute=("bulk", "split"), lubrication=lub,
+    return Scene(description="ring", domain=Box(nx=grid, ny=grid), eps=0.5, compute=("bulk", "split"), lubrication=lub,
                  particles=(Particle(centre=tuple(m - d * n), radius=radius, free=True),
                             Particle(centre=tuple(m + d * n), radius=radius, free=True))), n
 
@@ -65,7 +65,7 @@ def test_interpolation_hits_the_nodes_tapers_to_zero_and_refuses_outside():
     with pytest.raises(SceneError, match="R/h"):
         _pair(0.005, 1.0, TABLE)                   # R/h = 0.5
     with pytest.raises(SceneError, match="drive"):
-        Scene(domain=Box(nx=100, ny=100), boundary_velocity=lambda x, y: (x, -y), lubrication=TABLE,
+        Scene(description="ring", domain=Box(nx=100, ny=100), boundary_velocity=lambda x, y: (x, -y), lubrication=TABLE,
               particles=(Particle(centre=(-0.04, 0.0), radius=0.03, free=True),
                          Particle(centre=(0.04, 0.0), radius=0.03, free=True)))
 

@@ -14,7 +14,12 @@ from cases.periodic_array import SANGANI_ACRIVOS, observed_order, rounding
 from fdm.cli import main
 from fdm.errors import SceneError
 from fdm.scene import Particle, Periodic, Scene
-from fdm.scenes import periodic_array
+from fdm.scenes import periodic_array as _periodic_array
+
+
+def periodic_array(*args, **kw):
+    """The square-array cell with the paper's ring (Eq. 18): this module gates the paper's method."""
+    return _periodic_array(*args, description="ring", **kw)
 
 
 def _drag(scene):
@@ -116,7 +121,7 @@ def test_fdm_at_production_resolution():
 def test_fdm_force_balance():
     """The force on the disks (the multipliers) balances the mean pressure gradient, sum F = -A G
     (Eq. 15' tested with a constant velocity), for a crossing disk in a 2 x 1 cell."""
-    sc = Scene(domain=Periodic(lx=2.0, ly=1.0, nx=24, ny=12, mean_velocity=(1.0, 0.5)),
+    sc = Scene(description="ring", domain=Periodic(lx=2.0, ly=1.0, nx=24, ny=12, mean_velocity=(1.0, 0.5)),
                particles=(Particle(centre=(0.98, 0.1), radius=0.2), Particle(centre=(-0.3, 0.2), radius=0.1)))
     res = fdm.solve(sc)
     assert np.allclose(res.force.sum(axis=0), -2.0 * res.mean_pressure_gradient, rtol=1e-9, atol=0)
@@ -128,7 +133,7 @@ def test_fdm_free_disk_exact():
     particle velocity U, no rotation lies in the discrete space, so fdm must reproduce it to
     round-off (a sign error in the mean-velocity rows or a dropped ring point fails it)."""
     U = (0.7, -0.3)
-    sc = Scene(domain=Periodic(nx=16, ny=16, mean_velocity=U), particles=(Particle(centre=(0.43, 0.2), radius=0.15,
+    sc = Scene(description="ring", domain=Periodic(nx=16, ny=16, mean_velocity=U), particles=(Particle(centre=(0.43, 0.2), radius=0.15,
                                                                                    free=True),))
     res = fdm.solve(sc)
     assert np.allclose(res.rigid[0], (*U, 0.0), atol=1e-10), res.rigid
@@ -141,7 +146,7 @@ def test_fdm_periodicity():
     (the grid is translation invariant by elements: to round-off). A wrong identification of the
     periodic dofs or an unwrapped ring point fails the second."""
     def force(c):
-        sc = Scene(domain=Periodic(nx=20, ny=20), particles=(Particle(centre=c, radius=0.15, nc=32),))
+        sc = Scene(description="ring", domain=Periodic(nx=20, ny=20), particles=(Particle(centre=c, radius=0.15, nc=32),))
         return fdm.solve(sc).force[0]
 
     crossing = force((0.48, 0.1))
@@ -166,16 +171,16 @@ def test_bad_cell(kw, match):
 def test_bad_particles():
     cell = Periodic(nx=20, ny=20)
     with pytest.raises(SceneError, match="own periodic image"):
-        Scene(domain=cell, particles=(Particle(centre=(0.0, 0.0), radius=0.5),))
+        Scene(description="ring", domain=cell, particles=(Particle(centre=(0.0, 0.0), radius=0.5),))
     with pytest.raises(SceneError, match="overlap across the periodic cell"):   # 0.1 apart across the side
-        Scene(domain=cell, particles=(Particle(centre=(0.45, 0.0), radius=0.06),
+        Scene(description="ring", domain=cell, particles=(Particle(centre=(0.45, 0.0), radius=0.06),
                                       Particle(centre=(-0.45, 0.0), radius=0.06)))
     with pytest.raises(SceneError, match="not implemented for a Periodic domain"):
         periodic_array(0.7, grid=20, lubrication=True)
     with pytest.raises(SceneError, match="phi must be"):
         periodic_array(0.8)
     with pytest.raises(SceneError, match="fixed particles only"):
-        bp.solve(Scene(domain=cell, particles=(Particle(centre=(0.0, 0.0), radius=0.1, free=True),)))
+        bp.solve(Scene(description="ring", domain=cell, particles=(Particle(centre=(0.0, 0.0), radius=0.1, free=True),)))
 
 
 def test_scene_file_errors(tmp_path, capsys):

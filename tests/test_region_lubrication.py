@@ -27,7 +27,7 @@ def _scene(lub, gap_h=0.5):
     the disk crossing it), the right one outside."""
     x0 = 0.25 - 0.01
     cs = ((x0, 0.05), (x0 + 2 * R + gap_h * H, 0.05))
-    return Scene(domain=DOMAIN, particles=tuple(Particle(centre=c, radius=R, free=True) for c in cs), eps=0.5,
+    return Scene(description="ring", domain=DOMAIN, particles=tuple(Particle(centre=c, radius=R, free=True) for c in cs), eps=0.5,
                  eta=1.0, lubrication=lub)
 
 
@@ -59,7 +59,7 @@ def stresslet_pair():
     from fdm.stress import particle_stresslets
 
     def scene(lub):
-        return Scene(domain=Box(nx=100, ny=100), particles=(Particle(centre=(-0.06, 0.01), radius=0.05, free=True),
+        return Scene(description="ring", domain=Box(nx=100, ny=100), particles=(Particle(centre=(-0.06, 0.01), radius=0.05, free=True),
                      Particle(centre=(0.0505, -0.01), radius=0.05, free=True)), eps=0.5, compute=("bulk",), lubrication=lub)
 
     out = {}

@@ -23,7 +23,7 @@ def _scene(gap, angle=0.0, offset=(0.0, 0.0), third=True, lub=None, squeeze=Fals
           Particle(centre=tuple(m + d * n), radius=R, velocity=tuple(-np.array(v)))]
     if third:
         ps.append(Particle(centre=(0.0, 0.3), radius=R))
-    return Scene(domain=Box(nx=100, ny=100), eps=0.0 if squeeze else 0.5, particles=tuple(ps), lubrication=lub)
+    return Scene(description="ring", domain=Box(nx=100, ny=100), eps=0.0 if squeeze else 0.5, particles=tuple(ps), lubrication=lub)
 
 
 def test_only_points_within_the_band_move_inwards_and_stay_inside():
@@ -76,13 +76,13 @@ def test_the_band_widens_with_the_radius_where_half_a_radius_exceeds_3_h():
 
     h = 1.0 / 200
     d = 0.05 + 2.0 * h
-    sc = Scene(domain=Box(nx=200, ny=200), eps=0.5, particles=(Particle(centre=(-d, 0.0), radius=0.05),
+    sc = Scene(description="ring", domain=Box(nx=200, ny=200), eps=0.5, particles=(Particle(centre=(-d, 0.0), radius=0.05),
                                                               Particle(centre=(d, 0.0), radius=0.05)))
     base = ring(sc).points
     assert np.array_equal(ring(sc, retract=3.0).points, base)
     moved = np.hypot(*(ring(sc, retract=Band(3.0, 0.5)).points - base).T) > 0
     assert moved.sum() >= 2
-    assert retraction_band(Scene(lubrication=Lubrication(model="grid"))) == Band(2.5, 0.5)
+    assert retraction_band(Scene(description="ring", lubrication=Lubrication(model="grid"))) == Band(2.5, 0.5)
     assert Band(3.0, 0.5).width(3.0) == 3.0 and Band(3.0, 0.5).width(10.0) == 5.0
 
 

@@ -364,7 +364,7 @@ def _verdict_lines(data):
     L = [f"- Measured on every gauge: {', '.join(d['layout']['name'] + f' {targets_met(d)[0]}/{len(TARGETS)}' for d in full)} "
          f"targets met. Most: **{best['layout']['name']}**; it misses {'; '.join(missed) or 'none'}.",
          *_production_lines(full, DEFAULT)]
-    ring = next((d for d in full if d["layout"]["name"] == DEFAULT), None)
+    ring = next((d for d in full if d["layout"]["name"] == "ring"), None)
     if ring is not None and best is not ring and "snapshots_table" in best:
         runs, base = by_run(best["snapshots_table"]), by_run(ring["snapshots"], "err_table")
         worse = [n for n in runs if abs(runs[n][0]) > abs(base[n][0])]
@@ -375,12 +375,12 @@ def _verdict_lines(data):
             v = [100 * r[n][0] for n in dilute]
             return f"{min(v):+.1f}% to {max(v):+.1f}%"
 
+        better = sorted((n for n in runs if n not in worse), key=lambda n: -phi[n])
         L.append(f"- With the table near-contact model (the production setting), {best['layout']['name']} is worse than "
-                 f"{DEFAULT} on {len(worse)} of {len(runs)} Fig. 23 runs (its systematic is {span(runs)} on the runs below "
-                 f"phi 0.3 where {DEFAULT}'s is {span(base)}), better at the two densest; the table's retraction band "
-                 f"({band_text(_desc(best['layout']).band)}) unholds the part of a disk next to its close neighbours and so re-opens the leak the "
-                 f"denser ring closed (without the model the densest run is {100 * by_run(best['snapshots'])[DENSE][0]:+.2f}%, "
-                 f"with it {100 * runs[DENSE][0]:+.2f}%).")
+                 f"the paper's ring on {len(worse)} of {len(runs)} Fig. 23 runs (its systematic is {span(runs)} on the runs "
+                 f"below phi 0.3, where the ring's is {span(base)}) and better on {', '.join(better) or 'none'}; without "
+                 f"the model its densest run is {100 * by_run(best['snapshots'])[DENSE][0]:+.2f}%, with it "
+                 f"{100 * runs[DENSE][0]:+.2f}% (band {band_text(_desc(best['layout']).band)}).")
     return L
 
 
@@ -395,10 +395,11 @@ def _production_summary(d, ring=False):
 
 def _production_lines(full, default):
     """The most accurate layout in the production setting (the table model; by its worst Fig. 23
-    run mean) against the default, with the targets it misses, and why the default is what it is."""
+    run mean) against the paper's ring as the runs solved it, and why the default is what it is."""
     cands = [d for d in full if "snapshots_table" in d and "configs_table" in d]
-    ring = next((d for d in full if d["layout"]["name"] == default and "configs_table" in d), None)
-    if not cands or ring is None:
+    ring = next((d for d in full if d["layout"]["name"] == "ring" and "configs_table" in d), None)
+    mine = next((d for d in cands if d["layout"]["name"] == default), None)
+    if not cands or ring is None or (mine is None and default != "ring"):
         return [f"- The library's default description is **{default}** (`fdm.description.DEFAULT`)."]
     best = min(cands, key=lambda d: _production_summary(d)[0])
 
@@ -407,20 +408,30 @@ def _production_lines(full, default):
         return (f"worst run mean {100 * run:.2f}%, worst snapshot {100 * snap:.2f}%; "
                 + "; ".join(f"{k} {100 * m:+.2f}% +- {100 * sd:.2f} (worst {100 * w:.2f}%)" for k, (m, sd, w, _) in st.items()))
 
-    missed = [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(best) if v is not None and v > bound]
+    def missed(d):
+        return [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(d) if v is not None and v > bound]
+
     L = [f"- In the production setting (each layout with its own near-contact table), eta_r in A is closest to the "
-         f"reference with **{best['layout']['name']}**: {text(_production_summary(best))}. The default {default} with its "
+         f"reference with **{best['layout']['name']}**: {text(_production_summary(best))}. The paper's ring with its "
          f"table (the runs): {text(_production_summary(ring, ring=True))}."]
-    if best is not ring:
-        ring_missed = [label for label, v, bound in target_values(ring) if v is not None and v > bound]
-        L.append(f"- The library's default description stays **{default}** (`fdm.description.DEFAULT`): "
-                 f"{best['layout']['name']} misses {len(missed)} of the {len(TARGETS)} targets ({default}: "
-                 f"{len(ring_missed)}), measured without a near-contact model on the static gauges, where its inset "
-                 f"takes from the dense array and the random cell; its free pair with the table model errs by "
-                 f"{100 * _pair_max(best):.2f}% against {default}'s {100 * _pair_max(ring):.2f}% (the runs' near-contact "
-                 f"dynamics). Missed: {'; '.join(missed) or 'none'}.")
-    else:
-        L.append(f"- The library's default description is **{default}** (`fdm.description.DEFAULT`).")
+    if default == "ring":
+        L.append(f"- The library's default description stays **ring** (`fdm.description.DEFAULT`): "
+                 f"{best['layout']['name']} misses {len(missed(best))} of the {len(TARGETS)} targets (ring: "
+                 f"{len(missed(ring))}); its free pair with the table model errs by {100 * _pair_max(best):.2f}% against "
+                 f"the ring's {100 * _pair_max(ring):.2f}%. Missed: {'; '.join(missed(best)) or 'none'}.")
+        return L
+    pairs = [(a, b) for (label, a, _), (_, b, _) in zip(target_values(mine), target_values(ring))
+             if a is not None and b is not None]
+    closer = sum(a < b for a, b in pairs)
+    why = ("the most accurate in the production setting" if mine is best else
+           f"in the production setting {text(_production_summary(mine))}")
+    L.append(f"- The library's default description is **{default}** (`fdm.description.DEFAULT`), {why}. On the "
+             f"gauges of the {len(TARGETS)} targets it is closer to the reference than the paper's ring on {closer} of "
+             f"{len(pairs)} (the static ones measured without a near-contact model); its free pair with the table "
+             f"model errs by {100 * _pair_max(mine):.2f}% (the ring: {100 * _pair_max(ring):.2f}%). It meets "
+             f"{len(TARGETS) - len(missed(mine))} of the targets (the ring: {len(TARGETS) - len(missed(ring))}); missed: "
+             f"{'; '.join(missed(mine)) or 'none'}. The cases that reproduce the paper keep the paper's ring, pinned in "
+             "their files.")
     return L
 
 
