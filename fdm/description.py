@@ -15,7 +15,8 @@ What a solve asks here once per configuration (`held_points`):
 2. near-contact retraction (`retract_points`, the table model of
    `fdm.lubrication`): ring points move inwards away from a close neighbour; inner points inside
    the band that the retracted ring leaves unheld (`in_band`) are dropped, so the
-   band is unheld for every description;
+   band is unheld for every description. A description may narrow the band where a disk has a
+   second close neighbour (`Band.crowded`, `crowding`);
 3. overlaps (`drop_covered`): every point inside another disk is dropped.
 """
 from __future__ import annotations

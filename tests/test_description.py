@@ -207,6 +207,28 @@ def test_a_disk_across_the_region_border_keeps_its_interior_points():
     assert np.isfinite(r.rigid).all() and r.residual < 1e-10
 
 
+def test_a_run_with_the_default_description_and_its_table_model_relocates(tmp_path):
+    """The smoke dynamics (12 disks, R/h 1.6) without the case file's pinned ring: the default
+    description with the table near-contact model (its two bands' tables, the crowded band) runs
+    through relocations, and its checkpoint records the description."""
+    import tomllib
+
+    from fdm.description import DEFAULT
+    from fdm.production.checkpoint import physics_record
+    from fdm.production.run import case_from_dict, run_case
+
+    with open(os.path.join(ROOT, "cases", "suspension_smoke.toml"), "rb") as f:
+        d = tomllib.load(f)
+    d.pop("description")
+    d["run"].update({"output": str(tmp_path / "out"), "snapshots": "", "snapshot_every": 0, "report": "",
+                     "plots": False, "n_steps": 12})
+    case = case_from_dict({**d, "lubrication": {"enabled": True, "model": "table"}}, "smoke.toml")
+    assert case.scene.description is DESCRIPTIONS[DEFAULT]
+    state, _ = run_case(case, progress=False)
+    assert state.step == 12 and state.relocations > 0 and np.isfinite(state.centres).all()
+    assert physics_record(case.scene, d["run"])["description"]["name"] == DEFAULT
+
+
 def test_a_run_with_a_held_interior_relocates_and_refuses_a_resume_with_another_description(tmp_path):
     """The smoke dynamics (12 disks, R/h 1.6, three-layer domain) with one inner ring: the run
     finishes with relocations, the checkpoint records the description, and resuming it with the
@@ -309,16 +331,46 @@ def test_dense_ring_holds_the_square_array_at_r_over_h_6(phi, ring_err):
     assert err["ring"] < 0.5 * ring_err, err
 
 
+#: the library's default description (`fdm.description.DEFAULT`) as measured by
+#: `cases.particle_description` (runs/particle_description/<name>.json): the square array at R/h 6
+#: (no near-contact model) and two stored dense Fig. 23 snapshots with its table
+DEFAULT_MEASURED = {
+    "ring1.25_i0.05_b2_c1.5": {"array": {0.2: -0.0185, 0.3: -0.0369},
+                               "snapshots": {"n_particles225_radius0.035": -0.0069, "n_particles150_radius0.04": -0.0042}},
+}
+
+
+@pytest.mark.parametrize("phi, ring_err", [(0.2, -0.025), (0.3, -0.052)])
+def test_the_default_description_on_the_square_array_at_r_over_h_6(phi, ring_err):
+    """The default description on the square array at R/h 6 against the boundary-integral drag
+    (anchors/square_array_drag.md): it leaks less than the paper's ring (measured -2.5%, -5.2%:
+    gated at 0.8 of it) and stays where it was measured (`DEFAULT_MEASURED`, within 0.2 points)."""
+    from cases.particle_description import BIE
+    from fdm.description import DEFAULT
+    from fdm.scenes import periodic_array
+
+    g = round(6 / math.sqrt(phi / math.pi))
+    err = fdm.solve(periodic_array(phi, grid=g)).force[0, 0] / BIE[phi] - 1
+    assert abs(err) < 0.8 * abs(ring_err) and abs(err - DEFAULT_MEASURED[DEFAULT]["array"][phi]) < 0.002, err
+
+
+def _default_dense():
+    from fdm.description import DEFAULT
+
+    return (DEFAULT, DEFAULT_MEASURED[DEFAULT]["snapshots"], 0.01)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("description, measured, bound", [
     ("ring1.25", {"n_particles225_radius0.035": -0.0138, "n_particles150_radius0.04": 0.0056}, 0.02),
-    ("ring1.25_i0.05_b1.5", {"n_particles225_radius0.035": -0.0063, "n_particles150_radius0.04": -0.0041}, 0.01)])
+    ("ring1.25_i0.05_b1.5", {"n_particles225_radius0.035": -0.0063, "n_particles150_radius0.04": -0.0041}, 0.01),
+    _default_dense()])
 def test_dense_ring_with_its_table_on_two_stored_dense_snapshots(description, measured, bound):
     """Two stored Fig. 23 configurations (runs/radius_accuracy_table: 225 disks R 0.035 and 150
     disks R 0.04, step 1000, phi in A 0.39 and 0.37), eta_r in A (Eq. 28) against their stored P3
     reference, each description with its own near-contact table: "ring1.25" within 2%,
-    "ring1.25_i0.05_b1.5" within 1% (``measured``: runs/particle_description; the runs' ring with
-    its table: -2.68% and -0.47%)."""
+    "ring1.25_i0.05_b1.5" and the default within 1% (``measured``: runs/particle_description; the
+    runs' ring with its table: -2.68% and -0.47%)."""
     import json
 
     from cases.production_accuracy import scene

@@ -16,6 +16,8 @@ from . import _common as C
 
 #: the densest Fig. 23 run (225 disks, R 0.035)
 DENSE = "n_particles225_radius0.035"
+#: the free pair's target with the table model (near-contact dynamics), which the default keeps
+PAIR_TARGET = 0.05
 
 #: accuracy targets of a particle description: (label, gauge reader, bound)
 TARGETS = (
@@ -28,7 +30,7 @@ TARGETS = (
     ("Section 5, 100x100: 1%", lambda d: _s5(d, "100"), 0.01),
     ("snapshots, worst run mean: 1%", lambda d: _snap(d)[0], 0.01),
     ("snapshots, worst snapshot: 2%", lambda d: _snap(d)[1], 0.02),
-    ("free pair with the table model, R/h 3, 5, 10, gaps 4-0.1 h: 5%", lambda d: _pair_max(d), 0.05),
+    ("free pair with the table model, R/h 3, 5, 10, gaps 4-0.1 h: 5%", lambda d: _pair_max(d), PAIR_TARGET),
 )
 
 
@@ -423,9 +425,17 @@ def _production_lines(full, default):
     pairs = [(a, b) for (label, a, _), (_, b, _) in zip(target_values(mine), target_values(ring))
              if a is not None and b is not None]
     closer = sum(a < b for a, b in pairs)
+    runs, base = by_run(mine["snapshots_table"]), by_run(ring["snapshots"], "err_table")
+    run_closer = sum(abs(runs[n][0]) < abs(base[n][0]) for n in runs)
     why = ("the most accurate in the production setting" if mine is best else
            f"in the production setting {text(_production_summary(mine))}")
-    L.append(f"- The library's default description is **{default}** (`fdm.description.DEFAULT`), {why}. On the "
+    eligible = [d for d in cands if _pair_max(d) is not None and _pair_max(d) <= PAIR_TARGET]
+    pick = min(eligible, key=lambda d: _production_summary(d)[0]) if eligible else None
+    rule = ("the layout closest to the reference in the production setting (worst Fig. 23 run mean, each with its "
+            f"table) among those whose free pair keeps its {100 * PAIR_TARGET:g}% target" if pick is mine else
+            f"not the layout the production rule picks ({pick['layout']['name'] if pick else 'none'})")
+    L.append(f"- The library's default description is **{default}** (`fdm.description.DEFAULT`): {rule}; {why}, "
+             f"closer than the paper's ring on {run_closer} of {len(runs)} Fig. 23 runs. On the "
              f"gauges of the {len(TARGETS)} targets it is closer to the reference than the paper's ring on {closer} of "
              f"{len(pairs)} (the static ones measured without a near-contact model); its free pair with the table "
              f"model errs by {100 * _pair_max(mine):.2f}% (the ring: {100 * _pair_max(ring):.2f}%). It meets "
