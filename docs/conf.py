@@ -6,9 +6,10 @@ Build (from the checkout root):
     .venv/bin/sphinx-build -W -b html docs docs/_build/html      # the site
     .venv/bin/sphinx-build -W -b doctest docs docs/_build/doctest  # its examples, run
 
-Three pages are generated at every build into ``docs/_generated/`` (not committed) from the
+Four pages are generated at every build into ``docs/_generated/`` (not committed) from the
 code itself, so that they cannot drift from it: the CLI reference from `fdm.cli.parser`, the
-file-format reference from `fdm.options`, and "Choosing settings for an accuracy" from the stored
+file-format reference from `fdm.options`, the table of named particle descriptions from
+`fdm.description.DESCRIPTIONS`, and "Choosing settings for an accuracy" from the stored
 report data (`reporting.pages.settings_guide`, the same call as ``fdm report settings``).
 """
 from __future__ import annotations

@@ -102,8 +102,31 @@ def settings_page(folder):
     settings_guide.render(settings_data.analyse(), folder)
 
 
+def presets_page():
+    """Markdown table of the named particle descriptions (`fdm.description.DESCRIPTIONS`)."""
+    from fdm.description import DEFAULT, DESCRIPTIONS
+    from fdm.lubrication import table_path
+
+    def band(b):
+        out = f"max({b.h:g} h, {b.radius:g} R)"
+        return out if b.crowded is None else out + f" (crowded: max({b.crowded.h:g} h, {b.crowded.radius:g} R))"
+
+    rows = ["| preset | ring: points per element, inset | inner rings | retraction band | near-contact table |",
+            "|---|---|---|---|---|"]
+    for name, d in DESCRIPTIONS.items():
+        inner = ", ".join([f"R - {x:g} h" for x in d.depths] + [f"{x:g} R" for x in d.fractions]) or "-"
+        if d.band.crowded is not None:
+            tab = f"blends {d.sibling(d.band.alone).name} and {d.sibling(d.band.crowded).name}"
+        else:
+            tab = os.path.basename(table_path(d)) if os.path.exists(table_path(d)) else "none (not measured)"
+        label = f"`{name}`" + (" (default)" if name == DEFAULT else "")
+        rows.append(f"| {label} | {d.ring_density:g}, {d.inset:g} h | {inner} | {band(d.band)} | {tab} |")
+    return "\n".join(rows) + "\n"
+
+
 def write_generated(folder):
     os.makedirs(folder, exist_ok=True)
     _write(os.path.join(folder, "cli.md"), cli_page())
     _write(os.path.join(folder, "file_format.md"), file_format_page())
+    _write(os.path.join(folder, "presets.md"), presets_page())
     settings_page(folder)

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from .description import DEFAULT as _DEFAULT_DESCRIPTION
+
 
 class Option(NamedTuple):
     kind: object
@@ -85,7 +87,8 @@ SCENE = {
         "retract": Option("float>0", None, "models table and grid: retraction band in h (default: the table's)"),
     },
     "description": {
-        "name": Option("str", "ring", "a named description (`fdm.description.DESCRIPTIONS`)"),
+        "name": Option("str", _DEFAULT_DESCRIPTION, "a named description (`fdm.description.DESCRIPTIONS`; the "
+                       "paper's ring: \"ring\")"),
         "depths": Option("floats", (), "inner rings at these depths below the surface, in h"),
         "fractions": Option("floats", (), "inner rings at these fractions of R"),
         "density": Option("float>0", 1.0, "points per element on the inner rings"),

@@ -289,8 +289,10 @@ def _settings_lines(s):
             f"{differ or 'no radius'}; where both agree the cell says `default`); `{s['paper_nc']} (the paper's)`; "
             "`round(2 pi R/h)` = the former default some production runs keep.",
             f"- particle description (`fdm.description`): named {', '.join(s['descriptions'])}; default "
-            f"**{s['default_description']}** (the paper's ring); the other layouts are those measured by "
-            "`cases.particle_description`.",
+            f"**{s['default_description']}**"
+            + (" (the paper's ring)" if s["default_description"] == "ring" else
+               " (chosen by measurement: reports/particle_description.md, Verdict; the paper's ring is `ring`)")
+            + "; the other layouts are those measured by `cases.particle_description`.",
             f"- near-contact model: `none` = the paper's method; `fdm.lubrication.Lubrication(model=...)` with models "
             f"{', '.join(s['models'])}; `Lubrication()` defaults to **{s['default_model']}** (the production setting)."]
 
