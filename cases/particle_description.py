@@ -342,6 +342,36 @@ def dynamic(desc, solvers, lubrication=False):
     return out
 
 
+def concentrated_table(desc, solvers, n_steps=200):
+    """The concentrated cross-check (`cases.concentrated_crosscheck`: 30 free disks in a strip,
+    200 steps, 100x100) stepped by fdm with the description and its table near-contact model,
+    against the stored trajectory of the reference remeshed every step: eta_r of the box (mean
+    over the steps) and the position difference over R at the end; the ring's stored table run
+    beside it."""
+    import fdm
+    from fdm.production.dynamics import State
+
+    from . import concentrated_crosscheck as CC
+
+    with np.load(os.path.join(C.REPO, CC.STORE, f"ref_{n_steps}.npz")) as z:
+        ref = {k: z[k] for k in z.files}
+    with np.load(os.path.join(C.REPO, CC.STORE, f"fdm_table_{n_steps}.npz")) as z:
+        ring = {k: z[k] for k in z.files}
+    lub = _table_model()
+    solver = fdm.Solver(CC.scene_of(State.initial(CC.centres()), lubrication=lub).replace(description=desc))
+    mine = CC.run(desc.name, lambda sc: solver.solve(sc.replace(description=desc), keep_fields=False), n_steps,
+                  lubrication=lub)
+
+    def measures(tr):
+        k = min(len(tr["eta"]), len(ref["eta"]))
+        d = np.linalg.norm(tr["pos"][k] - ref["pos"][k], axis=1) / CC.R
+        return {"steps": int(k), "eta_err": float(tr["eta"][:k].mean() / ref["eta"][:k].mean() - 1),
+                "end_max": float(d.max()), "end_median": float(np.median(d)),
+                "steps_overlap": int((tr["n_overlap"][:k] > 0).sum()), "s_per_step": float(np.median(tr["sec"]))}
+
+    return {**measures(mine), "ring_stored": measures(ring)}
+
+
 def dynamic_table(desc, solvers):
     """`dynamic` with the table near-contact model measured for the description."""
     return dynamic(desc, solvers, lubrication=_table_model())
@@ -402,7 +432,7 @@ def cost(layouts, repeat=3):
 FUNCTIONS = {"section5": section5, "exact": exact, "rotation": rotation, "array": array, "random": random,
              "pairs": pairs, "snapshots": snapshots, "pairs_table": pairs_table, "snapshots_table": snapshots_table,
              "configs": configs, "configs_table": configs_table, "dynamic": dynamic,
-             "dynamic_table": dynamic_table}
+             "dynamic_table": dynamic_table, "concentrated_table": concentrated_table}
 
 
 # ------------------------------------------------------------------------------------ store

@@ -223,6 +223,22 @@ def _dynamic_lines(data):
     return L
 
 
+def _concentrated_lines(data):
+    """The concentrated cross-check stepped by fdm with each layout and its table model, against the
+    stored remeshed reference: eta_r of the box and the position difference at the end."""
+    rows = [(d["layout"]["name"] + " + its table model", d["concentrated_table"]) for d in data
+            if "concentrated_table" in d]
+    if not rows:
+        return ["Not measured yet (`--gauges concentrated_table`)."]
+    ring = rows[0][1]["ring_stored"]
+    L = ["| layout | steps | eta_r of the box vs reference (mean over the steps) | position difference / R at the end: "
+         "max / median | steps with an overlap | s / step |", "|---|---|---|---|---|---|"]
+    for label, g in [("ring + table, as stored (reports/concentrated_crosscheck.md)", ring)] + rows:
+        L.append(f"| {label} | {g['steps']} | {100 * g['eta_err']:+.2f}% | {g['end_max']:.3f} / {g['end_median']:.3f} | "
+                 f"{g['steps_overlap']} | {g['s_per_step']:.2f} |")
+    return L
+
+
 def _config_lines(data, studies):
     """eta_r in A of the 12 + 21 stored production / radius-accuracy configurations, per layout
     and study: mean +- std and the worst configuration; the paper's method as stored beside."""
@@ -551,7 +567,9 @@ def render(all_data, out_dir, made=None):
          "\n## Stored production and radius-accuracy configurations: eta_r in A against P3 (fdm only)\n",
          *_config_lines(data, list(q["config_studies"])),
          "\n## Dynamic cross-check: fdm's trajectories against the reference remeshed every step\n",
-         *_dynamic_lines(data), "\n## Cost of a production solve\n", *_cost_lines(all_data["cost"], q["command"]), ""]
+         *_dynamic_lines(data),
+         "\n## Concentrated cross-check: 30 disks in a strip, 200 steps, against the reference remeshed every step\n",
+         *_concentrated_lines(data), "\n## Cost of a production solve\n", *_cost_lines(all_data["cost"], q["command"]), ""]
     from fdm.outputs import write_whole
 
     write_whole(md, "\n".join(L) + "\n")
