@@ -259,7 +259,7 @@ DESCRIPTIONS = {
     "ring1.25_i0.025_b2_c1.5": Description("ring1.25_i0.025_b2_c1.5", ring_density=1.25, inset=0.025, retract=2.0,
                                            retract_radius=0.35, crowded_retract=1.5, crowded_retract_radius=0.25),
 }
-DEFAULT = "ring1.25_i0.05_b2_c1.5"
+DEFAULT = "ring1.25_i0.025_b2_c1.5"
 
 
 def description_of(value):

@@ -333,7 +333,7 @@ class Scene:
     >>> scene = fdm.Scene(domain=fdm.Box(nx=50, ny=50), particles=(fdm.Particle((0.0, 0.0), 0.05),),
     ...                   compute=("bulk", "split"))
     >>> scene.nc_of(0), scene.description.name, round(scene.area, 3)
-    (20, 'ring1.25_i0.05_b2_c1.5', 1.0)
+    (20, 'ring1.25_i0.025_b2_c1.5', 1.0)
     >>> fdm.Scene(particles=(fdm.Particle((0.0, 0.0), 0.6),))
     Traceback (most recent call last):
     ...

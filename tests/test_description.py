@@ -335,8 +335,8 @@ def test_dense_ring_holds_the_square_array_at_r_over_h_6(phi, ring_err):
 #: `cases.particle_description` (runs/particle_description/<name>.json): the square array at R/h 6
 #: (no near-contact model) and two stored dense Fig. 23 snapshots with its table
 DEFAULT_MEASURED = {
-    "ring1.25_i0.05_b2_c1.5": {"array": {0.2: -0.0185, 0.3: -0.0369},
-                               "snapshots": {"n_particles225_radius0.035": -0.0069, "n_particles150_radius0.04": -0.0042}},
+    "ring1.25_i0.025_b2_c1.5": {"array": {0.2: -0.0090, 0.3: -0.0175},
+                                "snapshots": {"n_particles225_radius0.035": 0.0035, "n_particles150_radius0.04": 0.0068}},
 }
 
 

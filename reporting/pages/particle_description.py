@@ -16,7 +16,7 @@ from . import _common as C
 
 #: the densest Fig. 23 run (225 disks, R 0.035)
 DENSE = "n_particles225_radius0.035"
-#: the free pair's target with the table model (near-contact dynamics), which the default keeps
+#: the free pair's target with the table model (near-contact dynamics)
 PAIR_TARGET = 0.05
 
 #: accuracy targets of a particle description: (label, gauge reader, bound)
@@ -54,12 +54,16 @@ def by_run(snaps, key="err"):
 
 
 def _snap(d):
-    """(worst run mean, worst snapshot) with the table model where measured, else without one."""
-    snaps = d.get("snapshots_table") or d.get("snapshots")
+    """(worst run mean, worst snapshot) with the table model where measured (for the paper's ring:
+    its stored table solves, as the runs were made), else without one."""
+    snaps, key = d.get("snapshots_table"), "err"
+    if not snaps and d["layout"]["name"] == "ring" and d.get("snapshots"):
+        snaps, key = d["snapshots"], "err_table"
+    snaps = snaps or d.get("snapshots")
     if not snaps:
         return None, None
-    runs = by_run(snaps)
-    return max(abs(m) for m, _, _ in runs.values()), max(abs(s["err"]) for s in snaps)
+    runs = by_run(snaps, key)
+    return max(abs(m) for m, _, _ in runs.values()), max(abs(s[key]) for s in snaps)
 
 
 def _pair_max(d):
@@ -345,6 +349,12 @@ def _plot(data, path, phis):
     return C.save(fig, path, axes=ax[:4])
 
 
+def worst_ratio(d):
+    """(largest error / target over the acceptance targets, its label) of one stored layout: how
+    far it is from meeting all of them (below 1: it meets every target)."""
+    return max((v / bound, label) for label, v, bound in target_values(d) if v is not None)
+
+
 def targets_met(d):
     """(met, measured) of the acceptance targets for one stored layout."""
     vals = [v <= bound for _, v, bound in target_values(d) if v is not None]
@@ -443,18 +453,17 @@ def _production_lines(full, default):
     closer = sum(a < b for a, b in pairs)
     runs, base = by_run(mine["snapshots_table"]), by_run(ring["snapshots"], "err_table")
     run_closer = sum(abs(runs[n][0]) < abs(base[n][0]) for n in runs)
-    why = ("the most accurate in the production setting" if mine is best else
-           f"in the production setting {text(_production_summary(mine))}")
-    eligible = [d for d in cands if _pair_max(d) is not None and _pair_max(d) <= PAIR_TARGET]
-    pick = min(eligible, key=lambda d: _production_summary(d)[0]) if eligible else None
-    rule = ("the layout closest to the reference in the production setting (worst Fig. 23 run mean, each with its "
-            f"table) among those whose free pair keeps its {100 * PAIR_TARGET:g}% target" if pick is mine else
-            f"not the layout the production rule picks ({pick['layout']['name'] if pick else 'none'})")
-    L.append(f"- The library's default description is **{default}** (`fdm.description.DEFAULT`): {rule}; {why}, "
-             f"closer than the paper's ring on {run_closer} of {len(runs)} Fig. 23 runs. On the "
-             f"gauges of the {len(TARGETS)} targets it is closer to the reference than the paper's ring on {closer} of "
-             f"{len(pairs)} (the static ones measured without a near-contact model); its free pair with the table "
-             f"model errs by {100 * _pair_max(mine):.2f}% (the ring: {100 * _pair_max(ring):.2f}%). It meets "
+    pick = min(full, key=lambda d: worst_ratio(d)[0])
+    (r_mine, at_mine), (r_ring, at_ring) = worst_ratio(mine), worst_ratio(ring)
+    rule = ("the layout whose largest error relative to its target is the smallest over the "
+            f"{len(TARGETS)} targets" if pick is mine else
+            f"not the layout with the smallest largest error relative to its target ({pick['layout']['name']})")
+    L.append(f"- The library's default description is **{default}** (`fdm.description.DEFAULT`): {rule}, "
+             f"{r_mine:.2f} times its target at worst ({at_mine}), where the paper's ring is {r_ring:.2f} times "
+             f"({at_ring}). It is closer to the reference than the ring on {closer} of the {len(pairs)} target gauges "
+             f"(the static ones measured without a near-contact model) and on {run_closer} of {len(runs)} Fig. 23 runs "
+             f"with its table ({text(_production_summary(mine))}); its free pair with the table model errs by "
+             f"{100 * _pair_max(mine):.2f}% (the ring: {100 * _pair_max(ring):.2f}%). It meets "
              f"{len(TARGETS) - len(missed(mine))} of the targets (the ring: {len(TARGETS) - len(missed(ring))}); missed: "
              f"{'; '.join(missed(mine)) or 'none'}. The cases that reproduce the paper keep the paper's ring, pinned in "
              "their files.")
@@ -487,7 +496,8 @@ def _variant_lines(data, reset, describe, gauges, order):
 
 def _inset_lines(data):
     """What an inset ring (R - inset h) changes against the same layout on the circle."""
-    L = _variant_lines(data, {"inset": 0.0}, lambda lay, base: f"{lay['name']} (the ring of {base['name']} at R - {lay['inset']:g} h)",
+    L = _variant_lines(data, {"inset": 0.0}, lambda lay, base: f"{lay['name']} (the ring of {base['name']} at R - "
+                       f"{lay['inset']:g} h instead of R - {base['inset']:g} h)",
                        (("Section 5 on 50x50", lambda d: d["section5"]["50"]["err"]),
                         ("array R/h 6 phi 0.3", lambda d: d["array"]["by_r_over_h"]["0.3"]["6"]["err"]),
                         ("densest Fig. 23 run (no model)", lambda d: by_run(d["snapshots"])[DENSE][0])),
