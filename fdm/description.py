@@ -209,10 +209,11 @@ class Description:
     def sibling(self, band):
         """The named description (`DESCRIPTIONS`) with this one's points and `band` alone (no crowded
         band): whose near-contact table serves this description at that band."""
+        band = Band.of(band)
         points = {k: v for k, v in self.as_dict().items() if k != "name" and k not in BAND_KEYS}
         for d in DESCRIPTIONS.values():
             mine = {k: v for k, v in d.as_dict().items() if k != "name" and k not in BAND_KEYS}
-            if mine == points and d.band == Band.of(band).alone:
+            if mine == points and d.band == band.alone:
                 return d
         raise SceneError(f"description {self.name!r}: no named description holds its points with the band "
                          f"max({band.h:g} h, {band.radius:g} R) alone, whose near-contact table it needs; name one in "

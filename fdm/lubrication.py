@@ -427,7 +427,7 @@ def pairs(scene):
     if lub.model == "table":
         # analytic minus what this grid resolves, as measured (GridTable); r_eff = R for equal disks
         r_eff = 2.0 * a_star
-        s = crowding(scene, scene.description.band, iu, ju, gaps=gap)
+        s = crowding(scene, retraction_band(scene), iu, ju, gaps=gap)     # the points' own crowding
         tab = GridTable.blend(scene.description, r_eff / h, g_eff / h, s)
         w = tab["w"]
         cn = np.maximum(c_normal(g_eff, a_star, eta) - tab["G"] * eta * r_eff / h, 0.0) * w
