@@ -58,10 +58,10 @@ REF = {"order": 3, "divisor": 10}
 #: together: the spread with R/2 is the R/h = 10 rows of reports/near_contact_table.md)
 
 
-def band_of(r_h, description=None):
+def band_of(r_h, description=C.RING):
     """The retraction band (in h) the row R/h is measured with: the band of `description`
-    (`fdm.description.Description.band`; None: the ring's, max(RETRACT h, RETRACT_R R))."""
-    return float(description_of(description or "ring").band.width(r_h))
+    (`fdm.description.Description.band`; the paper's ring's: max(RETRACT h, RETRACT_R R))."""
+    return float(description_of(description).band.width(r_h))
 
 
 STORE = os.path.join("runs", "near_contact_table")
@@ -76,7 +76,7 @@ def grid_of(r_h):
     return n
 
 
-def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID, description=None):
+def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID, description=C.RING):
     """The two disks at gap g h in one of `MODES` (see the module docstring), on grid x grid."""
     from fdm.lubrication import Lubrication
     from fdm.scene import Box, Particle, Scene
@@ -88,7 +88,7 @@ def pair(radius, g, angle, offset, mode, grid_rings=True, grid=GRID, description
     m = np.asarray(offset, float) * h
     v, w1, w2, eps = {"squeeze": (0.5 * n, 0.0, 0.0, 0.0), "drive": (0.0 * n, 0.0, 0.0, C.PAPER["eps"]),
                       "shear": (0.5 * t, 0.0, 0.0, 0.0), "roll": (0.0 * n, 1.0, -1.0, 0.0)}[mode]
-    sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"], description=description or C.RING,
+    sc = Scene(domain=Box(nx=grid, ny=grid), eps=eps, eta=C.PAPER["eta"], description=description,
                lubrication=Lubrication(model="grid", retract=band_of(round(radius * grid, 9), description))
                if grid_rings else None,
                particles=(Particle(centre=tuple(m - d * n), radius=radius, velocity=tuple(v), omega=w1),
@@ -119,7 +119,7 @@ def stored_refs(row_):
     return {m: next(a["f_ref"] for a in row_[m] if a["angle"] == 0.0) for m in MODES}
 
 
-def row(r_h, g, alignments, refs=None, description=None):
+def row(r_h, g, alignments, refs=None, description=C.RING):
     """fdm and reference measures of one (R/h, gap) in every alignment and mode; `refs` (mode ->
     reference force, `stored_refs`) skips the reference solves (a row re-measured for another
     retraction band: the reference does not depend on it)."""
@@ -310,10 +310,10 @@ KEYS = {"squeeze": "G", "drive": "T", "shear": "Gs", "roll": "Gr"}
 QUOTED = {"alignments": ALIGNMENTS, "modes": MODES, "ref": REF, "store": STORE, "keys": KEYS}
 
 
-def table(data, description=None):
+def table(data, description=C.RING):
     """The package table: mean and spread over the alignments of each mode's measure on the
     (R/h, gap/h) grid (rows measured with the band of `description`, `band_of`)."""
-    band = description_of(description or "ring").band
+    band = description_of(description).band
     w, wr = band.h, band.radius
     nr, ng = len(data["r_over_h"]), len(data["gaps"])
     out = {}

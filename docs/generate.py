@@ -106,10 +106,7 @@ def presets_page():
     """Markdown table of the named particle descriptions (`fdm.description.DESCRIPTIONS`)."""
     from fdm.description import DEFAULT, DESCRIPTIONS
     from fdm.lubrication import table_path
-
-    def band(b):
-        out = f"max({b.h:g} h, {b.radius:g} R)"
-        return out if b.crowded is None else out + f" (crowded: max({b.crowded.h:g} h, {b.crowded.radius:g} R))"
+    from reporting.pages.particle_description import band_text
 
     rows = ["| preset | ring: points per element, inset | inner rings | retraction band | near-contact table |",
             "|---|---|---|---|---|"]
@@ -120,7 +117,7 @@ def presets_page():
         else:
             tab = os.path.basename(table_path(d)) if os.path.exists(table_path(d)) else "none (not measured)"
         label = f"`{name}`" + (" (default)" if name == DEFAULT else "")
-        rows.append(f"| {label} | {d.ring_density:g}, {d.inset:g} h | {inner} | {band(d.band)} | {tab} |")
+        rows.append(f"| {label} | {d.ring_density:g}, {d.inset:g} h | {inner} | {band_text(d.band)} | {tab} |")
     return "\n".join(rows) + "\n"
 
 

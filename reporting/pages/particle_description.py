@@ -349,6 +349,11 @@ def _plot(data, path, phis):
     return C.save(fig, path, axes=ax[:4])
 
 
+def missed_targets(d):
+    """["label (value%)"] of the acceptance targets one stored layout misses."""
+    return [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(d) if v is not None and v > bound]
+
+
 def worst_ratio(d):
     """(largest error / target over the acceptance targets, its label) of one stored layout: how
     far it is from meeting all of them (below 1: it meets every target)."""
@@ -388,7 +393,7 @@ def _verdict_lines(data):
     if not full:
         return ["(no layout measured on every gauge yet)"]
     best = max(full, key=lambda d: targets_met(d)[0])
-    missed = [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(best) if v is not None and v > bound]
+    missed = missed_targets(best)
     L = [f"- Measured on every gauge: {', '.join(d['layout']['name'] + f' {targets_met(d)[0]}/{len(TARGETS)}' for d in full)} "
          f"targets met. Most: **{best['layout']['name']}**; it misses {'; '.join(missed) or 'none'}.",
          *_production_lines(full, DEFAULT)]
@@ -427,7 +432,7 @@ def _production_lines(full, default):
     cands = [d for d in full if "snapshots_table" in d and "configs_table" in d]
     ring = next((d for d in full if d["layout"]["name"] == "ring" and "configs_table" in d), None)
     mine = next((d for d in cands if d["layout"]["name"] == default), None)
-    if not cands or ring is None or (mine is None and default != "ring"):
+    if not cands or ring is None or mine is None:
         return [f"- The library's default description is **{default}** (`fdm.description.DEFAULT`)."]
     best = min(cands, key=lambda d: _production_summary(d)[0])
 
@@ -436,18 +441,9 @@ def _production_lines(full, default):
         return (f"worst run mean {100 * run:.2f}%, worst snapshot {100 * snap:.2f}%; "
                 + "; ".join(f"{k} {100 * m:+.2f}% +- {100 * sd:.2f} (worst {100 * w:.2f}%)" for k, (m, sd, w, _) in st.items()))
 
-    def missed(d):
-        return [f"{label} ({100 * v:.2f}%)" for label, v, bound in target_values(d) if v is not None and v > bound]
-
     L = [f"- In the production setting (each layout with its own near-contact table), eta_r in A is closest to the "
          f"reference with **{best['layout']['name']}**: {text(_production_summary(best))}. The paper's ring with its "
          f"table (the runs): {text(_production_summary(ring, ring=True))}."]
-    if default == "ring":
-        L.append(f"- The library's default description stays **ring** (`fdm.description.DEFAULT`): "
-                 f"{best['layout']['name']} misses {len(missed(best))} of the {len(TARGETS)} targets (ring: "
-                 f"{len(missed(ring))}); its free pair with the table model errs by {100 * _pair_max(best):.2f}% against "
-                 f"the ring's {100 * _pair_max(ring):.2f}%. Missed: {'; '.join(missed(best)) or 'none'}.")
-        return L
     pairs = [(a, b) for (label, a, _), (_, b, _) in zip(target_values(mine), target_values(ring))
              if a is not None and b is not None]
     closer = sum(a < b for a, b in pairs)
@@ -464,8 +460,8 @@ def _production_lines(full, default):
              f"(the static ones measured without a near-contact model) and on {run_closer} of {len(runs)} Fig. 23 runs "
              f"with its table ({text(_production_summary(mine))}); its free pair with the table model errs by "
              f"{100 * _pair_max(mine):.2f}% (the ring: {100 * _pair_max(ring):.2f}%). It meets "
-             f"{len(TARGETS) - len(missed(mine))} of the targets (the ring: {len(TARGETS) - len(missed(ring))}); missed: "
-             f"{'; '.join(missed(mine)) or 'none'}. The cases that reproduce the paper keep the paper's ring, pinned in "
+             f"{targets_met(mine)[0]} of the targets (the ring: {targets_met(ring)[0]}); missed: "
+             f"{'; '.join(missed_targets(mine)) or 'none'}. The cases that reproduce the paper keep the paper's ring, pinned in "
              "their files.")
     return L
 
